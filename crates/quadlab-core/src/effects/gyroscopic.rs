@@ -1,0 +1,68 @@
+//! `gyroscopic`: the moment of the spinning rotors when the body turns.
+//!
+//! τ = −J_r · ν × (0, 0, Ω), Ω = Σ s_i·ω_i = ω1 − ω2 + ω3 − ω4 (CONTRACT §4).
+//! This is the gyroscopic term of the VRML paper's eq. (15) (its I_r and ω_Γ)
+//! and of the survey's eq. (6), with the sign of ERRATA.md: rotors 1 and 3 spin
+//! counter-clockwise, along +z_b. ω_i are the actual rotor speeds (after
+//! `motor_lag` when present).
+
+use super::EffectParams;
+use crate::error::Result;
+use crate::io::json::{num, Obj};
+use glam::DVec3;
+use serde_json::{Map, Value};
+
+/// Parameters of `gyroscopic`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gyroscopic {
+    /// `J_r`: rotor (and motor) inertia about its axis, kg·m².
+    pub j_r: f64,
+}
+
+impl Gyroscopic {
+    /// The moment (body frame, N·m) for body rates `nu` and Ω = Σ s_i·ω_i.
+    #[inline(always)]
+    pub fn torque(&self, nu: DVec3, omega_sum: f64) -> DVec3 {
+        // ν × (0,0,Ω) = (q·Ω, −p·Ω, 0)
+        -self.j_r * DVec3::new(nu.y * omega_sum, -nu.x * omega_sum, 0.0)
+    }
+}
+
+impl EffectParams for Gyroscopic {
+    const NAME: &'static str = "gyroscopic";
+    const KEYS: &'static [&'static str] = &["J_r"];
+    fn read(o: &Obj) -> Result<Self> {
+        Ok(Gyroscopic {
+            j_r: o.f64_where("J_r", "finite and >= 0", |x| x >= 0.0)?,
+        })
+    }
+    fn write(&self) -> Map<String, Value> {
+        let mut m = Map::new();
+        m.insert("J_r".into(), num(self.j_r));
+        m
+    }
+    fn to_vec(&self) -> Vec<f64> {
+        vec![self.j_r]
+    }
+    fn from_vec(v: &[f64]) -> Self {
+        Gyroscopic { j_r: v[0] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn is_a_cross_product_that_does_no_work() {
+        let g = Gyroscopic { j_r: 3.357e-5 };
+        let nu = DVec3::new(0.3, -0.7, 1.1);
+        let tau = g.torque(nu, 120.0);
+        assert!(tau.dot(nu).abs() < 1e-15, "a gyroscopic moment does no work");
+        assert_eq!(tau.z, 0.0);
+        let expect = -g.j_r * nu.cross(DVec3::new(0.0, 0.0, 120.0));
+        assert!((tau - expect).length() < 1e-15);
+    }
+}

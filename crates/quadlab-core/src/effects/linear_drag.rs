@@ -1,0 +1,66 @@
+//! `linear_drag`: air friction proportional to the inertial velocity.
+//!
+//! F = −A ⊙ v, with v the inertial velocity and A = diag(Ax, Ay, Az) in kg/s
+//! (CONTRACT §4). This is the drag term of the VRML paper's eq. (16) and of the
+//! course notes (Luukkonen), where Ax = Ay = Az = 0.25 kg/s for the 450-class
+//! vehicle.
+
+use super::EffectParams;
+use crate::io::json::{nums, Obj};
+use crate::error::Result;
+use glam::DVec3;
+use serde_json::{Map, Value};
+
+/// Parameters of `linear_drag`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearDrag {
+    /// `A`: drag coefficients per inertial axis, kg/s.
+    pub a: [f64; 3],
+}
+
+impl LinearDrag {
+    /// F = −A ⊙ v (N).
+    #[inline(always)]
+    pub fn force(&self, v: DVec3) -> DVec3 {
+        -DVec3::from_array(self.a) * v
+    }
+}
+
+impl EffectParams for LinearDrag {
+    const NAME: &'static str = "linear_drag";
+    const KEYS: &'static [&'static str] = &["A"];
+    fn read(o: &Obj) -> Result<Self> {
+        Ok(LinearDrag {
+            a: o.vec3_where("A", "finite and >= 0", |x| x >= 0.0)?,
+        })
+    }
+    fn write(&self) -> Map<String, Value> {
+        let mut m = Map::new();
+        m.insert("A".into(), nums(&self.a));
+        m
+    }
+    fn to_vec(&self) -> Vec<f64> {
+        self.a.to_vec()
+    }
+    fn from_vec(v: &[f64]) -> Self {
+        LinearDrag { a: [v[0], v[1], v[2]] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn opposes_velocity_and_is_odd() {
+        let d = LinearDrag { a: [0.25, 0.3, 0.1] };
+        for v in [DVec3::new(1.0, -2.0, 0.5), DVec3::new(-3.0, 0.1, 4.0)] {
+            let f = d.force(v);
+            assert!(f.dot(v) < 0.0, "drag must do negative work");
+            assert_eq!(d.force(-v), -f, "drag must be odd in v");
+        }
+        assert_eq!(d.force(DVec3::ZERO), DVec3::ZERO);
+    }
+}

@@ -1,0 +1,66 @@
+//! `quadratic_drag`: aerodynamic drag quadratic in the body-frame velocity.
+//!
+//! F = R·(−K ⊙ |v_b| ⊙ v_b), v_b = Rᵀ·v (CONTRACT §4), a diagonal law per body
+//! axis. The survey's eqs. (8), (12), (17) write K_v·diag(v)·v, which is not
+//! odd in v (ERRATA.md); the |v| form is used here.
+
+use super::EffectParams;
+use crate::error::Result;
+use crate::io::json::{nums, Obj};
+use glam::{DMat3, DVec3};
+use serde_json::{Map, Value};
+
+/// Parameters of `quadratic_drag`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QuadraticDrag {
+    /// `K`: coefficients per body axis, kg/m.
+    pub k: [f64; 3],
+}
+
+impl QuadraticDrag {
+    /// The drag force in the inertial frame (N), for body-to-inertial `r`.
+    #[inline(always)]
+    pub fn force(&self, r: &DMat3, v: DVec3) -> DVec3 {
+        let vb = r.transpose() * v;
+        *r * (-DVec3::from_array(self.k) * vb.abs() * vb)
+    }
+}
+
+impl EffectParams for QuadraticDrag {
+    const NAME: &'static str = "quadratic_drag";
+    const KEYS: &'static [&'static str] = &["K"];
+    fn read(o: &Obj) -> Result<Self> {
+        Ok(QuadraticDrag {
+            k: o.vec3_where("K", "finite and >= 0", |x| x >= 0.0)?,
+        })
+    }
+    fn write(&self) -> Map<String, Value> {
+        let mut m = Map::new();
+        m.insert("K".into(), nums(&self.k));
+        m
+    }
+    fn to_vec(&self) -> Vec<f64> {
+        self.k.to_vec()
+    }
+    fn from_vec(v: &[f64]) -> Self {
+        QuadraticDrag { k: [v[0], v[1], v[2]] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn opposes_velocity_odd_and_quadratic() {
+        let d = QuadraticDrag { k: [0.1, 0.2, 0.3] };
+        let r = DMat3::from_euler(glam::EulerRot::ZYX, 0.4, -0.2, 0.3);
+        let v = DVec3::new(1.0, -2.0, 0.5);
+        let f = d.force(&r, v);
+        assert!(f.dot(v) < 0.0);
+        assert!((d.force(&r, -v) + f).length() < 1e-15);
+        assert!((d.force(&r, 2.0 * v) - 4.0 * f).length() < 1e-12);
+    }
+}

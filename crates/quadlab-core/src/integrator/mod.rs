@@ -1,0 +1,11 @@
+//! Integration: the fixed-step RK4 of CONTRACT §5, a tight-tolerance
+//! reference, and the simulator that turns an inputs file into a trajectory.
+
+pub mod reference;
+pub mod rk4;
+pub mod simulate;
+
+pub use simulate::{
+    initial_state, simulate, state_to_row, Diverged, Init, Inputs, SimOptions, Simulator,
+    Trajectory, INIT_KEYS, TRAJ_COLS,
+};

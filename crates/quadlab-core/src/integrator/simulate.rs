@@ -1,0 +1,363 @@
+//! Simulation of an inputs file (CONTRACT §3.1, §5): zero-order-hold commands,
+//! fixed-step RK4 of step `dt` (the last step of an interval shortened so that
+//! every input time is hit exactly), one output row per input row.
+//!
+//! Divergence is detected: a non-finite state or one beyond sane bounds stops
+//! the run with a message naming the time and the state; the rows computed so
+//! far are kept.
+
+use super::rk4;
+use crate::error::{Error, Result};
+use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
+use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
+
+/// Columns of the trajectory file (CONTRACT §3.2), in order.
+pub const TRAJ_COLS: [&str; 13] = [
+    "t", "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
+];
+
+/// Keys an initial state may set: the trajectory columns and the rotor speeds.
+pub const INIT_KEYS: [&str; 16] = [
+    "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "w1", "w2", "w3", "w4",
+];
+
+/// Zero-order-hold inputs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// Times, strictly increasing (s).
+    pub t: Vec<f64>,
+    /// Commanded rotor speeds (rad/s).
+    pub w: Vec<[f64; 4]>,
+    /// External body moments (N·m); zeros when the file has none.
+    pub m: Vec<[f64; 3]>,
+}
+
+impl Inputs {
+    /// The command held from row `i`.
+    pub fn command(&self, i: usize) -> Command {
+        Command {
+            w: self.w[i],
+            m: self.m.get(i).copied().unwrap_or([0.0; 3]),
+        }
+    }
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// A trajectory: the columns of CONTRACT §3.2 and the actual rotor speeds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    /// x, y, z, vx, vy, vz, roll, pitch, yaw, p, q, r
+    pub x: Vec<[f64; 12]>,
+    /// Actual rotor speeds (the commands without `motor_lag`).
+    pub rotor: Vec<[f64; 4]>,
+}
+
+impl Trajectory {
+    /// A column by trajectory name (`x` … `r`).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = TRAJ_COLS.iter().position(|c| *c == name)?;
+        if j == 0 {
+            return Some(self.t.clone());
+        }
+        Some(self.x.iter().map(|r| r[j - 1]).collect())
+    }
+}
+
+/// An initial state: any subset of [`INIT_KEYS`]; the rest is zero (rotor
+/// speeds default to the first command).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Init(pub [Option<f64>; 16]);
+
+impl Init {
+    /// Set a key.
+    pub fn set(&mut self, key: &str, v: f64) -> bool {
+        match INIT_KEYS.iter().position(|k| *k == key) {
+            Some(i) => {
+                self.0[i] = Some(v);
+                true
+            }
+            None => false,
+        }
+    }
+    /// Get a key.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        INIT_KEYS.iter().position(|k| *k == key).and_then(|i| self.0[i])
+    }
+
+    /// Read `{"x": .., "roll": .., ...}`; unknown keys and non-numbers are
+    /// errors naming the key.
+    pub fn from_json_str(text: &str, source: &str) -> Result<Init> {
+        let v = crate::io::json::parse_text(text, source)?;
+        let o = crate::io::json::Obj::new(&v, source, "")?;
+        o.only(&INIT_KEYS)?;
+        let mut init = Init::default();
+        for k in INIT_KEYS {
+            if let Some(x) = o.opt_f64(k)? {
+                if k.starts_with('w') && x < 0.0 {
+                    return Err(o.err(k, format!("rotor speed must be >= 0, found {x}")));
+                }
+                init.set(k, x);
+            }
+        }
+        Ok(init)
+    }
+
+    /// The state of a trajectory row (and rotor speeds).
+    pub fn from_row(row: &[f64; 12], rotor: Option<[f64; 4]>) -> Init {
+        let mut init = Init::default();
+        for (i, v) in row.iter().enumerate() {
+            init.0[i] = Some(*v);
+        }
+        if let Some(w) = rotor {
+            for i in 0..4 {
+                init.0[12 + i] = Some(w[i]);
+            }
+        }
+        init
+    }
+}
+
+/// The initial state vector; errors if a state the rig holds is set non-zero.
+pub fn initial_state(model: &Model, init: &Init, first: &Command, form: AttitudeForm) -> Result<State> {
+    let rig = model.rig;
+    for (i, key) in INIT_KEYS.iter().enumerate().take(12) {
+        if let Some(v) = init.0[i] {
+            if v != 0.0 && !rig.allows(key) {
+                return Err(Error::msg(format!(
+                    "initial state: key '{key}' = {v} is not a degree of freedom of rig {}",
+                    rig.name()
+                )));
+            }
+        }
+    }
+    let g = |k: &str| init.get(k).unwrap_or(0.0);
+    let mut s = [0.0; NX];
+    s[ix::P] = g("x");
+    s[ix::P + 1] = g("y");
+    s[ix::P + 2] = g("z");
+    s[ix::V] = g("vx");
+    s[ix::V + 1] = g("vy");
+    s[ix::V + 2] = g("vz");
+    let (roll, pitch, yaw) = (g("roll"), g("pitch"), g("yaw"));
+    match form {
+        AttitudeForm::Quaternion => {
+            let q = quat_from_euler(roll, pitch, yaw);
+            s[ix::ATT..ix::ATT + 4].copy_from_slice(&[q.w, q.x, q.y, q.z]);
+        }
+        AttitudeForm::Euler => {
+            s[ix::ATT..ix::ATT + 3].copy_from_slice(&[roll, pitch, yaw]);
+        }
+    }
+    s[ix::NU] = g("p");
+    s[ix::NU + 1] = g("q");
+    s[ix::NU + 2] = g("r");
+    for i in 0..4 {
+        s[ix::ROTOR + i] = init.0[12 + i].unwrap_or(first.w[i]);
+    }
+    Ok(s)
+}
+
+/// The trajectory row of a state; roll and yaw are unwrapped next to `prev`.
+pub fn state_to_row(s: &State, form: AttitudeForm, prev: Option<&[f64; 12]>) -> [f64; 12] {
+    let [mut roll, pitch, mut yaw] = match form {
+        AttitudeForm::Euler => [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]],
+        AttitudeForm::Quaternion => euler_from_rotation(&Model::rotation::<false>(s)),
+    };
+    if let (AttitudeForm::Quaternion, Some(p)) = (form, prev) {
+        roll = unwrap_near(roll, p[6]);
+        yaw = unwrap_near(yaw, p[8]);
+    }
+    [
+        s[ix::P],
+        s[ix::P + 1],
+        s[ix::P + 2],
+        s[ix::V],
+        s[ix::V + 1],
+        s[ix::V + 2],
+        roll,
+        pitch,
+        yaw,
+        s[ix::NU],
+        s[ix::NU + 1],
+        s[ix::NU + 2],
+    ]
+}
+
+/// How to integrate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimOptions {
+    /// The RK4 step (s); CONTRACT §5's default is 0.001.
+    pub dt: f64,
+    pub form: AttitudeForm,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            dt: 1e-3,
+            form: AttitudeForm::Quaternion,
+        }
+    }
+}
+
+/// A run that stopped because the state diverged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diverged {
+    /// When (s, on the inputs' clock).
+    pub t: f64,
+    /// What, naming the state.
+    pub message: String,
+    /// The rows computed before.
+    pub partial: Trajectory,
+}
+
+impl std::fmt::Display for Diverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// Bounds beyond which a state is taken as diverged (a vehicle 1000 km away,
+/// faster than 10 km/s, or spinning faster than 10⁵ rad/s has left physics).
+const BOUNDS: [(&str, usize, usize, f64, &str); 4] = [
+    ("position", ix::P, 3, 1e6, "m"),
+    ("velocity", ix::V, 3, 1e4, "m/s"),
+    ("body rate", ix::NU, 3, 1e5, "rad/s"),
+    ("rotor speed", ix::ROTOR, 4, 1e6, "rad/s"),
+];
+
+/// Why a state is not sane, if it is not.
+pub fn check_state(s: &State, t: f64) -> Option<String> {
+    const NAMES: [&str; NX] = [
+        "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "p", "q", "r", "w1", "w2", "w3",
+        "w4",
+    ];
+    for (i, v) in s.iter().enumerate() {
+        if !v.is_finite() {
+            return Some(format!(
+                "simulation diverged at t = {t:.6} s: state '{}' is {v}",
+                NAMES[i]
+            ));
+        }
+    }
+    for (what, start, n, bound, unit) in BOUNDS {
+        for i in start..start + n {
+            if s[i].abs() > bound {
+                return Some(format!(
+                    "simulation diverged at t = {t:.6} s: {what} '{}' = {:.4e} {unit} is beyond sane bounds (|{}| <= {bound:e})",
+                    NAMES[i], s[i], NAMES[i]
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// A running simulation, advanced interval by interval (used by `simulate`,
+/// by the flight loop and by the page).
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    pub model: Model,
+    pub state: State,
+    /// Time since the start (s): what time-dependent effects see.
+    pub t: f64,
+    /// The clock at the start (the first input row's t), for messages.
+    pub t0: f64,
+    pub opts: SimOptions,
+}
+
+impl Simulator {
+    /// Start at `state`.
+    pub fn new(model: Model, state: State, opts: SimOptions) -> Simulator {
+        Simulator {
+            model,
+            state,
+            t: 0.0,
+            t0: 0.0,
+            opts,
+        }
+    }
+
+    /// Integrate `duration` seconds under a held command.
+    pub fn advance(&mut self, u: &Command, duration: f64) -> std::result::Result<(), String> {
+        if duration <= 0.0 {
+            return Ok(());
+        }
+        let n = ((duration / self.opts.dt) - 1e-9).ceil().max(1.0) as usize;
+        let h = duration / n as f64;
+        for i in 0..n {
+            let t = self.t + i as f64 * h;
+            match self.opts.form {
+                AttitudeForm::Quaternion => rk4::step::<false>(&self.model, t, &mut self.state, u, h),
+                AttitudeForm::Euler => rk4::step::<true>(&self.model, t, &mut self.state, u, h),
+            }
+        }
+        self.t += duration;
+        match check_state(&self.state, self.t0 + self.t) {
+            Some(m) => Err(m),
+            None => Ok(()),
+        }
+    }
+
+    /// The trajectory row of the current state.
+    pub fn row(&self, prev: Option<&[f64; 12]>) -> [f64; 12] {
+        state_to_row(&self.state, self.opts.form, prev)
+    }
+
+    /// Actual rotor speeds under command `u`.
+    pub fn rotor(&self, u: &Command) -> [f64; 4] {
+        self.model.rotor_speeds(&self.state, u)
+    }
+}
+
+/// Simulate `inputs` from `init` on `model` (whose rig is `model.rig`).
+pub fn simulate(
+    model: &Model,
+    inputs: &Inputs,
+    init: &Init,
+    opts: SimOptions,
+) -> std::result::Result<Trajectory, Diverged> {
+    let mut out = Trajectory::default();
+    if inputs.is_empty() {
+        return Ok(out);
+    }
+    let first = inputs.command(0);
+    let s0 = initial_state(model, init, &first, opts.form).map_err(|e| Diverged {
+        t: inputs.t[0],
+        message: e.to_string(),
+        partial: Trajectory::default(),
+    })?;
+    let t0 = inputs.t[0];
+    let mut sim = Simulator::new(model.clone(), s0, opts);
+    sim.t0 = t0;
+    let n = inputs.len();
+    out.t.reserve(n);
+    out.x.reserve(n);
+    out.rotor.reserve(n);
+    for i in 0..n {
+        let u = inputs.command(i);
+        let row = sim.row(out.x.last());
+        out.t.push(inputs.t[i]);
+        out.x.push(row);
+        out.rotor.push(sim.rotor(&u));
+        if i + 1 < n {
+            let dur = inputs.t[i + 1] - inputs.t[i];
+            if let Err(message) = sim.advance(&u, dur) {
+                return Err(Diverged {
+                    t: t0 + sim.t,
+                    message,
+                    partial: out,
+                });
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,9 @@
+//! Files: the general CSV rules, inputs, trajectories, logs, bench exports,
+//! and JSON helpers (CONTRACT §2, §3).
+
+pub mod inputs;
+pub mod json;
+pub mod table;
+pub mod trajectory;
+
+pub use table::Table;

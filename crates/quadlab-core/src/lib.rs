@@ -1,0 +1,19 @@
+//! quadlab's numerics, free of any UI: the model of CONTRACT §1 with the
+//! effects of §4, rigs, integration, control, identification from bench data,
+//! and the diagnosis of measured logs. Builds natively and for
+//! `wasm32-unknown-unknown`; the CLI and the page are thin layers over it.
+//!
+//! Map (see ARCHITECTURE.md): [`model`] (parameters, rotor map, equations),
+//! [`effects`] (one file per effect), [`rigs`], [`integrator`], [`control`],
+//! [`identification`], [`diagnosis`], [`io`].
+
+pub mod effects;
+pub mod error;
+pub mod integrator;
+pub mod io;
+pub mod model;
+pub mod rigs;
+
+pub use error::{Error, Result};
+pub use model::{Model, Params};
+pub use rigs::Rig;

@@ -1,0 +1,103 @@
+//! Rotor geometry and the map from squared rotor speeds to thrust and moments
+//! (CONTRACT §1).
+//!
+//! Plus layout: rotor i at azimuth (i−1)·90°, r1 = (L,0,0), r2 = (0,L,0),
+//! r3 = (−L,0,0), r4 = (0,−L,0); x layout: azimuth 45° + (i−1)·90°. Spin signs
+//! s = (+1, −1, +1, −1) (1 and 3 counter-clockwise seen from above).
+//! f_i = k·ω_i², T = Σ f_i, (τx, τy) = Σ r_i × (0, 0, f_i) = Σ (y_i·f_i, −x_i·f_i),
+//! τz = Σ −s_i·b·ω_i². For the plus layout: τx = L(f2 − f4), τy = L(f3 − f1),
+//! τz = b(−ω1² + ω2² − ω3² + ω4²).
+
+use super::params::{Layout, Params};
+
+/// Spin signs s_i: +1 counter-clockwise (along +z_b).
+pub const SPIN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+
+/// Rotor positions (x_i, y_i) in the body frame.
+pub fn positions(layout: Layout, arm: f64) -> [[f64; 2]; 4] {
+    let offset = match layout {
+        Layout::Plus => 0.0,
+        Layout::X => std::f64::consts::FRAC_PI_4,
+    };
+    let mut r = [[0.0; 2]; 4];
+    for (i, ri) in r.iter_mut().enumerate() {
+        let a = offset + i as f64 * std::f64::consts::FRAC_PI_2;
+        // Exact zeros for the plus layout (cos 90° is not 0 in floating point).
+        let (s, c) = match (layout, i) {
+            (Layout::Plus, 0) => (0.0, 1.0),
+            (Layout::Plus, 1) => (1.0, 0.0),
+            (Layout::Plus, 2) => (0.0, -1.0),
+            (Layout::Plus, 3) => (-1.0, 0.0),
+            _ => a.sin_cos(),
+        };
+        *ri = [arm * c, arm * s];
+    }
+    r
+}
+
+/// Per-rotor thrust coefficients k_i (k, with `motor_imbalance` applied).
+pub fn thrust_coefficients(p: &Params) -> [f64; 4] {
+    let f = p
+        .effects
+        .motor_imbalance
+        .as_ref()
+        .map_or([1.0; 4], |m| m.factors());
+    [p.k * f[0], p.k * f[1], p.k * f[2], p.k * f[3]]
+}
+
+/// The 4×4 map M with (T, τx, τy, τz) = M·(ω1², …, ω4²), rows in that order.
+pub fn map_matrix(p: &Params) -> [[f64; 4]; 4] {
+    let r = positions(p.layout, p.arm);
+    let k = thrust_coefficients(p);
+    let mut m = [[0.0; 4]; 4];
+    for i in 0..4 {
+        m[0][i] = k[i];
+        m[1][i] = r[i][1] * k[i];
+        m[2][i] = -r[i][0] * k[i];
+        m[3][i] = -SPIN[i] * p.b;
+    }
+    m
+}
+
+/// (T, τx, τy, τz) for rotor speeds `w` (no effects but `motor_imbalance`).
+pub fn wrench(p: &Params, w: [f64; 4]) -> [f64; 4] {
+    let m = map_matrix(p);
+    let mut out = [0.0; 4];
+    for (row, o) in m.iter().zip(out.iter_mut()) {
+        *o = (0..4).map(|i| row[i] * w[i] * w[i]).sum();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn plus_layout_matches_the_contract_formulas() {
+        let p = Params::preset("luukkonen-450-nodrag").unwrap();
+        let w = [400.0, 500.0, 600.0, 700.0];
+        let f: Vec<f64> = w.iter().map(|x| p.k * x * x).collect();
+        let [t, tx, ty, tz] = wrench(&p, w);
+        let l = p.arm;
+        assert!((t - f.iter().sum::<f64>()).abs() < 1e-12);
+        assert!((tx - l * (f[1] - f[3])).abs() < 1e-12);
+        assert!((ty - l * (f[2] - f[0])).abs() < 1e-12);
+        let sq: Vec<f64> = w.iter().map(|x| x * x).collect();
+        assert!((tz - p.b * (-sq[0] + sq[1] - sq[2] + sq[3])).abs() < 1e-12);
+    }
+
+    #[test]
+    fn x_layout_is_the_plus_layout_turned_45_degrees() {
+        let mut p = Params::preset("luukkonen-450-nodrag").unwrap();
+        p.layout = Layout::X;
+        let r = positions(Layout::X, 1.0);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((r[0][0] - h).abs() < 1e-15 && (r[0][1] - h).abs() < 1e-15);
+        // Rotors 1 and 2 (both at +y... 1 at +x+y, 2 at −x+y) faster: positive roll.
+        let [_, tx, _, _] = wrench(&p, [600.0, 600.0, 500.0, 500.0]);
+        assert!(tx > 0.0);
+    }
+}

@@ -1,0 +1,163 @@
+//! Argument parsing and the commands. Each command reads its files, calls the
+//! core, writes its output; errors go to stderr as one to three lines and the
+//! exit code is non-zero (CONTRACT §5).
+
+mod simulate;
+
+use quadlab_core::{Error, Params, Result};
+use std::collections::BTreeMap;
+
+const USAGE: &str = "\
+quadlab: a quadcopter lab (see README.md)
+
+usage:
+  quadlab simulate --params P.json|PRESET --inputs U.csv --out X.csv [--rig free] [--dt 0.001] [--init S.json]
+  quadlab presets                       list the built-in parameter presets
+
+Parameters may name a built-in preset instead of a file.";
+
+/// Parsed arguments: positionals and `--key value` options.
+pub struct Args {
+    pub cmd: String,
+    pub positional: Vec<String>,
+    opts: BTreeMap<String, Option<String>>,
+    used: std::cell::RefCell<Vec<String>>,
+}
+
+impl Args {
+    /// Parse `args` (without the program name); `flags` take no value.
+    pub fn parse(args: &[String], flags: &[&str]) -> Result<Args> {
+        let mut it = args.iter();
+        let cmd = it.next().cloned().unwrap_or_default();
+        let mut positional = Vec::new();
+        let mut opts = BTreeMap::new();
+        while let Some(a) = it.next() {
+            if let Some(key) = a.strip_prefix("--") {
+                let (key, inline) = match key.split_once('=') {
+                    Some((k, v)) => (k.to_string(), Some(v.to_string())),
+                    None => (key.to_string(), None),
+                };
+                if opts.contains_key(&key) {
+                    return Err(Error::msg(format!("option --{key} given twice")));
+                }
+                if flags.contains(&key.as_str()) {
+                    opts.insert(key, None);
+                } else {
+                    let v = match inline {
+                        Some(v) => v,
+                        None => it
+                            .next()
+                            .cloned()
+                            .ok_or_else(|| Error::msg(format!("option --{key} needs a value")))?,
+                    };
+                    opts.insert(key, Some(v));
+                }
+            } else {
+                positional.push(a.clone());
+            }
+        }
+        Ok(Args {
+            cmd,
+            positional,
+            opts,
+            used: Default::default(),
+        })
+    }
+
+    /// An optional option value.
+    pub fn get(&self, key: &str) -> Option<&str> {
+        self.used.borrow_mut().push(key.to_string());
+        self.opts.get(key).and_then(|v| v.as_deref())
+    }
+
+    /// A required option value.
+    pub fn req(&self, key: &str) -> Result<&str> {
+        self.get(key)
+            .ok_or_else(|| Error::msg(format!("{}: missing required option --{key}", self.cmd)))
+    }
+
+    /// Whether a flag is present.
+    pub fn flag(&self, key: &str) -> bool {
+        self.used.borrow_mut().push(key.to_string());
+        self.opts.contains_key(key)
+    }
+
+    /// A number option.
+    pub fn f64_opt(&self, key: &str) -> Result<Option<f64>> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(s) => s
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .map(Some)
+                .ok_or_else(|| Error::msg(format!("option --{key}: '{s}' is not a finite number"))),
+        }
+    }
+
+    /// Fail on options the command did not read.
+    pub fn finish(&self) -> Result<()> {
+        let used = self.used.borrow();
+        for k in self.opts.keys() {
+            if !used.contains(k) {
+                return Err(Error::msg(format!("{}: unknown option --{k}", self.cmd)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Read a whole file; the error names it.
+pub fn read_file(path: &str) -> Result<String> {
+    std::fs::read(path)
+        .map_err(|e| Error::msg(format!("{path}: cannot read: {e}")))
+        .map(|b| String::from_utf8_lossy(&b).into_owned())
+}
+
+/// Write a whole file; the error names it.
+pub fn write_file(path: &str, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| Error::msg(format!("{path}: cannot write: {e}")))
+}
+
+/// Parameters from a file, or a built-in preset by name when no such file
+/// exists.
+pub fn load_params(arg: &str) -> Result<Params> {
+    if std::path::Path::new(arg).exists() {
+        Params::from_json_str(&read_file(arg)?, arg)
+    } else if quadlab_core::model::presets::names().contains(&arg) {
+        Params::preset(arg)
+    } else {
+        Err(Error::msg(format!(
+            "{arg}: no such file, and no preset of that name (presets: {})",
+            quadlab_core::model::presets::names().join(", ")
+        )))
+    }
+}
+
+/// Run the CLI; returns the exit code.
+pub fn run(args: &[String]) -> i32 {
+    let cmd = args.first().map(String::as_str).unwrap_or("");
+    let result = match cmd {
+        "simulate" => simulate::run(args),
+        "presets" => {
+            for n in quadlab_core::model::presets::names() {
+                println!("{n}");
+            }
+            Ok(())
+        }
+        "" | "help" | "--help" | "-h" => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        other => Err(Error::msg(format!(
+            "unknown command '{other}' (run 'quadlab help')"
+        ))),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("quadlab: {e}");
+            2
+        }
+    }
+}

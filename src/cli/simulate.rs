@@ -1,0 +1,43 @@
+//! `quadlab simulate --params P.json --inputs U.csv --out X.csv [--rig free]
+//! [--dt 0.001] [--init S.json]` (CONTRACT §5).
+
+use super::{load_params, read_file, write_file, Args};
+use quadlab_core::integrator::{simulate, Init, SimOptions};
+use quadlab_core::io::inputs::read_inputs;
+use quadlab_core::io::trajectory::write_trajectory;
+use quadlab_core::{Error, Model, Result, Rig};
+
+pub fn run(args: &[String]) -> Result<()> {
+    let a = Args::parse(args, &[])?;
+    let params = load_params(a.req("params")?)?;
+    let inputs_path = a.req("inputs")?;
+    let out = a.req("out")?;
+    let rig = Rig::parse(a.get("rig").unwrap_or("free"))?;
+    let dt = a.f64_opt("dt")?.unwrap_or(1e-3);
+    if !(dt > 0.0 && dt <= 1.0) {
+        return Err(Error::msg(format!("option --dt: must be in (0, 1] s, found {dt}")));
+    }
+    let init = match a.get("init") {
+        Some(p) => Init::from_json_str(&read_file(p)?, p)?,
+        None => Init::default(),
+    };
+    a.finish()?;
+    if !a.positional.is_empty() {
+        return Err(Error::msg(format!("simulate: unexpected argument '{}'", a.positional[0])));
+    }
+    let inputs = read_inputs(&read_file(inputs_path)?, inputs_path, Some(&params))?;
+    let model = Model::new(&params, rig);
+    let opts = SimOptions { dt, ..Default::default() };
+    match simulate(&model, &inputs, &init, opts) {
+        Ok(tr) => write_file(out, &write_trajectory(&tr, &[])),
+        Err(d) => {
+            // Keep what was computed: the rows before the divergence.
+            write_file(out, &write_trajectory(&d.partial, &[]))?;
+            Err(Error::msg(format!(
+                "{}\n({} rows before it written to {out})",
+                d.message,
+                d.partial.t.len()
+            )))
+        }
+    }
+}
