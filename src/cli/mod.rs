@@ -2,6 +2,10 @@
 //! core, writes its output; errors go to stderr as one to three lines and the
 //! exit code is non-zero (CONTRACT §5).
 
+mod diagnose;
+mod fit;
+mod fly;
+mod inertia;
 mod simulate;
 
 use quadlab_core::{Error, Params, Result};
@@ -12,6 +16,10 @@ quadlab: a quadcopter lab (see README.md)
 
 usage:
   quadlab simulate --params P.json|PRESET --inputs U.csv --out X.csv [--rig free] [--dt 0.001] [--init S.json]
+  quadlab fit FILE.csv --kind KIND [--json] [--out-params P.json] [--diagnose]
+  quadlab fly --params P.json --scenario NAME|S.json [--controller C.json] [--wind Fx,Fy,Fz] --out X.csv
+  quadlab diagnose LOG.csv --params P.json [--rig R] [--json] [--out-params EXT.json]
+  quadlab inertia PARTS.json [--json]
   quadlab presets                       list the built-in parameter presets
 
 Parameters may name a built-in preset instead of a file.";
@@ -139,6 +147,10 @@ pub fn run(args: &[String]) -> i32 {
     let cmd = args.first().map(String::as_str).unwrap_or("");
     let result = match cmd {
         "simulate" => simulate::run(args),
+        "fit" => fit::run(args),
+        "fly" => fly::run(args),
+        "diagnose" => diagnose::run(args),
+        "inertia" => inertia::run(args),
         "presets" => {
             for n in quadlab_core::model::presets::names() {
                 println!("{n}");

@@ -7,8 +7,11 @@
 //! [`effects`] (one file per effect), [`rigs`], [`integrator`], [`control`],
 //! [`identification`], [`diagnosis`], [`io`].
 
+pub mod control;
+pub mod diagnosis;
 pub mod effects;
 pub mod error;
+pub mod identification;
 pub mod integrator;
 pub mod io;
 pub mod model;

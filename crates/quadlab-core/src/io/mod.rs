@@ -1,6 +1,7 @@
 //! Files: the general CSV rules, inputs, trajectories, logs, bench exports,
 //! and JSON helpers (CONTRACT §2, §3).
 
+pub mod bench;
 pub mod inputs;
 pub mod json;
 pub mod table;

@@ -1,0 +1,1 @@
+//! Flight control, the room and scenarios (issue 3).

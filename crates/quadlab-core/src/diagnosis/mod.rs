@@ -1,0 +1,1 @@
+//! Diagnosis of measured logs (issue 4).

@@ -1,0 +1,1 @@
+//! Least-squares identification from bench data (issue 6).

@@ -1,0 +1,1 @@
+//! Bench files (CONTRACT §3.4).

@@ -1,0 +1,7 @@
+//! `quadlab inertia` (CONTRACT §5).
+
+use quadlab_core::{Error, Result};
+
+pub fn run(_args: &[String]) -> Result<()> {
+    Err(Error::msg("inertia: not built yet"))
+}
