@@ -44,3 +44,54 @@ pub fn step<const EULER: bool>(model: &Model, t: f64, s: &mut State, u: &Command
         normalise(s);
     }
 }
+
+/// One step of length `h` that does not step across a kink of the model's
+/// laws: the ground-effect clamp at z = R_p/2 (located by a secant search on
+/// the sub-step length) and the end of `battery_sag` at t = 1/sigma. Each
+/// piece is smooth, so RK4 keeps its order where a vehicle falls through the
+/// clamp height or the battery runs out mid-step.
+#[inline]
+pub fn step_kinks<const EULER: bool>(model: &Model, t: f64, s: &mut State, u: &Command, h: f64) {
+    let (z_kink, t_kink) = model.kinks();
+    if let Some(tk) = t_kink {
+        if t < tk && tk < t + h && tk - t > 1e-12 * h {
+            let h1 = tk - t;
+            step_kinks::<EULER>(model, t, s, u, h1);
+            step_kinks::<EULER>(model, tk, s, u, h - h1);
+            return;
+        }
+    }
+    let Some(zc) = z_kink else {
+        step::<EULER>(model, t, s, u, h);
+        return;
+    };
+    let z0 = s[ix::P + 2] - zc;
+    let mut full = *s;
+    step::<EULER>(model, t, &mut full, u, h);
+    let z1 = full[ix::P + 2] - zc;
+    if z0 * z1 >= 0.0 || z0 == 0.0 {
+        *s = full;
+        return;
+    }
+    // Secant search for the sub-step τ at which z(τ) = zc.
+    let (mut ta, mut za, mut tb, mut zb) = (0.0, z0, h, z1);
+    let mut tau = h * z0 / (z0 - z1);
+    for _ in 0..8 {
+        let mut trial = *s;
+        step::<EULER>(model, t, &mut trial, u, tau);
+        let zt = trial[ix::P + 2] - zc;
+        if zt.abs() <= 1e-13 * (1.0 + zc.abs()) {
+            break;
+        }
+        if zt * za < 0.0 {
+            tb = tau;
+            zb = zt;
+        } else {
+            ta = tau;
+            za = zt;
+        }
+        tau = ta + (tb - ta) * za / (za - zb);
+    }
+    step::<EULER>(model, t, s, u, tau);
+    step::<EULER>(model, t + tau, s, u, h - tau);
+}

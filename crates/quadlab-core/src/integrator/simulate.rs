@@ -10,6 +10,7 @@ use super::rk4;
 use crate::error::{Error, Result};
 use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
 use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
+use crate::rigs::Rig;
 
 /// Columns of the trajectory file (CONTRACT §3.2), in order.
 pub const TRAJ_COLS: [&str; 13] = [
@@ -166,14 +167,24 @@ pub fn initial_state(model: &Model, init: &Init, first: &Command, form: Attitude
 }
 
 /// The trajectory row of a state; roll and yaw are unwrapped next to `prev`.
-pub fn state_to_row(s: &State, form: AttitudeForm, prev: Option<&[f64; 12]>) -> [f64; 12] {
-    let [mut roll, pitch, mut yaw] = match form {
+/// On a hinge the one angle is read straight from the quaternion (a rotation
+/// about one axis by α has q = (cos α/2, sin α/2·axis)), so it stays
+/// continuous beyond ±90° as the Euler equations of a hinge (θ̇ = q) give it.
+pub fn state_to_row(s: &State, form: AttitudeForm, rig: Rig, prev: Option<&[f64; 12]>) -> [f64; 12] {
+    let [mut roll, mut pitch, mut yaw] = match form {
         AttitudeForm::Euler => [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]],
-        AttitudeForm::Quaternion => euler_from_rotation(&Model::rotation::<false>(s)),
+        AttitudeForm::Quaternion => match rig {
+            Rig::HingeX => [2.0 * s[ix::ATT + 1].atan2(s[ix::ATT]), 0.0, 0.0],
+            Rig::HingeY => [0.0, 2.0 * s[ix::ATT + 2].atan2(s[ix::ATT]), 0.0],
+            _ => euler_from_rotation(&Model::rotation::<false>(s)),
+        },
     };
     if let (AttitudeForm::Quaternion, Some(p)) = (form, prev) {
         roll = unwrap_near(roll, p[6]);
         yaw = unwrap_near(yaw, p[8]);
+        if rig == Rig::HingeY {
+            pitch = unwrap_near(pitch, p[7]);
+        }
     }
     [
         s[ix::P],
@@ -296,8 +307,8 @@ impl Simulator {
         for i in 0..n {
             let t = self.t + i as f64 * h;
             match self.opts.form {
-                AttitudeForm::Quaternion => rk4::step::<false>(&self.model, t, &mut self.state, u, h),
-                AttitudeForm::Euler => rk4::step::<true>(&self.model, t, &mut self.state, u, h),
+                AttitudeForm::Quaternion => rk4::step_kinks::<false>(&self.model, t, &mut self.state, u, h),
+                AttitudeForm::Euler => rk4::step_kinks::<true>(&self.model, t, &mut self.state, u, h),
             }
         }
         self.t += duration;
@@ -309,7 +320,7 @@ impl Simulator {
 
     /// The trajectory row of the current state.
     pub fn row(&self, prev: Option<&[f64; 12]>) -> [f64; 12] {
-        state_to_row(&self.state, self.opts.form, prev)
+        state_to_row(&self.state, self.opts.form, self.model.rig, prev)
     }
 
     /// Actual rotor speeds under command `u`.

@@ -134,6 +134,19 @@ impl Model {
         self.motor_lag.is_some()
     }
 
+    /// Where the laws have a kink: the height R_p/2 of the ground-effect clamp
+    /// and the time 1/sigma at which `battery_sag` reaches zero.
+    #[inline(always)]
+    pub fn kinks(&self) -> (Option<f64>, Option<f64>) {
+        (
+            self.ground_effect.as_ref().map(|g| 0.5 * g.r_p),
+            self.battery_sag
+                .as_ref()
+                .filter(|b| b.sigma > 0.0)
+                .map(|b| 1.0 / b.sigma),
+        )
+    }
+
     /// Inertia about the rotation centre, [Ixx, Iyy, Izz].
     pub fn inertia(&self) -> [f64; 3] {
         self.inertia.to_array()
