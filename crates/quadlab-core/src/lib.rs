@@ -16,6 +16,7 @@ pub mod integrator;
 pub mod io;
 pub mod model;
 pub mod rigs;
+pub mod workloads;
 
 pub use error::{Error, Result};
 pub use model::{Model, Params};
