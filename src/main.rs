@@ -1,5 +1,8 @@
-//! `quadlab`: the command-line interface of CONTRACT §5 (natively).
+//! `quadlab`: the command-line interface of CONTRACT §5 (natively), and the
+//! page (built for wasm32 by Trunk from web/index.html).
 
+#[cfg(any(test, target_arch = "wasm32", feature = "desktop"))]
+mod app;
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;
 
@@ -9,5 +12,100 @@ fn main() {
     std::process::exit(cli::run(&args));
 }
 
+/// `quadlab app`: the page as a desktop window.
+#[cfg(all(not(target_arch = "wasm32"), feature = "desktop"))]
+pub fn run_desktop() -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: eframe::egui::ViewportBuilder::default()
+            .with_title("quadlab")
+            .with_inner_size([1280.0, 800.0]),
+        depth_buffer: app::view3d::DEPTH_BITS,
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    let lab = std::rc::Rc::new(std::cell::RefCell::new(app::lab::Lab::default()));
+    eframe::run_native(
+        "quadlab",
+        options,
+        Box::new(move |cc| Ok(Box::new(app::App::new(cc, lab, None)))),
+    )
+    .map_err(|e| format!("app: {e}"))
+}
+
+/// Without the `desktop` feature, `quadlab app` says how to get it.
+#[cfg(all(not(target_arch = "wasm32"), not(feature = "desktop")))]
+pub fn run_desktop() -> Result<(), String> {
+    Err("app: this quadlab was built without the desktop window; build it with \
+         `cargo run --release --features desktop -- app`, or open the page (scripts/serve.sh)"
+        .into())
+}
+
 #[cfg(target_arch = "wasm32")]
-fn main() {}
+fn main() {
+    use wasm_bindgen::JsCast;
+    console_error_panic_hook::set_once();
+    eframe::WebLogger::init(log::LevelFilter::Warn).ok();
+    let web_options = eframe::WebOptions {
+        depth_buffer: app::view3d::DEPTH_BITS,
+        wgpu_options: web_wgpu_options(),
+        ..Default::default()
+    };
+    wasm_bindgen_futures::spawn_local(async {
+        let window = web_sys::window().expect("no window");
+        let document = window.document().expect("no document");
+        let canvas = document
+            .get_element_by_id("quadlab_canvas")
+            .expect("no canvas #quadlab_canvas")
+            .dyn_into::<web_sys::HtmlCanvasElement>()
+            .expect("#quadlab_canvas is not a canvas");
+        let fragment = window.location().hash().ok();
+        let lab = std::rc::Rc::new(std::cell::RefCell::new(app::lab::Lab::default()));
+        let hook_lab = lab.clone();
+        let result = eframe::WebRunner::new()
+            .start(
+                canvas,
+                web_options,
+                Box::new(move |cc| {
+                    let app = app::App::new(cc, lab, fragment);
+                    app::hook::install(hook_lab, cc.egui_ctx.clone());
+                    Ok(Box::new(app))
+                }),
+            )
+            .await;
+        let loading = document.get_element_by_id("loading");
+        match result {
+            Ok(()) => {
+                if let Some(l) = loading {
+                    l.remove();
+                }
+            }
+            Err(e) => {
+                let msg = format!("quadlab could not start: {e:?}");
+                log::error!("{msg}");
+                if let Some(l) = loading {
+                    l.set_text_content(Some(&msg));
+                }
+            }
+        }
+    });
+}
+
+/// wgpu on the WebGL2 backend (deterministic, and everywhere); WebGPU only
+/// when the URL asks for it with `?webgpu`.
+#[cfg(target_arch = "wasm32")]
+fn web_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
+    use eframe::egui_wgpu::{wgpu, WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
+    let want_webgpu = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .is_some_and(|s| s.contains("webgpu"));
+    let mut create = WgpuSetupCreateNew::without_display_handle();
+    create.instance_descriptor.backends = if want_webgpu {
+        wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL
+    } else {
+        wgpu::Backends::GL
+    };
+    WgpuConfiguration {
+        wgpu_setup: WgpuSetup::CreateNew(create),
+        ..Default::default()
+    }
+}

@@ -151,6 +151,7 @@ pub fn run(args: &[String]) -> i32 {
         "fly" => fly::run(args),
         "diagnose" => diagnose::run(args),
         "inertia" => inertia::run(args),
+        "app" => crate::run_desktop().map_err(Error::msg),
         "presets" => {
             for n in quadlab_core::model::presets::names() {
                 println!("{n}");

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# End-to-end test of the page: build it with Trunk into dist/, serve dist/ on
+# 127.0.0.1, run tests/e2e/e2e.mjs in headless Chromium (Debian's), stop the
+# server. Self-contained and idempotent; exits non-zero on any failure.
+#
+#   scripts/e2e.sh [--no-build] [--screenshot docs/screenshot.png] [--measure FILE.json]
+#
+# Environment: CARGO_TARGET_DIR (honoured by Trunk), CHROMIUM (default
+# /usr/bin/chromium), E2E_PORT (default: a free port).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+
+BUILD=1
+PASS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --no-build) BUILD=0 ;;
+    --screenshot|--measure) PASS+=("$1" "$(realpath -m "$2")"); shift ;;
+    *) echo "e2e.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+
+TRUNK_VERSION=0.21.14
+export PATH="$HOME/.cargo/bin:$PATH"
+
+# Tools: Trunk (only when missing or another version), Chromium, npm deps.
+if [ "$BUILD" = 1 ]; then
+  if [ "$(trunk --version 2>/dev/null || true)" != "trunk $TRUNK_VERSION" ]; then
+    echo "e2e.sh: installing trunk $TRUNK_VERSION (about 11 min on 2 cores)" >&2
+    cargo install --locked trunk --version "$TRUNK_VERSION"
+  fi
+  if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version)" != "wasm-bindgen 0.2.130" ]; then
+    echo "e2e.sh: installing wasm-bindgen-cli 0.2.130" >&2
+    cargo install wasm-bindgen-cli --version 0.2.130
+  fi
+fi
+CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
+if [ ! -x "$CHROMIUM" ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "e2e.sh: installing Debian's chromium" >&2
+    apt-get update -qq && apt-get install -y -qq chromium >/dev/null
+  else
+    echo "e2e.sh: no Chromium at $CHROMIUM (install Debian's chromium, or set CHROMIUM)" >&2
+    exit 2
+  fi
+fi
+export CHROMIUM
+if [ ! -d tests/e2e/node_modules/playwright-core ]; then
+  (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
+# Build. data-wasm-opt="0" in web/index.html keeps any wasm-opt (Debian's
+# breaks the page) out of it.
+if [ "$BUILD" = 1 ]; then
+  trunk build --config Trunk.toml
+fi
+[ -f dist/index.html ] || { echo "e2e.sh: dist/index.html missing (build first)" >&2; exit 2; }
+
+# Serve dist/ and stop the server whatever happens.
+PORT=${E2E_PORT:-$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')}
+python3 -m http.server "$PORT" --bind 127.0.0.1 --directory dist >/tmp/quadlab-e2e-http.$$.log 2>&1 &
+SERVER=$!
+trap 'kill $SERVER 2>/dev/null || true; rm -f /tmp/quadlab-e2e-http.$$.log' EXIT
+for _ in $(seq 50); do
+  python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$PORT/')" 2>/dev/null && break
+  sleep 0.1
+done
+
+node tests/e2e/e2e.mjs "http://127.0.0.1:$PORT/" --data "$ROOT/tests/e2e/data" "${PASS[@]}"

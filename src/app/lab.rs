@@ -1,0 +1,339 @@
+//! The page's working state and its actions, free of any UI: what the panels
+//! change, what Share encodes, what eframe storage keeps across a reload and
+//! what `window.quadlab` reads and writes. Unit-tested natively.
+
+use super::flight::Flight;
+use quadlab_core::{Params, Rig};
+use serde_json::{json, Map, Value};
+
+/// Scenarios offered: the built-ins of `quadlab fly` and manual flight.
+pub const SCENARIOS: [&str; 6] = ["hover", "step-z", "step-xy", "vrml-sequence", "room-tour", "manual"];
+
+/// What a shared URL holds: model, controller and scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    pub params: Params,
+    pub rig: Rig,
+    /// The controller settings (the form of `quadlab fly --controller C.json`).
+    pub controller: Map<String, Value>,
+    pub scenario: String,
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            params: Params::default(),
+            rig: Rig::Free,
+            controller: Map::new(),
+            scenario: "hover".into(),
+        }
+    }
+}
+
+impl Setup {
+    /// `{"v": 1, "params": .., "rig": .., "controller": .., "scenario": ..}`.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "v": 1,
+            "params": self.params.to_value(),
+            "rig": self.rig.name(),
+            "controller": Value::Object(self.controller.clone()),
+            "scenario": self.scenario,
+        })
+    }
+
+    /// Read and validate; missing keys take their defaults. Errors start with
+    /// `source`.
+    pub fn from_json_str(text: &str, source: &str) -> Result<Setup, String> {
+        let v = quadlab_core::io::json::parse_text(text, source).map_err(|e| e.to_string())?;
+        Setup::from_value(&v, source)
+    }
+
+    /// See [`Setup::from_json_str`].
+    pub fn from_value(v: &Value, source: &str) -> Result<Setup, String> {
+        let o = v
+            .as_object()
+            .ok_or_else(|| format!("{source}: expected a JSON object"))?;
+        let mut s = Setup::default();
+        match o.get("v") {
+            None => {}
+            Some(x) if x.as_f64() == Some(1.0) => {}
+            Some(x) => return Err(format!("{source}: key 'v': version {x} is not known (expected 1)")),
+        }
+        if let Some(p) = o.get("params") {
+            s.params = Params::from_value(p, &format!("{source} params")).map_err(|e| e.to_string())?;
+        }
+        if let Some(r) = o.get("rig") {
+            let name = r
+                .as_str()
+                .ok_or_else(|| format!("{source}: key 'rig': expected a string"))?;
+            s.rig = Rig::parse(name).map_err(|e| format!("{source}: key 'rig': {e}"))?;
+        }
+        if let Some(c) = o.get("controller") {
+            s.controller = super::flight::validate_controller(c).map_err(|e| format!("{source}: key 'controller': {e}"))?;
+        }
+        if let Some(sc) = o.get("scenario") {
+            let name = sc
+                .as_str()
+                .ok_or_else(|| format!("{source}: key 'scenario': expected a string"))?;
+            if !SCENARIOS.contains(&name) {
+                return Err(format!(
+                    "{source}: key 'scenario': unknown scenario '{}' (expected one of: {})",
+                    name.chars().take(40).collect::<String>(),
+                    SCENARIOS.join(", ")
+                ));
+            }
+            s.scenario = name.to_string();
+        }
+        Ok(s)
+    }
+}
+
+impl serde::Serialize for Setup {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.to_json().serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Setup {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Value::deserialize(d)?;
+        // A stored state that no longer validates falls back to the defaults.
+        Ok(Setup::from_value(&v, "stored state").unwrap_or_default())
+    }
+}
+
+/// A message for the user.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Notice {
+    pub text: String,
+    pub error: bool,
+}
+
+/// The working state of the page.
+pub struct Lab {
+    pub setup: Setup,
+    pub flight: Flight,
+    pub running: bool,
+    /// Simulated seconds per real second.
+    pub time_scale: f64,
+    /// The latest message (errors of loads, of shared links, of the run).
+    pub notice: Option<Notice>,
+    /// Frames per second, smoothed.
+    pub fps: f64,
+    /// Frame time in ms, smoothed.
+    pub frame_ms: f64,
+    /// CPU time of a frame in ms (the app's own work), smoothed.
+    pub cpu_ms: f64,
+    pub frames: u64,
+    /// Milliseconds from navigation start to the first frame (page only).
+    pub first_frame_ms: Option<f64>,
+    /// Where the 3D view is on the screen (CSS px: x, y, w, h).
+    pub view3d: Option<[f32; 4]>,
+}
+
+impl Default for Lab {
+    fn default() -> Self {
+        Lab::new(Setup::default())
+    }
+}
+
+impl Lab {
+    /// A lab ready to fly `setup`.
+    pub fn new(setup: Setup) -> Lab {
+        let flight = Flight::new(&setup);
+        Lab {
+            setup,
+            flight,
+            running: true,
+            time_scale: 1.0,
+            notice: None,
+            fps: 0.0,
+            frame_ms: 0.0,
+            cpu_ms: 0.0,
+            frames: 0,
+            first_frame_ms: None,
+            view3d: None,
+        }
+    }
+
+    /// Show an error.
+    pub fn error(&mut self, text: impl Into<String>) {
+        self.notice = Some(Notice {
+            text: text.into(),
+            error: true,
+        });
+    }
+
+    /// Show an information.
+    pub fn info(&mut self, text: impl Into<String>) {
+        self.notice = Some(Notice {
+            text: text.into(),
+            error: false,
+        });
+    }
+
+    /// The current parameters file as JSON text.
+    pub fn params_json(&self) -> String {
+        self.setup.params.to_json_pretty()
+    }
+
+    /// Load a parameters file; on error the model is kept and the message is
+    /// the CLI's (`quadlab: ` aside).
+    pub fn set_params_json(&mut self, text: &str, source: &str) -> Result<(), String> {
+        let p = Params::from_json_str(text, source).map_err(|e| e.to_string())?;
+        self.set_params(p);
+        Ok(())
+    }
+
+    /// Replace the model and restart the flight.
+    pub fn set_params(&mut self, p: Params) {
+        self.setup.params = p;
+        self.restart();
+    }
+
+    /// Load a built-in preset.
+    pub fn load_preset(&mut self, name: &str) -> Result<(), String> {
+        let p = Params::preset(name).map_err(|e| e.to_string())?;
+        self.set_params(p);
+        Ok(())
+    }
+
+    /// Replace the whole setup (from a shared URL or storage).
+    pub fn apply_setup(&mut self, setup: Setup) {
+        self.setup = setup;
+        self.restart();
+    }
+
+    /// Change the rig.
+    pub fn set_rig(&mut self, rig: Rig) {
+        self.setup.rig = rig;
+        self.restart();
+    }
+
+    /// Change the scenario.
+    pub fn set_scenario(&mut self, name: &str) -> Result<(), String> {
+        if !SCENARIOS.contains(&name) {
+            return Err(format!("unknown scenario '{name}'"));
+        }
+        self.setup.scenario = name.to_string();
+        self.restart();
+        Ok(())
+    }
+
+    /// Start the flight again from the scenario's initial state.
+    pub fn restart(&mut self) {
+        self.flight = Flight::new(&self.setup);
+    }
+
+    /// The model changed in place (a slider): rebuild it, keep the state.
+    pub fn model_edited(&mut self) {
+        self.flight.set_model(&self.setup);
+    }
+
+    /// Advance by one frame of `frame_dt` real seconds.
+    pub fn frame(&mut self, frame_dt: f64) {
+        let dt = frame_dt.clamp(0.0, 0.25);
+        if dt > 0.0 {
+            let a = 0.05;
+            let fps = 1.0 / frame_dt.max(1e-3);
+            self.fps = if self.frames == 0 { fps } else { self.fps + a * (fps - self.fps) };
+            self.frame_ms = 1000.0 / self.fps;
+        }
+        self.frames += 1;
+        if self.running {
+            if let Err(e) = self.flight.advance(dt * self.time_scale) {
+                self.running = false;
+                self.error(e);
+            }
+        }
+    }
+
+    /// Fit bench CSV text as `quadlab fit --kind KIND --json` does.
+    pub fn fit_json(&mut self, _csv: &str, _kind: &str) -> Result<String, String> {
+        Err("fit: the bench fits are not in this build yet (quadlab-core has no identification API yet)".into())
+    }
+
+    /// `{"running", "t", "fps", ...}` for `window.quadlab.status()`.
+    pub fn status_json(&self) -> String {
+        json!({
+            "running": self.running,
+            "t": self.flight.t(),
+            "fps": (self.fps * 10.0).round() / 10.0,
+            "frame_ms": (self.frame_ms * 100.0).round() / 100.0,
+            "cpu_ms": (self.cpu_ms * 100.0).round() / 100.0,
+            "frames": self.frames,
+            "first_frame_ms": self.first_frame_ms,
+            "view3d": self.view3d,
+            "scenario": self.setup.scenario,
+            "rig": self.setup.rig.name(),
+            "collision": self.flight.collision().map(|c| json!({"t": c.t, "at": c.at})),
+            "notice": self.notice.as_ref().map(|n| json!({"text": n.text, "error": n.error})),
+        })
+        .to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_params_keep_the_model_and_give_the_cli_message() {
+        let mut lab = Lab::default();
+        let before = lab.params_json();
+        let e = lab.set_params_json(r#"{"mass": -1, "arm": 1, "k": 1, "b": 1, "inertia": [1,1,1]}"#, "params").unwrap_err();
+        assert_eq!(e, "params: key 'mass': must be finite and > 0, found -1");
+        assert_eq!(lab.params_json(), before);
+        let e = lab.set_params_json("{", "params").unwrap_err();
+        assert!(e.starts_with("params:1:"), "{e}");
+        assert_eq!(lab.params_json(), before);
+    }
+
+    #[test]
+    fn good_params_replace_the_model_and_read_back() {
+        let mut lab = Lab::default();
+        let text = Params::preset("testbench-1200").unwrap().to_json_pretty();
+        lab.set_params_json(&text, "params").unwrap();
+        assert_eq!(lab.params_json(), text);
+        assert_eq!(lab.setup.params.mass, 1.2);
+    }
+
+    #[test]
+    fn setup_round_trips_through_storage() {
+        let mut s = Setup::default();
+        s.rig = Rig::HingeX;
+        s.scenario = "manual".into();
+        let text = serde_json::to_string(&s).unwrap();
+        let back: Setup = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, s);
+        // A stored state that does not validate gives the defaults.
+        let back: Setup = serde_json::from_str(r#"{"params": {"mass": 0}}"#).unwrap();
+        assert_eq!(back, Setup::default());
+    }
+
+    #[test]
+    fn unknown_scenario_and_rig_are_errors() {
+        assert!(Setup::from_json_str(r#"{"scenario": "x"}"#, "s").unwrap_err().contains("unknown scenario 'x'"));
+        assert!(Setup::from_json_str(r#"{"rig": 3}"#, "s").unwrap_err().contains("key 'rig'"));
+        let mut lab = Lab::default();
+        assert!(lab.set_scenario("moon").is_err());
+        assert_eq!(lab.setup.scenario, "hover");
+    }
+
+    #[test]
+    fn frames_advance_time_when_running_only() {
+        let mut lab = Lab::default();
+        for _ in 0..60 {
+            lab.frame(1.0 / 60.0);
+        }
+        let t = lab.flight.t();
+        assert!((t - 1.0).abs() < 1e-6, "{t}");
+        lab.running = false;
+        lab.frame(1.0 / 60.0);
+        assert_eq!(lab.flight.t(), t);
+        let st: Value = serde_json::from_str(&lab.status_json()).unwrap();
+        assert_eq!(st["running"], false);
+        assert!(st["fps"].as_f64().unwrap() > 50.0);
+    }
+}

@@ -1,0 +1,26 @@
+//! The page (and the desktop window): an eframe app over quadlab-core.
+//!
+//! Plain-Rust parts, unit-tested natively: [`lab`] (the working state and its
+//! actions), [`flight`] (the run and its bounded records), [`share`] (the URL
+//! fragment), [`ring`] (bounded buffers), [`scene`] (3D geometry and
+//! cameras). The UI parts (compiled for wasm32 or with `--features desktop`):
+//! [`App`] here, the panels, [`view3d`] (wgpu paint callback), [`plots`] and,
+//! in the page only, [`hook`] (`window.quadlab`).
+
+pub mod flight;
+pub mod lab;
+pub mod ring;
+pub mod scene;
+pub mod share;
+
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+mod ui;
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+pub mod view3d;
+#[cfg(target_arch = "wasm32")]
+mod diag_job;
+#[cfg(target_arch = "wasm32")]
+pub mod hook;
+
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+pub use ui::App;

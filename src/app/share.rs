@@ -1,0 +1,222 @@
+//! The Share button's URL fragment: the model, the controller and the
+//! scenario, restored exactly when the URL is opened again.
+//!
+//! Forms read (the fragment without its `#`):
+//! - `s=<base64url of JSON>`: what Share writes. The JSON is
+//!   `{"v": 1, "params": {parameters file, CONTRACT §2}, "rig": "free",
+//!   "controller": {..}, "scenario": "hover"}`; f64 values round-trip exactly.
+//! - `preset=<name>`: a built-in preset, e.g. `#preset=testbench-1200`.
+//! - empty: nothing to restore.
+//!
+//! A broken or hostile fragment (too long, not base64, not JSON, parameters
+//! that do not validate, an unknown rig or scenario) is an error message; the
+//! caller shows it and keeps the defaults.
+
+use super::lab::Setup;
+
+/// Longest fragment accepted (a parameters file with every effect is < 2 kB).
+pub const MAX_FRAGMENT: usize = 16 * 1024;
+
+/// What a fragment asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Restore {
+    /// Nothing in the URL.
+    Nothing,
+    /// A setup to load.
+    Setup(Box<Setup>),
+}
+
+/// The fragment (without `#`) for a setup.
+pub fn encode(setup: &Setup) -> String {
+    format!("s={}", b64_encode(setup.to_json().to_string().as_bytes()))
+}
+
+/// A full URL: `base` (any fragment of it removed) with the setup's fragment.
+pub fn url(base: &str, setup: &Setup) -> String {
+    let base = base.split('#').next().unwrap_or(base);
+    format!("{base}#{}", encode(setup))
+}
+
+/// Read a fragment (with or without its leading `#`).
+pub fn decode(fragment: &str) -> Result<Restore, String> {
+    let f = fragment.strip_prefix('#').unwrap_or(fragment).trim();
+    if f.is_empty() {
+        return Ok(Restore::Nothing);
+    }
+    if f.len() > MAX_FRAGMENT {
+        return Err(format!(
+            "shared link: the fragment is {} bytes long (at most {MAX_FRAGMENT} are read)",
+            f.len()
+        ));
+    }
+    if let Some(data) = f.strip_prefix("s=") {
+        let bytes = b64_decode(data).map_err(|e| format!("shared link: {e}"))?;
+        let text = String::from_utf8(bytes).map_err(|_| "shared link: not UTF-8 text".to_string())?;
+        let setup = Setup::from_json_str(&text, "shared link")?;
+        return Ok(Restore::Setup(Box::new(setup)));
+    }
+    if let Some(name) = f.strip_prefix("preset=") {
+        let name = percent_decode(name);
+        let params = quadlab_core::Params::preset(&name).map_err(|e| format!("shared link: {e}"))?;
+        return Ok(Restore::Setup(Box::new(Setup {
+            params,
+            ..Setup::default()
+        })));
+    }
+    let shown: String = f.chars().take(40).collect();
+    Err(format!(
+        "shared link: '#{shown}' is not a quadlab link (expected #s=... or #preset=NAME)"
+    ))
+}
+
+/// Decode `%XX` escapes (invalid ones are kept as they are).
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' && i + 2 < b.len() {
+            let hex = std::str::from_utf8(&b[i + 1..i + 3]).ok();
+            if let Some(v) = hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+
+/// base64url without padding (RFC 4648 §5).
+pub fn b64_encode(data: &[u8]) -> String {
+    let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
+    for chunk in data.chunks(3) {
+        let n = match chunk.len() {
+            3 => (chunk[0] as u32) << 16 | (chunk[1] as u32) << 8 | chunk[2] as u32,
+            2 => (chunk[0] as u32) << 16 | (chunk[1] as u32) << 8,
+            _ => (chunk[0] as u32) << 16,
+        };
+        let chars = chunk.len() + 1;
+        for k in 0..chars {
+            out.push(B64[((n >> (18 - 6 * k)) & 63) as usize] as char);
+        }
+    }
+    out
+}
+
+/// Decode base64url (padding and the `+/` alphabet accepted too).
+pub fn b64_decode(s: &str) -> Result<Vec<u8>, String> {
+    let s = s.trim_end_matches('=');
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let mut acc: u32 = 0;
+    let mut bits = 0;
+    for (i, c) in s.bytes().enumerate() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'-' | b'+' => 62,
+            b'_' | b'/' => 63,
+            _ => {
+                return Err(format!(
+                    "not base64: character {} at position {}",
+                    if c.is_ascii_graphic() { format!("'{}'", c as char) } else { format!("0x{c:02x}") },
+                    i + 1
+                ))
+            }
+        };
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    if s.len() % 4 == 1 {
+        return Err("not base64: truncated".into());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadlab_core::Params;
+
+    #[test]
+    fn base64_round_trips() {
+        for n in 0..40 {
+            let data: Vec<u8> = (0..n).map(|i| (i * 37 + 11) as u8).collect();
+            assert_eq!(b64_decode(&b64_encode(&data)).unwrap(), data);
+        }
+        assert_eq!(b64_encode(b"foobar"), "Zm9vYmFy");
+        assert_eq!(b64_encode(b"fo"), "Zm8");
+        assert!(b64_decode("ab$d").unwrap_err().contains("'$'"));
+        assert!(b64_decode("abcde").is_err());
+    }
+
+    #[test]
+    fn a_shared_setup_restores_exactly() {
+        let mut s = Setup::default();
+        s.params = Params::preset("testbench-1200").unwrap();
+        s.params.mass = 1.0 / 3.0;
+        s.params.inertia[2] = 0.1 + 0.2;
+        s.params
+            .effects
+            .set_json("motor_lag", &serde_json::json!({"tau_m": 0.049}))
+            .unwrap();
+        s.rig = quadlab_core::Rig::Gimbal;
+        s.scenario = "step-z".into();
+        let u = url("http://127.0.0.1:8765/index.html#old", &s);
+        assert!(u.starts_with("http://127.0.0.1:8765/index.html#s="), "{u}");
+        let frag = u.split('#').nth(1).unwrap();
+        match decode(frag).unwrap() {
+            Restore::Setup(back) => assert_eq!(*back, s),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn presets_by_name() {
+        match decode("#preset=testbench-1200").unwrap() {
+            Restore::Setup(s) => assert_eq!(s.params, Params::preset("testbench-1200").unwrap()),
+            other => panic!("{other:?}"),
+        }
+        assert!(decode("preset=nope").unwrap_err().contains("no preset named 'nope'"));
+        assert_eq!(decode("").unwrap(), Restore::Nothing);
+        assert_eq!(decode("#").unwrap(), Restore::Nothing);
+    }
+
+    #[test]
+    fn hostile_fragments_are_messages_not_panics() {
+        let cases: Vec<String> = vec![
+            "s=".into(),
+            "s=!!!!".into(),
+            "s=AAAA".into(),
+            format!("s={}", b64_encode(b"[1,2,3]")),
+            format!("s={}", b64_encode(b"{\"params\": {\"mass\": -1}}")),
+            format!("s={}", b64_encode(b"{\"params\": 5}")),
+            format!("s={}", b64_encode(&[0xff, 0xfe, 0x00])),
+            format!("s={}", b64_encode(b"{\"v\": 99}")),
+            format!("s={}", b64_encode(b"{\"rig\": \"hinge-z\"}")),
+            format!("s={}", b64_encode(b"{\"scenario\": \"moon\"}")),
+            format!("s={}", b64_encode(&b"[".repeat(5000))),
+            "x".repeat(MAX_FRAGMENT + 1),
+            "<script>alert(1)</script>".into(),
+            "preset=%zz%".into(),
+            "preset=%".into(),
+            "preset=a%2".into(),
+        ];
+        for c in cases {
+            let r = decode(&c);
+            assert!(r.is_err(), "{c}: {r:?}");
+            let e = r.unwrap_err();
+            assert!(e.starts_with("shared link"), "{e}");
+        }
+    }
+}

@@ -1,0 +1,237 @@
+// End-to-end test of the built page (dist/) in headless Chromium.
+//
+//   node tests/e2e/e2e.mjs http://127.0.0.1:PORT/ [--screenshot docs/screenshot.png] [--measure out.json]
+//
+// Fails (exit 1) on any console error, page error, failed request, or request
+// for anything but the page's own files. scripts/e2e.sh builds, serves and
+// runs this.
+import { chromium } from 'playwright-core';
+import { writeFileSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+
+const args = process.argv.slice(2);
+const BASE = args.find((a) => a.startsWith('http')) || 'http://127.0.0.1:8765/';
+const opt = (name) => {
+  const i = args.indexOf(name);
+  return i >= 0 ? args[i + 1] : undefined;
+};
+const SHOT = opt('--screenshot');
+const MEASURE = opt('--measure');
+const ORIGIN = new URL(BASE).origin;
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const DATA = opt('--data') || join(process.cwd(), 'shared-data');
+
+const problems = [];
+const notes = [];
+let checks = 0;
+function check(cond, what) {
+  checks++;
+  if (!cond) {
+    problems.push(what);
+    console.log(`  FAIL ${what}`);
+  } else {
+    console.log(`  ok   ${what}`);
+  }
+}
+
+// Playwright gives the browser a fresh temporary profile (--user-data-dir).
+const browser = await chromium.launch({
+  executablePath: CHROMIUM,
+  headless: true,
+  args: [
+    '--no-sandbox',
+    '--enable-unsafe-swiftshader',
+    '--disable-background-networking',
+    '--disable-component-update',
+    '--disable-sync',
+    '--no-first-run',
+    '--disable-quic',
+  ],
+});
+
+/** A fresh context (empty storage), watched for errors and foreign requests. */
+async function newPage(label, context) {
+  const ctx = context || (await browser.newContext({ viewport: { width: 1280, height: 800 } }));
+  const page = await ctx.newPage();
+  page.on('console', (m) => {
+    if (m.type() === 'error') problems.push(`[${label}] console error: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => problems.push(`[${label}] page error: ${e.message}`));
+  page.on('request', (r) => {
+    const u = r.url();
+    if (u.startsWith('data:') || u.startsWith('blob:')) return;
+    if (!u.startsWith(ORIGIN + '/')) problems.push(`[${label}] request for a foreign resource: ${u}`);
+  });
+  page.on('requestfailed', (r) => problems.push(`[${label}] request failed: ${r.url()} ${r.failure()?.errorText}`));
+  page.on('response', (r) => {
+    if (r.status() >= 400) problems.push(`[${label}] HTTP ${r.status()} for ${r.url()}`);
+  });
+  return { ctx, page };
+}
+
+/** Wait until window.quadlab exists and `frames` frames were drawn. */
+async function ready(page, frames = 5) {
+  await page.waitForFunction(
+    (n) => window.quadlab && JSON.parse(window.quadlab.status()).frames >= n,
+    frames,
+    { timeout: 60000, polling: 100 },
+  );
+}
+
+const status = (page) => page.evaluate(() => JSON.parse(window.quadlab.status()));
+const params = (page) => page.evaluate(() => JSON.parse(window.quadlab.params()));
+
+/** Pixel statistics of a PNG over a rectangle (CSS px), decoded in a blank page. */
+async function pixelStats(png, rect) {
+  const { page } = await newPage('pixels');
+  const b64 = png.toString('base64');
+  const out = await page.evaluate(
+    async ({ b64, rect }) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const bmp = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
+      const c = new OffscreenCanvas(bmp.width, bmp.height);
+      const g = c.getContext('2d');
+      g.drawImage(bmp, 0, 0);
+      const [x, y, w, h] = rect.map(Math.round);
+      const d = g.getImageData(x, y, w, h).data;
+      const n = w * h;
+      let sum = [0, 0, 0], sum2 = [0, 0, 0];
+      const colors = new Set();
+      const bg = [28, 32, 40];
+      let notBg = 0, warm = 0;
+      for (let i = 0; i < d.length; i += 4) {
+        for (let k = 0; k < 3; k++) {
+          sum[k] += d[i + k];
+          sum2[k] += d[i + k] * d[i + k];
+        }
+        colors.add((d[i] >> 3) << 10 | (d[i + 1] >> 3) << 5 | (d[i + 2] >> 3));
+        if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 30) notBg++;
+        if (d[i] > 150 && d[i] > d[i + 2] + 60) warm++;
+      }
+      const std = sum.map((s, k) => Math.sqrt(sum2[k] / n - (s / n) ** 2));
+      return { n, std, colors: colors.size, notBgFrac: notBg / n, warm };
+    },
+    { b64, rect },
+  );
+  await page.context().close();
+  return out;
+}
+
+try {
+  // 1. The page loads, the UI and the 3D view render.
+  console.log('page renders');
+  const t0 = Date.now();
+  const { ctx: ctx1, page } = await newPage('main');
+  await page.goto(BASE, { waitUntil: 'load' });
+  await ready(page, 10);
+  const firstFrame = await page.evaluate(() => JSON.parse(window.quadlab.status()).first_frame_ms);
+  notes.push(`time to first frame: ${firstFrame} ms after navigation start (wall ${Date.now() - t0} ms incl. launch)`);
+  const st = await status(page);
+  check(st.running === true && st.t > 0, `the flight runs (t = ${st.t})`);
+  check(Array.isArray(st.view3d) && st.view3d[2] > 200 && st.view3d[3] > 150, `the 3D view has a size (${st.view3d})`);
+  await page.waitForTimeout(500);
+  const shot = await page.screenshot();
+  if (SHOT) writeFileSync(SHOT, shot);
+  const v = await pixelStats(shot, st.view3d);
+  check(v.notBgFrac > 0.3 && v.colors > 30, `3D view drew the scene (${(v.notBgFrac * 100).toFixed(0)} % not background, ${v.colors} colours)`);
+  check(v.warm > 20, `3D view shows the vehicle's warm colours (${v.warm} px)`);
+  const ui = await pixelStats(shot, [0, 0, 1280, 40]);
+  check(ui.std.some((s) => s > 10) && ui.colors > 5, `the top bar drew widgets (${ui.colors} colours)`);
+
+  // 2. set_params: bad JSON throws the CLI's message and keeps the model.
+  console.log('set_params');
+  const before = await page.evaluate(() => window.quadlab.params());
+  const bad = await page.evaluate(() => {
+    try {
+      window.quadlab.set_params('{"mass": -1, "arm": 0.2, "k": 3e-6, "b": 1e-7, "inertia": [0.01, 0.01, 0.02]}');
+      return null;
+    } catch (e) {
+      return { isError: e instanceof Error, message: e.message };
+    }
+  });
+  check(bad && bad.isError && bad.message === "params: key 'mass': must be finite and > 0, found -1",
+    `bad parameters throw the CLI's message (${bad && bad.message})`);
+  const syntax = await page.evaluate(() => {
+    try { window.quadlab.set_params('{"mass": '); return null; } catch (e) { return e.message; }
+  });
+  check(syntax && /^params:1:\d+: invalid JSON/.test(syntax), `invalid JSON throws with line and column (${syntax})`);
+  check((await page.evaluate(() => window.quadlab.params())) === before, 'the model is kept after a bad load');
+  const mod = JSON.parse(before);
+  mod.mass = 0.5123456789012345;
+  mod.inertia = [0.1 + 0.2, 0.004856, 0.008801];
+  await page.evaluate((t) => window.quadlab.set_params(t), JSON.stringify(mod));
+  const back = await params(page);
+  check(back.mass === mod.mass && back.inertia[0] === mod.inertia[0], 'good parameters load and read back exactly');
+
+  // 3. Share: the URL reopens the same model, controller and scenario.
+  console.log('share');
+  const url = await page.evaluate(() => window.quadlab.share());
+  check(url.startsWith(BASE.split('#')[0]) && url.includes('#s='), `share() gives a URL (${url.slice(0, 60)}…)`);
+  {
+    const { ctx, page: p2 } = await newPage('shared');
+    await p2.goto(url, { waitUntil: 'load' });
+    await ready(p2);
+    const p = await params(p2);
+    check(JSON.stringify(p) === JSON.stringify(back), 'the shared URL restores the parameters exactly');
+    await ctx.close();
+  }
+
+  // 4. A preset URL.
+  console.log('preset URL');
+  {
+    const { ctx, page: p3 } = await newPage('preset');
+    await p3.goto(BASE + '#preset=testbench-1200', { waitUntil: 'load' });
+    await ready(p3);
+    const p = await params(p3);
+    check(p.name === 'testbench-1200' && p.mass === 1.2 && p.inertia[2] === 0.031 && p.pwm && p.pwm.kHa === 0.0099,
+      `#preset=testbench-1200 loads it (mass ${p.mass})`);
+    await ctx.close();
+  }
+
+  // 5. A broken or hostile URL: a message, the defaults, no crash.
+  console.log('hostile URL');
+  {
+    const { ctx, page: p4 } = await newPage('hostile');
+    await p4.goto(BASE + '#s=%3Cscript%3Ealert(1)%3C/script%3E', { waitUntil: 'load' });
+    await ready(p4);
+    const s = await status(p4);
+    const p = await params(p4);
+    check(s.notice && s.notice.error && /shared link/.test(s.notice.text), `a message is shown (${s.notice && s.notice.text})`);
+    check(p.name === 'luukkonen-450', 'the defaults are loaded');
+    await ctx.close();
+  }
+
+  // 6. The working state survives a reload (eframe storage).
+  console.log('reload');
+  {
+    const p = await params(page);
+    await page.waitForTimeout(1500);
+    await page.reload({ waitUntil: 'load' });
+    await ready(page);
+    const q = await params(page);
+    check(JSON.stringify(p) === JSON.stringify(q), `the model survives a reload (mass ${q.mass})`);
+  }
+
+  // 7. Frame time while flying.
+  console.log('measurements');
+  {
+    await page.waitForTimeout(3000);
+    const s = await status(page);
+    notes.push(`while flying: ${s.fps} fps, frame interval ${s.frame_ms} ms, app CPU per frame ${s.cpu_ms} ms`);
+    check(s.running && s.fps >= 1, `the flight keeps running (${s.fps} fps)`);
+    if (MEASURE) writeFileSync(MEASURE, JSON.stringify({ first_frame_ms: firstFrame, fps: s.fps, frame_ms: s.frame_ms, cpu_ms: s.cpu_ms }, null, 2));
+  }
+  await ctx1.close();
+} catch (e) {
+  problems.push(`test aborted: ${e.stack || e}`);
+} finally {
+  await browser.close();
+}
+
+for (const n of notes) console.log(`note: ${n}`);
+if (problems.length) {
+  console.log(`\nFAILED: ${problems.length} problem(s) in ${checks} checks:`);
+  for (const p of problems) console.log(`  - ${p}`);
+  process.exit(1);
+}
+console.log(`\nPASSED: ${checks} checks`);
