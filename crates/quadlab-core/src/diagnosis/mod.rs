@@ -1,1 +1,781 @@
-//! Diagnosis of measured logs (issue 4).
+//! Diagnosis: what a model gets wrong in a measured log, the cause named
+//! among the effects of CONTRACT §4 (or `none`), the model extended with the
+//! fitted effect, and the gain measured on held-out data (`quadlab diagnose`).
+//!
+//! The method, stage by stage ([`Job`] runs one stage per call, so the page
+//! can show progress without freezing):
+//! 1. Estimate the state at every sample (smoothing, derived velocities and
+//!    rates, rotor speeds through any lag) and the noise of each channel.
+//! 2. Baseline: short-horizon prediction error of the user's model on the
+//!    training and the held-out windows (see [`engine`]).
+//! 3. Every candidate effect is fitted by equation error (fast, linear for
+//!    most effects), from several starts for the non-linear ones, and scored
+//!    on held-out windows.
+//! 4. The best few are refined by prediction error on the training windows
+//!    (Levenberg–Marquardt), and scored again.
+//! 5. A candidate names the cause only if it beats the noise: its improvement
+//!    over the baseline, window by window on held-out data, has a paired
+//!    t-statistic above `significance` and a gain above `min_gain`. Then the
+//!    remaining candidates are tried on top of the extended model, for logs
+//!    with more than one effect.
+
+pub mod candidates;
+pub mod engine;
+pub mod estimate;
+pub mod lm;
+pub mod log;
+pub mod synth;
+
+use crate::error::Result;
+use crate::io::json::num;
+use crate::model::Params;
+use candidates::Candidate;
+use engine::{Engine, Errors, Part};
+use log::{Log, CHANNELS, UNITS};
+use serde_json::{json, Map, Value};
+
+/// Settings of a diagnosis.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Prediction horizon (s); default 0.5 s.
+    pub horizon: Option<f64>,
+    /// Fraction of windows held out from fitting.
+    pub held_out: f64,
+    /// Score (held-out likelihood ratio) a candidate must exceed.
+    pub significance: f64,
+    /// Paired t-statistic of the per-window log error ratios a candidate must
+    /// exceed: most held-out windows must improve, not one.
+    pub consistency: f64,
+    /// Held-out gain a candidate must exceed.
+    pub min_gain: f64,
+    /// Most effects in the extended model.
+    pub max_effects: usize,
+    /// How many candidates are refined by prediction error.
+    pub refine: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            horizon: None,
+            held_out: 0.3,
+            significance: 10.0,
+            consistency: 2.0,
+            min_gain: 0.02,
+            max_effects: 3,
+            refine: 3,
+        }
+    }
+}
+
+/// One candidate's result.
+#[derive(Clone, Debug)]
+pub struct CandidateResult {
+    pub name: String,
+    pub label: String,
+    pub params: Map<String, Value>,
+    /// 1 − held-out error with / without it (on top of what was chosen before).
+    pub gain: f64,
+    /// Held-out likelihood-ratio score: n_windows·ln(E_before²/E_after²).
+    pub score: f64,
+    /// Paired t-statistic of the per-window log error ratios.
+    pub consistency: f64,
+    pub heldout_error: f64,
+    /// Correlation of the baseline's equation-error residual with this
+    /// effect's signature, and in which channel.
+    pub evidence: Option<(String, f64)>,
+    theta: Vec<f64>,
+    cand: Candidate,
+}
+
+/// A channel's error before and after.
+#[derive(Clone, Debug)]
+pub struct ChannelError {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub baseline_rmse: f64,
+    pub extended_rmse: f64,
+}
+
+/// Where the baseline is worst.
+#[derive(Clone, Debug)]
+pub struct WorstWindow {
+    pub t0: f64,
+    pub t1: f64,
+    pub error: f64,
+    pub channel: &'static str,
+}
+
+/// The diagnosis.
+#[derive(Clone, Debug)]
+pub struct Report {
+    pub verdict: String,
+    pub gain: f64,
+    pub baseline_error: f64,
+    pub extended_error: f64,
+    pub effects: Vec<CandidateResult>,
+    pub extended_effects: Vec<String>,
+    pub explanation: String,
+    pub metric: String,
+    pub channels: Vec<ChannelError>,
+    pub worst: Vec<WorstWindow>,
+    /// Decimated residual series: times, then per channel (name, baseline,
+    /// extended) in the channel's unit.
+    pub residual_t: Vec<f64>,
+    pub residuals: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
+    pub skipped: Vec<(String, String)>,
+    pub extended_params: Params,
+    pub rig: String,
+    pub samples: usize,
+    pub windows: usize,
+}
+
+fn significant(o: &Options, r: &CandidateResult) -> bool {
+    r.score > o.significance && r.gain > o.min_gain && r.consistency > o.consistency
+}
+
+/// The paired t-statistic of per-window improvements, on the log of the
+/// error ratio (window errors spread over orders of magnitude; their logs
+/// are near normal).
+fn paired_t(base: &[f64], cand: &[f64]) -> f64 {
+    let n = base.len().min(cand.len());
+    if n < 2 {
+        return 0.0;
+    }
+    let d: Vec<f64> = (0..n)
+        .map(|i| (base[i].max(1e-300) / cand[i].max(1e-300)).ln())
+        .collect();
+    let mean = d.iter().sum::<f64>() / n as f64;
+    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    if var <= 0.0 {
+        return if mean > 0.0 { f64::INFINITY } else { 0.0 };
+    }
+    mean / (var / n as f64).sqrt()
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    if n < 3 {
+        return 0.0;
+    }
+    let ma = a.iter().take(n).sum::<f64>() / n as f64;
+    let mb = b.iter().take(n).sum::<f64>() / n as f64;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let (x, y) = (a[i] - ma, b[i] - mb);
+        sab += x * y;
+        saa += x * x;
+        sbb += y * y;
+    }
+    if saa <= 0.0 || sbb <= 0.0 {
+        0.0
+    } else {
+        sab / (saa * sbb).sqrt()
+    }
+}
+
+const EQ_LABELS: [&str; 6] = [
+    "x acceleration",
+    "y acceleration",
+    "z acceleration",
+    "roll acceleration",
+    "pitch acceleration",
+    "yaw acceleration",
+];
+
+/// Stages of a diagnosis, for progress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    Baseline,
+    Candidates,
+    Refine,
+    Next,
+    Report,
+    Done,
+}
+
+/// A diagnosis in progress: call [`Job::step`] until it returns `true`.
+pub struct Job<'a> {
+    opts: Options,
+    eng: Engine<'a>,
+    base: Params,
+    cands: Vec<Candidate>,
+    skipped: Vec<(String, String)>,
+    stage: Stage,
+    /// The model so far (baseline plus chosen effects).
+    current: Params,
+    current_train: Errors,
+    current_held: Errors,
+    baseline_held: Errors,
+    baseline_train: Errors,
+    chosen: Vec<CandidateResult>,
+    round: Vec<CandidateResult>,
+    first_round: Vec<CandidateResult>,
+    next_cand: usize,
+    report: Option<Report>,
+    eq_base: Vec<f64>,
+}
+
+impl<'a> Job<'a> {
+    /// Prepare a diagnosis of `log` against `base`.
+    pub fn new(log: &'a Log, base: &Params, opts: Options) -> Result<Job<'a>> {
+        let eng = Engine::new(log, base, opts.horizon, opts.held_out);
+        if eng.windows.len() < 4 || !eng.held.iter().any(|&h| h) {
+            return Err(crate::Error::in_file(
+                &log.source,
+                format!(
+                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least 4 needed",
+                    log.len(),
+                    log.t[log.len() - 1] - log.t[0],
+                    eng.windows.len()
+                ),
+            ));
+        }
+        if eng.channels.is_empty() {
+            return Err(crate::Error::in_file(&log.source, "no measured channel that the rig moves"));
+        }
+        let (cands, skipped) = candidates::candidates(log, &eng.series, base);
+        let eq_base = eng.eq_residuals(base);
+        Ok(Job {
+            opts,
+            eq_base,
+            eng,
+            base: base.clone(),
+            cands,
+            skipped,
+            stage: Stage::Baseline,
+            current: base.clone(),
+            current_train: Errors::default(),
+            current_held: Errors::default(),
+            baseline_held: Errors::default(),
+            baseline_train: Errors::default(),
+            chosen: Vec::new(),
+            round: Vec::new(),
+            first_round: Vec::new(),
+            next_cand: 0,
+            report: None,
+        })
+    }
+
+    /// Fraction done, 0..1, and what is being done.
+    pub fn progress(&self) -> (f64, String) {
+        let n = self.cands.len().max(1) as f64;
+        let round = self.chosen.len() as f64;
+        let f = match self.stage {
+            Stage::Baseline => 0.0,
+            Stage::Candidates => 0.05 + 0.6 * (self.next_cand as f64 / n) / (1.0 + round),
+            Stage::Refine => 0.7,
+            Stage::Next => 0.8,
+            Stage::Report => 0.95,
+            Stage::Done => 1.0,
+        };
+        let what = match self.stage {
+            Stage::Baseline => "baseline".to_string(),
+            Stage::Candidates => format!(
+                "candidate {} of {}: {}",
+                (self.next_cand + 1).min(self.cands.len()),
+                self.cands.len(),
+                self.cands.get(self.next_cand).map_or(String::new(), |c| c.label())
+            ),
+            Stage::Refine => "refining the best candidates".to_string(),
+            Stage::Next => "looking for a further effect".to_string(),
+            Stage::Report => "report".to_string(),
+            Stage::Done => "done".to_string(),
+        };
+        (f.min(1.0), what)
+    }
+
+    /// Fit one candidate on top of the current model by equation error and
+    /// score it on held-out windows.
+    fn try_candidate(&self, cand: &Candidate) -> Option<CandidateResult> {
+        let eng = &self.eng;
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for start in &cand.starts {
+            let f = |th: &[f64]| eng.eq_residuals(&cand.apply(&self.current, th));
+            let r = lm::minimize(f, start, &cand.scale, &cand.lower, &cand.upper, 25);
+            if r.sensitivity.iter().all(|&s| s == 0.0) {
+                continue;
+            }
+            if best.as_ref().is_none_or(|(c, _)| r.cost < *c) {
+                best = Some((r.cost, r.theta));
+            }
+        }
+        let (_, theta) = best?;
+        Some(self.score(cand, theta))
+    }
+
+    fn score(&self, cand: &Candidate, theta: Vec<f64>) -> CandidateResult {
+        let p = cand.apply(&self.current, &theta);
+        let held = self.eng.errors(&p, Part::HeldOut);
+        let e0 = self.current_held.total();
+        let e1 = held.total();
+        let gain = if e0 > 0.0 { 1.0 - e1 / e0 } else { 0.0 };
+        let consistency = paired_t(&self.current_held.per_window, &held.per_window);
+        let nw = held.per_window.len() as f64;
+        let score = if e0 > 0.0 && e1 > 0.0 { nw * (e0 * e0 / (e1 * e1)).ln() } else { 0.0 };
+        CandidateResult {
+            name: cand.name.to_string(),
+            label: cand.label(),
+            params: cand.params_json(&theta),
+            gain,
+            score,
+            consistency,
+            heldout_error: e1,
+            evidence: None,
+            theta,
+            cand: cand.clone(),
+        }
+    }
+
+    /// Refine by prediction error on the training windows.
+    fn refine(&self, r: &CandidateResult) -> CandidateResult {
+        let eng = &self.eng;
+        let cand = &r.cand;
+        let f = |th: &[f64]| eng.window_residuals(&cand.apply(&self.current, th), Part::Train);
+        let res = lm::minimize(f, &r.theta, &cand.scale, &cand.lower, &cand.upper, 10);
+        let mut out = self.score(cand, res.theta);
+        // Keep the better of the two on the training windows' cost.
+        let train_before = eng.errors(&cand.apply(&self.current, &r.theta), Part::Train).total();
+        let train_after = eng.errors(&cand.apply(&self.current, &out.theta), Part::Train).total();
+        if train_after > train_before {
+            out = self.score(cand, r.theta.clone());
+        }
+        out
+    }
+
+    fn significant(&self, r: &CandidateResult) -> bool {
+        significant(&self.opts, r)
+    }
+
+    fn evidence(&self, r: &CandidateResult) -> Option<(String, f64)> {
+        let eng = &self.eng;
+        let ext = r.cand.apply(&self.base, &r.theta);
+        let e_ext = eng.eq_residuals(&ext);
+        let m = eng.eq_channels.len();
+        if m == 0 || e_ext.len() != self.eq_base.len() {
+            return None;
+        }
+        // The signature: how much the effect changes the predicted
+        // acceleration, = residual(base) − residual(ext).
+        let mut best: Option<(usize, f64, f64)> = None;
+        for k in 0..m {
+            let base: Vec<f64> = self.eq_base.iter().skip(k).step_by(m).copied().collect();
+            let sig: Vec<f64> = self
+                .eq_base
+                .iter()
+                .zip(&e_ext)
+                .skip(k)
+                .step_by(m)
+                .map(|(a, b)| a - b)
+                .collect();
+            let energy: f64 = sig.iter().map(|x| x * x).sum();
+            let c = pearson(&base, &sig);
+            if best.is_none_or(|(_, e, _)| energy > e) {
+                best = Some((eng.eq_channels[k], energy, c));
+            }
+        }
+        best.filter(|(_, e, _)| *e > 0.0)
+            .map(|(c, _, corr)| (EQ_LABELS[c].to_string(), corr))
+    }
+
+    /// Run one stage; true when the report is ready.
+    pub fn step(&mut self) -> bool {
+        match self.stage {
+            Stage::Baseline => {
+                self.baseline_held = self.eng.errors(&self.base, Part::HeldOut);
+                self.baseline_train = self.eng.errors(&self.base, Part::Train);
+                self.current_held = self.baseline_held.clone();
+                self.current_train = self.baseline_train.clone();
+                self.stage = Stage::Candidates;
+                self.next_cand = 0;
+            }
+            Stage::Candidates => {
+                if let Some(c) = self.cands.get(self.next_cand).cloned() {
+                    if let Some(r) = self.try_candidate(&c) {
+                        self.round.push(r);
+                    }
+                    self.next_cand += 1;
+                } else {
+                    self.stage = Stage::Refine;
+                }
+            }
+            Stage::Refine => {
+                self.round.sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
+                // One motor_imbalance entry: the best rotor.
+                let mut seen_imb = false;
+                self.round.retain(|r| {
+                    if r.name == "motor_imbalance" {
+                        if seen_imb {
+                            return false;
+                        }
+                        seen_imb = true;
+                    }
+                    true
+                });
+                let k = self.opts.refine.min(self.round.len());
+                for i in 0..k {
+                    let r = self.refine(&self.round[i]);
+                    self.round[i] = r;
+                }
+                let opts = self.opts.clone();
+                let sig = |r: &CandidateResult| significant(&opts, r);
+                self.round.sort_by(|a, b| {
+                    sig(b).cmp(&sig(a)).then(a.heldout_error.total_cmp(&b.heldout_error))
+                });
+                self.stage = Stage::Next;
+            }
+            Stage::Next => {
+                let round = std::mem::take(&mut self.round);
+                if self.chosen.is_empty() {
+                    self.first_round = round.clone();
+                }
+                let best = round.first().filter(|r| self.significant(r)).cloned();
+                match best {
+                    Some(b) if self.chosen.len() < self.opts.max_effects => {
+                        self.current = b.cand.apply(&self.current, &b.theta);
+                        self.current_held = self.eng.errors(&self.current, Part::HeldOut);
+                        self.current_train = self.eng.errors(&self.current, Part::Train);
+                        self.cands.retain(|c| c.name != b.name);
+                        self.chosen.push(b);
+                        if self.chosen.len() < self.opts.max_effects && !self.cands.is_empty() {
+                            self.stage = Stage::Candidates;
+                            self.next_cand = 0;
+                        } else {
+                            self.stage = Stage::Report;
+                        }
+                    }
+                    _ => self.stage = Stage::Report,
+                }
+            }
+            Stage::Report => {
+                self.report = Some(self.build_report());
+                self.stage = Stage::Done;
+            }
+            Stage::Done => {}
+        }
+        self.stage == Stage::Done
+    }
+
+    /// The report, once [`Job::step`] returned true.
+    pub fn report(&self) -> Option<&Report> {
+        self.report.as_ref()
+    }
+
+    /// Run all stages.
+    pub fn run(mut self) -> Report {
+        while !self.step() {}
+        self.report.take().unwrap_or_else(|| self.build_report())
+    }
+
+    fn build_report(&self) -> Report {
+        let eng = &self.eng;
+        let base_e = self.baseline_held.total();
+        let ext_held = &self.current_held;
+        let ext_e = if self.chosen.is_empty() { base_e } else { ext_held.total() };
+        let gain = if self.chosen.is_empty() || base_e <= 0.0 {
+            0.0
+        } else {
+            1.0 - ext_e / base_e
+        };
+        // Candidates, best first: the chosen ones (with gains on top of the
+        // ones before), then the rest of the first round.
+        let mut effects: Vec<CandidateResult> = Vec::new();
+        for c in &self.chosen {
+            let mut c = c.clone();
+            c.evidence = self.evidence(&c);
+            effects.push(c);
+        }
+        for r in &self.first_round {
+            if !effects.iter().any(|e| e.name == r.name) {
+                effects.push(r.clone());
+            }
+        }
+        let verdict = self.chosen.first().map_or("none".to_string(), |c| c.name.clone());
+        let channels: Vec<ChannelError> = eng
+            .channels
+            .iter()
+            .map(|&c| ChannelError {
+                name: CHANNELS[c],
+                unit: UNITS[c],
+                baseline_rmse: self.baseline_held.rmse(c),
+                extended_rmse: ext_held.rmse(c),
+            })
+            .collect();
+        // Worst held-out windows of the baseline.
+        let held_idx: Vec<usize> = (0..eng.windows.len()).filter(|&w| eng.is_held(w)).collect();
+        let mut order: Vec<usize> = (0..held_idx.len()).collect();
+        order.sort_by(|&a, &b| self.baseline_held.per_window[b].total_cmp(&self.baseline_held.per_window[a]));
+        let worst_channel = eng
+            .channels
+            .iter()
+            .copied()
+            .max_by(|&a, &b| self.baseline_held.nsse[a].total_cmp(&self.baseline_held.nsse[b]))
+            .unwrap_or(0);
+        let npts: usize = self.baseline_held.n.iter().sum::<usize>().max(1);
+        let worst: Vec<WorstWindow> = order
+            .iter()
+            .take(3)
+            .map(|&i| {
+                let (a, b) = eng.windows[held_idx[i]];
+                let per_sample = (b - a).max(1) * eng.channels.len().max(1);
+                WorstWindow {
+                    t0: eng.log.t[a],
+                    t1: eng.log.t[b],
+                    error: (self.baseline_held.per_window[i] / per_sample as f64).sqrt(),
+                    channel: CHANNELS[worst_channel],
+                }
+            })
+            .collect();
+        let _ = npts;
+        let (residual_t, residuals) = self.residual_plot();
+        let explanation = self.explain(&effects, base_e, ext_e);
+        let mut extended = self.current.clone();
+        if let Some(n) = &extended.name {
+            if !self.chosen.is_empty() {
+                extended.name = Some(format!("{n}+{}", self.chosen.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("+")));
+            }
+        }
+        Report {
+            verdict,
+            gain,
+            baseline_error: base_e,
+            extended_error: ext_e,
+            effects,
+            extended_effects: self.chosen.iter().map(|c| c.name.clone()).collect(),
+            explanation,
+            metric: format!(
+                "noise-normalised RMS error of {:.2} s-horizon predictions re-initialised from the measured state, on {} held-out windows ({:.0} % of the log)",
+                eng.horizon,
+                held_idx.len(),
+                100.0 * held_idx.len() as f64 / eng.windows.len().max(1) as f64
+            ),
+            channels,
+            worst,
+            residual_t,
+            residuals,
+            skipped: self.skipped.clone(),
+            extended_params: extended,
+            rig: eng.log.rig.name().to_string(),
+            samples: eng.log.len(),
+            windows: eng.windows.len(),
+        }
+    }
+
+    fn residual_plot(&self) -> (Vec<f64>, Vec<(&'static str, Vec<f64>, Vec<f64>)>) {
+        let eng = &self.eng;
+        let b = eng.residual_series(&self.base);
+        let e = eng.residual_series(&self.current);
+        let step = b.len().div_ceil(600).max(1);
+        let t: Vec<f64> = b.iter().step_by(step).map(|(t, _)| *t).collect();
+        let mut out = Vec::new();
+        for (k, &c) in eng.channels.iter().enumerate() {
+            let bb: Vec<f64> = b.iter().step_by(step).map(|(_, r)| r[k]).collect();
+            let ee: Vec<f64> = e.iter().step_by(step).map(|(_, r)| r[k]).collect();
+            out.push((CHANNELS[c], bb, ee));
+        }
+        (t, out)
+    }
+
+    fn explain(&self, effects: &[CandidateResult], base_e: f64, ext_e: f64) -> String {
+        let eng = &self.eng;
+        let worst = eng
+            .channels
+            .iter()
+            .copied()
+            .max_by(|&a, &b| self.baseline_held.nsse[a].total_cmp(&self.baseline_held.nsse[b]));
+        let where_ = worst.map_or(String::new(), |c| {
+            format!(
+                "The baseline's prediction error is largest in {} ({:.3e} {} RMS over {:.2} s horizons). ",
+                CHANNELS[c],
+                self.baseline_held.rmse(c),
+                UNITS[c],
+                eng.horizon
+            )
+        });
+        let Some(first) = self.chosen.first() else {
+            let best = effects.first();
+            return format!(
+                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, consistency {:.1}; a cause needs a score above {}, a consistency above {} and a gain above {:.0} %), so the model explains the log to within its noise.",
+                best.map_or("-".to_string(), |b| b.label.clone()),
+                100.0 * best.map_or(0.0, |b| b.gain),
+                best.map_or(0.0, |b| b.score),
+                best.map_or(0.0, |b| b.consistency),
+                self.opts.significance,
+                self.opts.consistency,
+                100.0 * self.opts.min_gain
+            );
+        };
+        let mut s = where_;
+        let ev = self.evidence(first);
+        s.push_str(&cause_sentence(first, ev.as_ref()));
+        s.push_str(&format!(
+            " Adding it removes {:.0} % of the held-out error ({:.3} → {:.3}).",
+            100.0 * (1.0 - ext_e / base_e.max(1e-300)),
+            base_e,
+            ext_e
+        ));
+        if self.chosen.len() > 1 {
+            let more: Vec<String> = self.chosen[1..]
+                .iter()
+                .map(|c| format!("{} (a further {:.0} %)", c.label, 100.0 * c.gain))
+                .collect();
+            s.push_str(&format!(" The log also shows {}.", more.join(" and ")));
+        }
+        s
+    }
+}
+
+fn fmt_params(p: &Map<String, Value>) -> String {
+    p.iter()
+        .map(|(k, v)| {
+            let v = match v {
+                Value::Array(a) => format!(
+                    "[{}]",
+                    a.iter()
+                        .map(|x| x.as_f64().map_or(x.to_string(), |f| format!("{f:.3e}")))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                Value::Number(n) => n.as_f64().map_or(n.to_string(), |f| {
+                    if f.fract() == 0.0 && f.abs() < 10.0 {
+                        format!("{f}")
+                    } else {
+                        format!("{f:.4}")
+                    }
+                }),
+                other => other.to_string(),
+            };
+            format!("{k} = {v}")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) -> String {
+    let what = match c.name.as_str() {
+        "linear_drag" => "The vehicle is slowed by a force proportional to its velocity (linear drag)",
+        "quadratic_drag" => "The vehicle is slowed by a force growing with the square of its body-frame speed (quadratic drag)",
+        "rotational_drag" => "The body rates die away faster than the model lets them (rotational drag)",
+        "gyroscopic" => "Roll and pitch are coupled through the spinning rotors (gyroscopic moment of the rotors)",
+        "motor_lag" => "The rotor speeds lag their commands (first-order motor dynamics)",
+        "ground_effect" => "The rotors lift more near the ground (ground effect)",
+        "battery_sag" => "The thrust falls over the run as the battery drains (battery sag)",
+        "wind" => "A constant force pushes the vehicle (wind)",
+        "motor_imbalance" => "One rotor gives a different thrust from the others (motor imbalance)",
+        "pendulum_offset" => "The bench's pivot is not at the centre of mass, so gravity swings the vehicle like a pendulum (pendulum offset)",
+        "bearing_friction" => "The bench's bearings brake the rotation in proportion to its rate (bearing friction)",
+        _ => "An effect",
+    };
+    let gave = match ev {
+        Some((channel, corr)) => format!(
+            "; what gave it away: the baseline's {channel} residual follows this effect's signature (correlation {corr:.2})"
+        ),
+        None => String::new(),
+    };
+    format!("{what}: fitted {}{gave}.", fmt_params(&c.params))
+}
+
+impl Report {
+    /// The JSON of `quadlab diagnose --json` (CONTRACT §5), with extra keys.
+    pub fn to_json(&self) -> Value {
+        let effects: Vec<Value> = self
+            .effects
+            .iter()
+            .map(|e| {
+                let mut m = Map::new();
+                m.insert("name".into(), Value::String(e.name.clone()));
+                m.insert("params".into(), Value::Object(e.params.clone()));
+                m.insert("gain".into(), num(e.gain));
+                m.insert("score".into(), num(if e.score.is_finite() { e.score } else { 1e9 }));
+                m.insert("consistency".into(), num(if e.consistency.is_finite() { e.consistency } else { 1e9 }));
+                m.insert("heldout_error".into(), num(e.heldout_error));
+                if let Some((ch, corr)) = &e.evidence {
+                    m.insert("evidence".into(), json!({"channel": ch, "correlation": num(*corr)}));
+                }
+                Value::Object(m)
+            })
+            .collect();
+        let channels: Vec<Value> = self
+            .channels
+            .iter()
+            .map(|c| {
+                json!({"name": c.name, "unit": c.unit, "baseline_rmse": num(c.baseline_rmse), "extended_rmse": num(c.extended_rmse)})
+            })
+            .collect();
+        let worst: Vec<Value> = self
+            .worst
+            .iter()
+            .map(|w| json!({"t0": num(w.t0), "t1": num(w.t1), "error": num(w.error), "channel": w.channel}))
+            .collect();
+        let skipped: Vec<Value> = self
+            .skipped
+            .iter()
+            .map(|(n, why)| json!({"name": n, "why": why}))
+            .collect();
+        json!({
+            "verdict": self.verdict,
+            "gain": num(self.gain),
+            "baseline_error": num(self.baseline_error),
+            "extended_error": num(self.extended_error),
+            "effects": effects,
+            "extended_effects": self.extended_effects,
+            "explanation": self.explanation,
+            "metric": self.metric,
+            "rig": self.rig,
+            "samples": self.samples,
+            "windows": self.windows,
+            "channels": channels,
+            "worst_windows": worst,
+            "not_tried": skipped,
+        })
+    }
+
+    /// A readable report.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        s.push_str(&format!("verdict: {}\n", self.verdict));
+        s.push_str(&format!(
+            "gain: {:.3} (held-out error {:.4} -> {:.4})\n",
+            self.gain, self.baseline_error, self.extended_error
+        ));
+        s.push_str(&format!("\n{}\n", self.explanation));
+        s.push_str("\nwhere the model is wrong (held-out RMS error per channel):\n");
+        s.push_str(&format!("  {:<6} {:>12} {:>12}  unit\n", "chan", "baseline", "extended"));
+        for c in &self.channels {
+            s.push_str(&format!(
+                "  {:<6} {:>12.4e} {:>12.4e}  {}\n",
+                c.name, c.baseline_rmse, c.extended_rmse, c.unit
+            ));
+        }
+        if !self.worst.is_empty() {
+            s.push_str("worst held-out windows of the baseline:\n");
+            for w in &self.worst {
+                s.push_str(&format!("  t = {:.2} .. {:.2} s  (error {:.2} noise units)\n", w.t0, w.t1, w.error));
+            }
+        }
+        s.push_str("\ncandidates, best first:\n");
+        s.push_str(&format!("  {:<26} {:>8} {:>9}  params\n", "effect", "gain", "score"));
+        for e in &self.effects {
+            s.push_str(&format!(
+                "  {:<26} {:>8.3} {:>9.1}  {}\n",
+                e.label,
+                e.gain,
+                e.score.min(1e9),
+                fmt_params(&e.params)
+            ));
+        }
+        if !self.skipped.is_empty() {
+            s.push_str("not tried:\n");
+            for (n, why) in &self.skipped {
+                s.push_str(&format!("  {n}: {why}\n"));
+            }
+        }
+        s.push_str(&format!("\nmetric: {}\n", self.metric));
+        s
+    }
+}
+
+/// Diagnose `log` against `params`.
+pub fn diagnose(log: &Log, params: &Params, opts: Options) -> Result<Report> {
+    Ok(Job::new(log, params, opts)?.run())
+}

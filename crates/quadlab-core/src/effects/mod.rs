@@ -181,6 +181,34 @@ impl Effects {
         Ok(())
     }
 
+    /// Set one effect from its flat parameter vector (`EffectParams::to_vec`
+    /// order); false for an unknown name.
+    pub fn set_vec(&mut self, name: &str, v: &[f64]) -> bool {
+        macro_rules! set {
+            ($f:ident, $t:ident) => {
+                if name == <$t as EffectParams>::NAME {
+                    self.$f = Some(<$t as EffectParams>::from_vec(v));
+                    return true;
+                }
+            };
+        }
+        for_each_effect!(set);
+        false
+    }
+
+    /// The flat parameter vector of one included effect.
+    pub fn get_vec(&self, name: &str) -> Option<Vec<f64>> {
+        macro_rules! get {
+            ($f:ident, $t:ident) => {
+                if name == <$t as EffectParams>::NAME {
+                    return self.$f.as_ref().map(|x| x.to_vec());
+                }
+            };
+        }
+        for_each_effect!(get);
+        None
+    }
+
     /// The JSON object of one included effect.
     pub fn get_json(&self, name: &str) -> Option<Map<String, Value>> {
         macro_rules! get {

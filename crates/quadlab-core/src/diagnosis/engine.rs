@@ -1,0 +1,358 @@
+//! The two ways a model is compared with a log.
+//!
+//! - **Equation error** (fast, for first estimates and for explaining): at
+//!   each sample the model's accelerations (v̇, ν̇) at the smoothed measured
+//!   state are compared with the accelerations estimated from the data.
+//! - **Short-horizon prediction error** (the contract's held-out metric): the
+//!   log is cut into windows of a fixed horizon; each window starts from the
+//!   smoothed measured state and is simulated open loop with the logged
+//!   inputs (zero-order hold, RK4); the prediction is compared with the raw
+//!   measurement at every sample. Re-initialising per window keeps an
+//!   unstable free-flying vehicle from drifting away. Errors are divided by
+//!   each channel's noise level, so the channels add up like a likelihood.
+//!   Windows alternate between fitting (70 %) and held out (30 %).
+
+use super::estimate::{lagged_rotors, Series};
+use super::log::{is_angle, Log, CHANNELS};
+use crate::integrator::rk4;
+use crate::integrator::state_to_row;
+use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
+use crate::model::frames::quat_from_euler;
+use crate::{Model, Params};
+
+/// Which windows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Train,
+    HeldOut,
+}
+
+/// Errors of a model on a set of windows.
+#[derive(Clone, Debug, Default)]
+pub struct Errors {
+    /// Normalised squared error summed per window (in window order).
+    pub per_window: Vec<f64>,
+    /// Raw squared error (channel units) and count, per channel.
+    pub sse: [f64; 12],
+    pub n: [usize; 12],
+    /// Normalised squared error per channel.
+    pub nsse: [f64; 12],
+}
+
+impl Errors {
+    /// The normalised RMS error (the diagnosis' error number).
+    pub fn total(&self) -> f64 {
+        let s: f64 = self.nsse.iter().sum();
+        let n: usize = self.n.iter().sum();
+        if n == 0 {
+            0.0
+        } else {
+            (s / n as f64).sqrt()
+        }
+    }
+    /// RMS error of one channel, in its unit.
+    pub fn rmse(&self, c: usize) -> f64 {
+        if self.n[c] == 0 {
+            0.0
+        } else {
+            (self.sse[c] / self.n[c] as f64).sqrt()
+        }
+    }
+}
+
+/// Everything precomputed about a log.
+pub struct Engine<'a> {
+    pub log: &'a Log,
+    pub series: Series,
+    /// Channels compared: measured ones that the rig moves.
+    pub channels: Vec<usize>,
+    /// Normalisation per channel (noise σ, floored).
+    pub scale: [f64; 12],
+    /// Windows as (first sample, last sample).
+    pub windows: Vec<(usize, usize)>,
+    pub held: Vec<bool>,
+    pub horizon: f64,
+    /// Samples used for the equation error (training windows only).
+    pub eq_samples: Vec<usize>,
+    /// Equation-error channels: 0..3 linear acceleration, 3..6 angular.
+    pub eq_channels: Vec<usize>,
+    pub eq_scale: [f64; 6],
+    /// Largest RK4 step inside a sample interval.
+    pub dt_max: f64,
+}
+
+fn wrap(d: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    d - (d / tau).round() * tau
+}
+
+impl<'a> Engine<'a> {
+    /// Prepare a log for comparisons against models derived from `base`.
+    pub fn new(log: &'a Log, base: &Params, horizon: Option<f64>, held_fraction: f64) -> Engine<'a> {
+        let series = Series::estimate(log);
+        let rig = log.rig;
+        let channels: Vec<usize> = log
+            .measured()
+            .into_iter()
+            .filter(|&c| if c < 6 { rig.translates() } else { rig.allows(CHANNELS[c]) })
+            .collect();
+        let mut scale = [1.0; 12];
+        for &c in &channels {
+            let y = log.meas[c].as_deref().unwrap_or(&[]);
+            let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+            let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
+            scale[c] = series.sigma[c].max(1e-3 * sd).max(1e-9);
+        }
+        let t = &log.t;
+        let n = t.len();
+        let duration = t[n - 1] - t[0];
+        let mut h = horizon.unwrap_or(0.5);
+        if duration < 10.0 * h {
+            h = duration / 10.0;
+        }
+        // Windows start after the smoothing edge and hold at least 3 samples.
+        let edge = (4.0 * log.median_dt()).max(0.02);
+        let mut windows = Vec::new();
+        let mut k = t.iter().position(|&x| x >= t[0] + edge).unwrap_or(0);
+        while k + 2 < n {
+            let end_t = t[k] + h;
+            let mut e = k + 1;
+            while e + 1 < n && t[e + 1] <= end_t + 1e-12 {
+                e += 1;
+            }
+            if t[e] > t[n - 1] - edge || e - k < 2 {
+                break;
+            }
+            windows.push((k, e));
+            k = e;
+        }
+        // Held-out windows spread evenly: a fraction `held_fraction` of them.
+        let nw = windows.len();
+        let held: Vec<bool> = (0..nw)
+            .map(|i| {
+                let f = held_fraction;
+                ((i + 1) as f64 * f + 0.5).floor() > (i as f64 * f + 0.5).floor()
+            })
+            .collect();
+        let mut eq_samples = Vec::new();
+        for (w, &(a, b)) in windows.iter().enumerate() {
+            if !held[w] {
+                eq_samples.extend(a..b);
+            }
+        }
+        if eq_samples.len() > 4000 {
+            let step = eq_samples.len().div_ceil(4000);
+            eq_samples = eq_samples.into_iter().step_by(step).collect();
+        }
+        let known = &series.known;
+        let mut eq_channels = Vec::new();
+        if rig.translates() && (0..6).any(|c| log.meas[c].is_some()) {
+            eq_channels.extend([0, 1, 2]);
+        }
+        let free = rig.free_rates();
+        for ax in 0..3 {
+            if free[ax] && (known[9 + ax] && (log.meas[9 + ax].is_some() || log.meas[6 + ax].is_some())) {
+                eq_channels.push(3 + ax);
+            }
+        }
+        let mut eng = Engine {
+            log,
+            series,
+            channels,
+            scale,
+            windows,
+            held,
+            horizon: h,
+            eq_samples,
+            eq_channels,
+            eq_scale: [1.0; 6],
+            dt_max: 0.005,
+        };
+        // Equation-error normalisation: the robust spread of the baseline's
+        // residual per channel.
+        let r = eng.eq_raw(base);
+        let m = eng.eq_channels.len();
+        for (k, &c) in eng.eq_channels.clone().iter().enumerate() {
+            let mut v: Vec<f64> = r.iter().skip(k).step_by(m.max(1)).map(|x| x.abs()).collect();
+            if v.is_empty() {
+                continue;
+            }
+            let mid = v.len() / 2;
+            let (_, med, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+            eng.eq_scale[c] = (*med * 1.4826).max(1e-9);
+        }
+        eng
+    }
+
+    /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).
+    pub fn rotors(&self, p: &Params) -> Vec<[f64; 4]> {
+        lagged_rotors(&self.log.t, &self.log.w, p.effects.motor_lag.as_ref().map(|m| m.tau_m))
+    }
+
+    /// The model state at sample `k` from the smoothed measurements.
+    pub fn state_at(&self, k: usize, rotors: &[[f64; 4]]) -> State {
+        let s = &self.series;
+        let mut x = [0.0; NX];
+        let p = if self.log.rig.translates() { s.p[k] } else { s.p[0] * 0.0 };
+        x[ix::P..ix::P + 3].copy_from_slice(&p.to_array());
+        x[ix::V..ix::V + 3].copy_from_slice(&s.v[k].to_array());
+        let q = quat_from_euler(s.eta[k].x, s.eta[k].y, s.eta[k].z);
+        x[ix::ATT..ix::ATT + 4].copy_from_slice(&[q.w, q.x, q.y, q.z]);
+        x[ix::NU..ix::NU + 3].copy_from_slice(&s.nu[k].to_array());
+        x[ix::ROTOR..ix::ROTOR + 4].copy_from_slice(&rotors[k]);
+        x
+    }
+
+    fn command(&self, j: usize) -> Command {
+        Command {
+            w: self.log.w[j],
+            m: self.log.m[j],
+        }
+    }
+
+    /// Raw equation-error residuals (measured − model), flattened sample by
+    /// sample over `eq_channels`, not yet normalised.
+    pub fn eq_raw(&self, p: &Params) -> Vec<f64> {
+        let model = Model::new(p, self.log.rig);
+        let rotors = self.rotors(p);
+        let t0 = self.log.t[0];
+        let mut out = Vec::with_capacity(self.eq_samples.len() * self.eq_channels.len());
+        for &k in &self.eq_samples {
+            let s = self.state_at(k, &rotors);
+            let u = self.command(k);
+            let d = model.derivative::<false>(self.log.t[k] - t0, &s, &u);
+            for &c in &self.eq_channels {
+                let (meas, pred) = if c < 3 {
+                    (self.series.acc[k][c], d[ix::V + c])
+                } else {
+                    (self.series.alpha[k][c - 3], d[ix::NU + c - 3])
+                };
+                out.push(meas - pred);
+            }
+        }
+        out
+    }
+
+    /// Normalised equation-error residuals.
+    pub fn eq_residuals(&self, p: &Params) -> Vec<f64> {
+        let mut r = self.eq_raw(p);
+        let m = self.eq_channels.len().max(1);
+        for (i, v) in r.iter_mut().enumerate() {
+            *v /= self.eq_scale[self.eq_channels[i % m]];
+        }
+        r
+    }
+
+    /// Simulate window `w` and call `visit(sample, row)` at each sample after
+    /// its first.
+    pub fn simulate_window(
+        &self,
+        model: &Model,
+        rotors: &[[f64; 4]],
+        w: usize,
+        mut visit: impl FnMut(usize, &[f64; 12]),
+    ) {
+        let (a, b) = self.windows[w];
+        let t = &self.log.t;
+        let t0 = t[0];
+        let mut s = self.state_at(a, rotors);
+        let mut prev = state_to_row(&s, AttitudeForm::Quaternion, self.log.rig, None);
+        // Start the unwrapping at the measured angles.
+        for ax in 0..3 {
+            prev[6 + ax] = self.series.eta[a][ax];
+        }
+        for j in a..b {
+            let u = self.command(j);
+            let dur = t[j + 1] - t[j];
+            let n = (dur / self.dt_max - 1e-9).ceil().max(1.0) as usize;
+            let h = dur / n as f64;
+            for i in 0..n {
+                rk4::step_kinks::<false>(model, t[j] - t0 + i as f64 * h, &mut s, &u, h);
+            }
+            if s.iter().any(|v| !v.is_finite()) {
+                // A diverged prediction: count it as a large error.
+                let bad = [1e6; 12];
+                for k in j + 1..=b {
+                    visit(k, &bad);
+                }
+                return;
+            }
+            let row = state_to_row(&s, AttitudeForm::Quaternion, self.log.rig, Some(&prev));
+            visit(j + 1, &row);
+            prev = row;
+        }
+    }
+
+    fn residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
+        let meas = self.log.meas[c].as_ref().map_or(0.0, |v| v[k]);
+        let d = row[c] - meas;
+        if is_angle(c) {
+            wrap(d)
+        } else {
+            d
+        }
+    }
+
+    /// Normalised prediction residuals over the windows of `part`.
+    pub fn window_residuals(&self, p: &Params, part: Part) -> Vec<f64> {
+        let model = Model::new(p, self.log.rig);
+        let rotors = self.rotors(p);
+        let mut out = Vec::new();
+        for w in 0..self.windows.len() {
+            if self.held[w] != (part == Part::HeldOut) {
+                continue;
+            }
+            self.simulate_window(&model, &rotors, w, |k, row| {
+                for &c in &self.channels {
+                    out.push(self.residual(c, k, row) / self.scale[c]);
+                }
+            });
+        }
+        out
+    }
+
+    /// Prediction errors over the windows of `part`.
+    pub fn errors(&self, p: &Params, part: Part) -> Errors {
+        let model = Model::new(p, self.log.rig);
+        let rotors = self.rotors(p);
+        let mut e = Errors::default();
+        for w in 0..self.windows.len() {
+            if self.held[w] != (part == Part::HeldOut) {
+                continue;
+            }
+            let mut sw = 0.0;
+            self.simulate_window(&model, &rotors, w, |k, row| {
+                for &c in &self.channels {
+                    let d = self.residual(c, k, row);
+                    let nd = d / self.scale[c];
+                    e.sse[c] += d * d;
+                    e.nsse[c] += nd * nd;
+                    e.n[c] += 1;
+                    sw += nd * nd;
+                }
+            });
+            e.per_window.push(sw);
+        }
+        e
+    }
+
+    /// Per-sample prediction residuals (channel units) of every window, for
+    /// plots: (t, channel residuals in `channels` order).
+    pub fn residual_series(&self, p: &Params) -> Vec<(f64, Vec<f64>)> {
+        let model = Model::new(p, self.log.rig);
+        let rotors = self.rotors(p);
+        let mut out = Vec::new();
+        for w in 0..self.windows.len() {
+            self.simulate_window(&model, &rotors, w, |k, row| {
+                let r = self.channels.iter().map(|&c| self.residual(c, k, row)).collect();
+                out.push((self.log.t[k], r));
+            });
+        }
+        out
+    }
+
+    /// Whether window `w` is held out.
+    pub fn is_held(&self, w: usize) -> bool {
+        self.held[w]
+    }
+}

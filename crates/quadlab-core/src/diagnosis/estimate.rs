@@ -1,0 +1,311 @@
+//! State estimates from noisy, possibly incomplete, unevenly sampled logs.
+//!
+//! - Local quadratic least squares around each sample (a Savitzky–Golay
+//!   filter that also works on uneven time stamps) gives the smoothed value,
+//!   its rate and its curvature.
+//! - Velocities absent from the log are the rate of the smoothed positions;
+//!   body rates absent are ν = W(η)·η̇ from the smoothed Euler angles, with
+//!   W = [[1, 0, −sθ], [0, cφ, cθ·sφ], [0, −sφ, cθ·cφ]] (the VRML paper's eq. (6)).
+//! - Noise per channel from the residual of linear interpolation between
+//!   neighbours, a robust (median) estimate.
+//! - Rotor speeds under `motor_lag` from the commands alone: with the command
+//!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
+
+use super::log::Log;
+use glam::DVec3;
+
+/// Value, first and second derivative of a local quadratic fit at each sample,
+/// using the samples within `half` seconds (at least `min_side` each side).
+pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
+    let n = t.len();
+    let mut out = vec![[0.0; 3]; n];
+    if n == 0 {
+        return out;
+    }
+    if n < 3 {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = [y[i], 0.0, 0.0];
+        }
+        return out;
+    }
+    let (mut lo, mut hi) = (0usize, 0usize);
+    for i in 0..n {
+        while t[i] - t[lo] > half && i - lo > min_side {
+            lo += 1;
+        }
+        while hi + 1 < n && (t[hi + 1] - t[i] <= half || hi + 1 - i <= min_side) {
+            hi += 1;
+        }
+        let (mut a, mut b) = (lo, hi);
+        // Keep at least 5 points where the data allow it.
+        while b - a < 4 {
+            if a > 0 {
+                a -= 1;
+            }
+            if b + 1 < n {
+                b += 1;
+            }
+            if a == 0 && b + 1 == n {
+                break;
+            }
+        }
+        // Normal equations of a 3-parameter fit in scaled time: tiny and well
+        // conditioned (τ in [−1, 1]).
+        let scale = (t[b] - t[i]).abs().max((t[i] - t[a]).abs()).max(1e-12);
+        let mut s = [0.0f64; 5];
+        let mut r = [0.0f64; 3];
+        for j in a..=b {
+            let x = (t[j] - t[i]) / scale;
+            let mut p = 1.0;
+            for sk in s.iter_mut() {
+                *sk += p;
+                p *= x;
+            }
+            r[0] += y[j];
+            r[1] += y[j] * x;
+            r[2] += y[j] * x * x;
+        }
+        let m = nalgebra::Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
+        let c = m
+            .lu()
+            .solve(&nalgebra::Vector3::new(r[0], r[1], r[2]))
+            .unwrap_or_else(|| nalgebra::Vector3::new(y[i], 0.0, 0.0));
+        out[i] = [c[0], c[1] / scale, 2.0 * c[2] / (scale * scale)];
+    }
+    out
+}
+
+/// Robust noise standard deviation of a sampled signal.
+pub fn noise_sigma(t: &[f64], y: &[f64]) -> f64 {
+    let n = t.len();
+    if n < 5 {
+        return 0.0;
+    }
+    let mut r2: Vec<f64> = Vec::with_capacity(n - 2);
+    for i in 1..n - 1 {
+        let span = t[i + 1] - t[i - 1];
+        if span <= 0.0 {
+            continue;
+        }
+        let a = (t[i + 1] - t[i]) / span;
+        let b = (t[i] - t[i - 1]) / span;
+        let res = y[i] - (a * y[i - 1] + b * y[i + 1]);
+        r2.push(res * res / (1.0 + a * a + b * b));
+    }
+    if r2.is_empty() {
+        return 0.0;
+    }
+    let mid = r2.len() / 2;
+    let (_, med, _) = r2.select_nth_unstable_by(mid, f64::total_cmp);
+    // The median of χ²₁ is 0.4549.
+    (*med / 0.4549).sqrt()
+}
+
+/// Smoothed states and their derivatives at every sample.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub p: Vec<DVec3>,
+    /// Inertial velocity.
+    pub v: Vec<DVec3>,
+    /// roll, pitch, yaw
+    pub eta: Vec<DVec3>,
+    /// Body rates.
+    pub nu: Vec<DVec3>,
+    /// Inertial acceleration estimate.
+    pub acc: Vec<DVec3>,
+    /// Body angular acceleration estimate.
+    pub alpha: Vec<DVec3>,
+    /// Which of the 12 channels have an estimate (measured or derived).
+    pub known: [bool; 12],
+    /// Noise σ per measured channel (0 where not measured).
+    pub sigma: [f64; 12],
+}
+
+fn channel_fit(log: &Log, c: usize, half: f64) -> Option<Vec<[f64; 3]>> {
+    log.meas[c]
+        .as_ref()
+        .map(|y| local_quadratic(&log.t, y, half, 2))
+}
+
+/// Body rates from Euler angles and their rates.
+pub fn rates_from_euler(eta: DVec3, eta_dot: DVec3) -> DVec3 {
+    let (sf, cf) = eta.x.sin_cos();
+    let (st, ct) = eta.y.sin_cos();
+    DVec3::new(
+        eta_dot.x - st * eta_dot.z,
+        cf * eta_dot.y + ct * sf * eta_dot.z,
+        -sf * eta_dot.y + ct * cf * eta_dot.z,
+    )
+}
+
+impl Series {
+    /// Estimate every state the log allows.
+    pub fn estimate(log: &Log) -> Series {
+        let n = log.len();
+        let dt = log.median_dt().max(1e-6);
+        let half = (3.0 * dt).max(0.02);
+        let half_d = (5.0 * dt).max(0.05);
+        let mut sigma = [0.0; 12];
+        for c in 0..12 {
+            if let Some(y) = &log.meas[c] {
+                sigma[c] = noise_sigma(&log.t, y);
+            }
+        }
+        let mut known = [false; 12];
+        let fits: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half)).collect();
+        let fits_d: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half_d)).collect();
+        let get = |f: &Option<Vec<[f64; 3]>>, i: usize, k: usize| f.as_ref().map_or(0.0, |v| v[i][k]);
+        let mut p = vec![DVec3::ZERO; n];
+        let mut v = vec![DVec3::ZERO; n];
+        let mut acc = vec![DVec3::ZERO; n];
+        for ax in 0..3 {
+            let pc = ax;
+            let vc = 3 + ax;
+            known[pc] = fits[pc].is_some();
+            known[vc] = fits[vc].is_some() || fits[pc].is_some();
+            for i in 0..n {
+                p[i][ax] = get(&fits[pc], i, 0);
+                if fits[vc].is_some() {
+                    v[i][ax] = get(&fits[vc], i, 0);
+                    acc[i][ax] = get(&fits_d[vc], i, 1);
+                } else if fits[pc].is_some() {
+                    v[i][ax] = get(&fits[pc], i, 1);
+                    acc[i][ax] = get(&fits_d[pc], i, 2);
+                }
+            }
+        }
+        let mut eta = vec![DVec3::ZERO; n];
+        let mut eta_dot = vec![DVec3::ZERO; n];
+        for ax in 0..3 {
+            let c = 6 + ax;
+            known[c] = fits[c].is_some();
+            for i in 0..n {
+                eta[i][ax] = get(&fits[c], i, 0);
+                eta_dot[i][ax] = get(&fits[c], i, 1);
+            }
+        }
+        let rates_logged = (9..12).any(|c| fits[c].is_some());
+        let mut nu = vec![DVec3::ZERO; n];
+        let mut alpha = vec![DVec3::ZERO; n];
+        if rates_logged {
+            for ax in 0..3 {
+                let c = 9 + ax;
+                known[c] = fits[c].is_some();
+                for i in 0..n {
+                    nu[i][ax] = get(&fits[c], i, 0);
+                    alpha[i][ax] = get(&fits_d[c], i, 1);
+                }
+            }
+        } else if (6..9).any(|c| fits[c].is_some()) {
+            for i in 0..n {
+                nu[i] = rates_from_euler(eta[i], eta_dot[i]);
+            }
+            for ax in 0..3 {
+                known[9 + ax] = known[6 + ax] || (6..9).any(|c| fits[c].is_some());
+                let y: Vec<f64> = nu.iter().map(|x| x[ax]).collect();
+                let d = local_quadratic(&log.t, &y, half_d, 2);
+                for i in 0..n {
+                    alpha[i][ax] = d[i][1];
+                }
+            }
+        }
+        // On a rig, what the rig holds is known to be zero.
+        let rig = log.rig;
+        if !rig.translates() {
+            for c in 3..6 {
+                known[c] = true;
+            }
+            for i in 0..n {
+                v[i] = DVec3::ZERO;
+                acc[i] = DVec3::ZERO;
+            }
+        }
+        let free = rig.free_rates();
+        for ax in 0..3 {
+            if !free[ax] {
+                known[6 + ax] = true;
+                known[9 + ax] = true;
+                for i in 0..n {
+                    eta[i][ax] = 0.0;
+                    nu[i][ax] = 0.0;
+                    alpha[i][ax] = 0.0;
+                }
+            }
+        }
+        Series {
+            p,
+            v,
+            eta,
+            nu,
+            acc,
+            alpha,
+            known,
+            sigma,
+        }
+    }
+}
+
+/// Rotor speeds through a first-order lag of time constant `tau` driven by
+/// the logged commands (held), starting equal to the first command.
+pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>) -> Vec<[f64; 4]> {
+    let Some(tau) = tau else {
+        return cmd.to_vec();
+    };
+    let mut out = Vec::with_capacity(cmd.len());
+    let Some(&first) = cmd.first() else {
+        return out;
+    };
+    let mut w = first;
+    out.push(w);
+    for j in 1..cmd.len() {
+        let a = (-(t[j] - t[j - 1]) / tau).exp();
+        for i in 0..4 {
+            w[i] = cmd[j - 1][i] + (w[i] - cmd[j - 1][i]) * a;
+        }
+        out.push(w);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn quadratics_are_recovered_exactly_on_uneven_samples() {
+        let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.01 + 0.003 * ((i * 7) % 3) as f64).collect();
+        let y: Vec<f64> = t.iter().map(|&t| 1.0 + 2.0 * t - 3.0 * t * t).collect();
+        let f = local_quadratic(&t, &y, 0.05, 2);
+        for (i, &ti) in t.iter().enumerate() {
+            assert!((f[i][0] - y[i]).abs() < 1e-9);
+            assert!((f[i][1] - (2.0 - 6.0 * ti)).abs() < 1e-7);
+            assert!((f[i][2] + 6.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn noise_estimate_is_close_for_white_noise_on_a_smooth_signal() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let t: Vec<f64> = (0..5000).map(|i| i as f64 * 0.004).collect();
+        let sigma = 0.01;
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| (2.0 * t).sin() + sigma * rng.sample::<f64, _>(rand_distr::StandardNormal))
+            .collect();
+        let s = noise_sigma(&t, &y);
+        assert!((s - sigma).abs() < 0.1 * sigma, "{s}");
+    }
+
+    #[test]
+    fn lag_filter_matches_the_first_order_step() {
+        let t: Vec<f64> = (0..101).map(|i| i as f64 * 0.001).collect();
+        let cmd: Vec<[f64; 4]> = (0..101).map(|i| if i == 0 { [0.0; 4] } else { [1.0; 4] }).collect();
+        let w = lagged_rotors(&t, &cmd, Some(0.05));
+        // The step starts after the first interval (zero-order hold of row 0).
+        let expect = 1.0 - (-(0.1 - 0.001) / 0.05f64).exp();
+        assert!((w[100][0] - expect).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,125 @@
+//! A small bounded Levenberg–Marquardt solver for the diagnosis' fits.
+//!
+//! Minimises ½·|r(θ)|² with a forward-difference Jacobian (steps scaled per
+//! parameter), the damped normal step (JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr solved by
+//! Cholesky (nalgebra), and θ projected onto its box after every step.
+
+use nalgebra::{DMatrix, DVector};
+
+/// What a fit returns.
+#[derive(Clone, Debug)]
+pub struct LmResult {
+    pub theta: Vec<f64>,
+    /// ½·|r|² at θ.
+    pub cost: f64,
+    /// Number of residual evaluations.
+    pub evals: usize,
+    /// |∂r/∂θ_j| at the solution, per parameter (0: not identifiable).
+    pub sensitivity: Vec<f64>,
+}
+
+/// Bounded LM from `x0`; `scale` sets the finite-difference steps.
+pub fn minimize(
+    mut f: impl FnMut(&[f64]) -> Vec<f64>,
+    x0: &[f64],
+    scale: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    max_iter: usize,
+) -> LmResult {
+    let p = x0.len();
+    let clamp = |x: &mut Vec<f64>| {
+        for j in 0..x.len() {
+            x[j] = x[j].clamp(lower[j], upper[j]);
+        }
+    };
+    let mut x = x0.to_vec();
+    clamp(&mut x);
+    let mut r = f(&x);
+    let mut evals = 1;
+    let cost = |r: &[f64]| 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+    let mut c = cost(&r);
+    let mut lambda = 1e-3;
+    let mut sens = vec![0.0; p];
+    for _ in 0..max_iter {
+        let m = r.len();
+        let mut jac = DMatrix::<f64>::zeros(m, p);
+        for j in 0..p {
+            let mut h = 1e-4 * x[j].abs().max(scale[j]);
+            // Step inwards at an upper bound.
+            if x[j] + h > upper[j] {
+                h = -h;
+            }
+            let mut xp = x.clone();
+            xp[j] += h;
+            let rp = f(&xp);
+            evals += 1;
+            if rp.len() != m {
+                return LmResult { theta: x, cost: c, evals, sensitivity: sens };
+            }
+            for i in 0..m {
+                jac[(i, j)] = (rp[i] - r[i]) / h;
+            }
+        }
+        for j in 0..p {
+            sens[j] = jac.column(j).norm();
+        }
+        let jt = jac.transpose();
+        let jtj = &jt * &jac;
+        let g = &jt * DVector::from_vec(r.clone());
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj.clone();
+            for j in 0..p {
+                a[(j, j)] += lambda * jtj[(j, j)].max(1e-12);
+            }
+            let Some(ch) = a.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let delta = ch.solve(&(-&g));
+            let mut xn: Vec<f64> = (0..p).map(|j| x[j] + delta[j]).collect();
+            clamp(&mut xn);
+            let rn = f(&xn);
+            evals += 1;
+            let cn = cost(&rn);
+            if cn.is_finite() && cn < c {
+                let rel = (c - cn) / c.max(1e-300);
+                x = xn;
+                r = rn;
+                c = cn;
+                lambda = (lambda * 0.3).max(1e-9);
+                improved = true;
+                if rel < 1e-9 {
+                    return LmResult { theta: x, cost: c, evals, sensitivity: sens };
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    LmResult { theta: x, cost: c, evals, sensitivity: sens }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn fits_an_exponential_and_respects_bounds() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
+        let y: Vec<f64> = t.iter().map(|&t| 2.0 * (-t / 0.3f64).exp()).collect();
+        let f = |th: &[f64]| -> Vec<f64> {
+            t.iter().zip(&y).map(|(&t, &y)| th[0] * (-t / th[1]).exp() - y).collect()
+        };
+        let r = minimize(f, &[1.0, 0.1], &[1.0, 0.1], &[0.0, 1e-3], &[10.0, 10.0], 100);
+        assert!((r.theta[0] - 2.0).abs() < 1e-6 && (r.theta[1] - 0.3).abs() < 1e-6, "{:?}", r.theta);
+        let r = minimize(f, &[1.0, 0.1], &[1.0, 0.1], &[0.0, 1e-3], &[1.5, 10.0], 100);
+        assert!(r.theta[0] <= 1.5);
+    }
+}
