@@ -240,3 +240,37 @@ mod tests {
         assert!(roll.iter().any(|&r| r > 0.15) && roll.iter().any(|&r| r < -0.15), "the law tracks its square wave");
     }
 }
+
+/// The excitation path of a synthetic free flight (position target and
+/// heading at time `t` of a flight of `duration` s): a climb from just above
+/// the floor, a Lissajous figure at up to about 1 m/s through heights of
+/// 0.5–1.5 m with a slow heading swing, and a low hover at the end (so that
+/// drag, wind, ground effect, gyroscopic and rotor effects all show).
+pub fn flight_path(t: f64, duration: f64) -> ([f64; 3], f64) {
+    let smooth = |x: f64| {
+        let x = x.clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    };
+    let climb = 2.0;
+    let land = 0.85 * duration;
+    let tau = (t - climb).max(0.0);
+    let fade_in = smooth(tau / 2.0);
+    let lx = fade_in * 1.2 * (0.7 * tau).sin();
+    let ly = fade_in * 0.9 * (1.1 * tau).sin();
+    let lz = 1.0 + fade_in * 0.5 * (0.5 * tau).sin();
+    let yaw = fade_in * 0.6 * (0.35 * tau).sin();
+    let z_start = 0.05;
+    let z_end = 0.1;
+    let up = smooth(t / climb);
+    let down = smooth((t - land) / 1.5);
+    let z = if t < climb { z_start + (1.0 - z_start) * up } else { lz * (1.0 - down) + z_end * down };
+    ([lx * (1.0 - down), ly * (1.0 - down), z], yaw * (1.0 - down))
+}
+
+/// A free flight along [`flight_path`], starting at rest just above the
+/// floor; `law` is the closed loop (it sees the true state at each sample).
+pub fn flight_log(plant: &Params, o: &SynthOptions, law: impl FnMut(&Sample) -> Command) -> String {
+    let mut init = Init::default();
+    init.set("z", flight_path(0.0, o.duration).0[2]);
+    make_log(plant, Rig::Free, &init, o, law)
+}
