@@ -186,19 +186,20 @@ pub fn state_to_row(s: &State, form: AttitudeForm, rig: Rig, prev: Option<&[f64;
             pitch = unwrap_near(pitch, p[7]);
         }
     }
+    // `+ 0.0` turns a negative zero (from asin(−0)) into 0 for the files.
     [
-        s[ix::P],
-        s[ix::P + 1],
-        s[ix::P + 2],
-        s[ix::V],
-        s[ix::V + 1],
-        s[ix::V + 2],
-        roll,
-        pitch,
-        yaw,
-        s[ix::NU],
-        s[ix::NU + 1],
-        s[ix::NU + 2],
+        s[ix::P] + 0.0,
+        s[ix::P + 1] + 0.0,
+        s[ix::P + 2] + 0.0,
+        s[ix::V] + 0.0,
+        s[ix::V + 1] + 0.0,
+        s[ix::V + 2] + 0.0,
+        roll + 0.0,
+        pitch + 0.0,
+        yaw + 0.0,
+        s[ix::NU] + 0.0,
+        s[ix::NU + 1] + 0.0,
+        s[ix::NU + 2] + 0.0,
     ]
 }
 
