@@ -76,11 +76,15 @@ pub struct Model {
     /// Inertia about the rotation centre (with `pendulum_offset` on a rig).
     inertia: DVec3,
     inv_inertia: DVec3,
-    rx: [f64; 4],
-    ry: [f64; 4],
     ki: [f64; 4],
     b: f64,
-    free_rates: [bool; 3],
+    /// 1 for the rates the rig lets move, 0 for the held ones.
+    rate_mask: DVec3,
+    /// k_i·y_i and −k_i·x_i: roll and pitch moment per squared rotor speed.
+    kry: [f64; 4],
+    krx: [f64; 4],
+    /// −s_i·b: yaw moment per squared rotor speed.
+    sb: [f64; 4],
     linear_drag: Option<LinearDrag>,
     quadratic_drag: Option<QuadraticDrag>,
     rotational_drag: Option<RotationalDrag>,
@@ -111,11 +115,12 @@ impl Model {
             g: params.g,
             inertia,
             inv_inertia: inertia.recip(),
-            rx: [r[0][0], r[1][0], r[2][0], r[3][0]],
-            ry: [r[0][1], r[1][1], r[2][1], r[3][1]],
             ki: thrust_coefficients(params),
             b: params.b,
-            free_rates: rig.free_rates(),
+            rate_mask: DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 })),
+            kry: [0, 1, 2, 3].map(|i| thrust_coefficients(params)[i] * r[i][1]),
+            krx: [0, 1, 2, 3].map(|i| -thrust_coefficients(params)[i] * r[i][0]),
+            sb: SPIN.map(|s| -s * params.b),
             linear_drag: e.linear_drag.clone(),
             quadratic_drag: e.quadratic_drag.clone(),
             rotational_drag: e.rotational_drag.clone(),
@@ -184,13 +189,16 @@ impl Model {
         let mut omega_sum = 0.0;
         for i in 0..4 {
             let w2 = w[i] * w[i];
-            let f = kf * self.ki[i] * w2;
-            thrust += f;
-            tau.x += self.ry[i] * f;
-            tau.y -= self.rx[i] * f;
-            tau.z -= SPIN[i] * sag * self.b * w2;
+            thrust += self.ki[i] * w2;
+            tau.x += self.kry[i] * w2;
+            tau.y += self.krx[i] * w2;
+            tau.z += self.sb[i] * w2;
             omega_sum += SPIN[i] * w[i];
         }
+        thrust *= kf;
+        tau.x *= kf;
+        tau.y *= kf;
+        tau.z *= sag;
         let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
         let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         let mut f_eff = DVec3::ZERO;
@@ -243,12 +251,7 @@ impl Model {
         let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         let tau = wr.tau_rotor + wr.tau_effects + DVec3::from_array(u.m)
             - nu.cross(self.inertia * nu);
-        let mut nu_dot = tau * self.inv_inertia;
-        for (j, free) in self.free_rates.iter().enumerate() {
-            if !free {
-                nu_dot[j] = 0.0;
-            }
-        }
+        let nu_dot = tau * self.inv_inertia * self.rate_mask;
         d[ix::NU] = nu_dot.x;
         d[ix::NU + 1] = nu_dot.y;
         d[ix::NU + 2] = nu_dot.z;
