@@ -1,0 +1,497 @@
+//! The room of the VRML paper on CONTRACT §1's ground, its obstacles, and
+//! collision detection of the vehicle's body.
+//!
+//! The paper's scene is a 5 × 5 × 2 m room centred on its origin with three
+//! obstacles of different sizes standing on the floor; the simulation stops
+//! when one of 26 collision points placed around the body enters a wall, the
+//! floor, the ceiling or an obstacle (its section 4–5). Here the floor is
+//! z = 0 (the contract's ground): x, y ∈ [−2.5, 2.5], z ∈ [0, 2].
+//!
+//! The body ([`Body`]) is a box in the body frame, half sizes
+//! (max|x_i| + r_p, max|y_i| + r_p, h) with (x_i, y_i) the rotor positions,
+//! r_p the propeller radius (`ground_effect.R_p` if the model has it, else
+//! arm/2) and h = max(0.05, arm/4); its 26 collision points are the 8
+//! corners, 12 edge midpoints and 6 face centres of that box (a 3 × 3 × 3
+//! grid without its centre), carried to the world by p + R·r_b.
+//!
+//! A point is in contact when it is outside the room's box or inside an
+//! obstacle's box (boundaries count as contact). The clearance is the least
+//! distance of any point to any surface (to the walls from inside, to an
+//! obstacle's box from outside); it is what the flight reports as the margin
+//! it kept. Detection runs at every controller update, so the time of
+//! contact is known to within one controller period.
+
+use crate::error::{Error, Result};
+use crate::io::json::{nums, Obj};
+use crate::model::frames::rotation_from_euler;
+use crate::model::params::Params;
+use crate::model::rotor::positions;
+use serde_json::{Map, Value};
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl Aabb {
+    /// Whether `p` lies inside or on the box.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        (0..3).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
+    }
+
+    /// Distance from `p` to the box (0 inside).
+    pub fn distance_outside(&self, p: [f64; 3]) -> f64 {
+        let d: [f64; 3] =
+            std::array::from_fn(|i| (self.min[i] - p[i]).max(p[i] - self.max[i]).max(0.0));
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
+}
+
+/// A box standing in the room.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    pub name: String,
+    pub bounds: Aabb,
+}
+
+/// What a point touched.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Surface {
+    Floor,
+    Ceiling,
+    /// A wall, by the axis (0 = x, 1 = y) and side (+1 or −1) it closes.
+    Wall {
+        axis: usize,
+        side: i8,
+    },
+    /// An obstacle, by its index in [`Room::obstacles`] and its name.
+    Obstacle {
+        index: usize,
+        name: String,
+    },
+}
+
+impl std::fmt::Display for Surface {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Surface::Floor => f.write_str("the floor"),
+            Surface::Ceiling => f.write_str("the ceiling"),
+            Surface::Wall { axis, side } => {
+                write!(
+                    f,
+                    "the wall at {}{}",
+                    if *axis == 0 { 'x' } else { 'y' },
+                    if *side > 0 { "+" } else { "-" }
+                )
+            }
+            Surface::Obstacle { name, .. } => write!(f, "obstacle '{name}'"),
+        }
+    }
+}
+
+/// A contact of the body with the room.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// When (s since the start of the flight).
+    pub t: f64,
+    /// What was hit.
+    pub surface: Surface,
+    /// Which of the 26 body points (0-based).
+    pub point: usize,
+    /// Where that point was (m, inertial).
+    pub position: [f64; 3],
+}
+
+impl std::fmt::Display for Contact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "t = {:.3} s: body point {} hit {} at ({:.3}, {:.3}, {:.3}) m",
+            self.t,
+            self.point + 1,
+            self.surface,
+            self.position[0],
+            self.position[1],
+            self.position[2]
+        )
+    }
+}
+
+/// The least distance kept to the room's surfaces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clearance {
+    /// Distance (m); 0 or less means contact.
+    pub distance: f64,
+    /// The nearest surface.
+    pub surface: Surface,
+    /// When (s).
+    pub t: f64,
+}
+
+/// The room: its box and the obstacles in it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Room {
+    pub bounds: Aabb,
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl Default for Room {
+    fn default() -> Self {
+        Room::vrml()
+    }
+}
+
+impl Room {
+    /// The VRML paper's room on the contract's ground: 5 × 5 × 2 m,
+    /// x, y ∈ [−2.5, 2.5], z ∈ [0, 2], with three obstacles standing on the
+    /// floor (the paper gives no sizes; these leave the centre free for
+    /// `hover`, `step-xy` and `vrml-sequence` and a path around them for
+    /// `room-tour`):
+    /// - `crate`: x ∈ [0.9, 1.7], y ∈ [0.9, 1.7], 0.8 m high (can be flown over);
+    /// - `pillar`: x ∈ [−1.4, −0.9], y ∈ [−1.4, −0.9], floor to ceiling (1.1 m
+    ///   corridors to the walls at x = −2.5 and y = −2.5);
+    /// - `shelf`: x ∈ [−1.9, −0.7], y ∈ [1.3, 1.9], 1.2 m high.
+    pub fn vrml() -> Room {
+        let ob = |name: &str, min: [f64; 3], max: [f64; 3]| Obstacle {
+            name: name.into(),
+            bounds: Aabb { min, max },
+        };
+        Room {
+            bounds: Aabb {
+                min: [-2.5, -2.5, 0.0],
+                max: [2.5, 2.5, 2.0],
+            },
+            obstacles: vec![
+                ob("crate", [0.9, 0.9, 0.0], [1.7, 1.7, 0.8]),
+                ob("pillar", [-1.4, -1.4, 0.0], [-0.9, -0.9, 2.0]),
+                ob("shelf", [-1.9, 1.3, 0.0], [-0.7, 1.9, 1.2]),
+            ],
+        }
+    }
+
+    /// An empty box room (no obstacles).
+    pub fn empty(min: [f64; 3], max: [f64; 3]) -> Room {
+        Room {
+            bounds: Aabb { min, max },
+            obstacles: vec![],
+        }
+    }
+
+    /// Read `{"min": [..], "max": [..], "obstacles": [{"name":..,"min":..,"max":..}]}`
+    /// (missing `min`/`max` keep the VRML room's; missing `obstacles` keep
+    /// its obstacles).
+    pub fn from_obj(o: &Obj) -> Result<Room> {
+        o.only(&["min", "max", "obstacles"])?;
+        let mut room = Room::vrml();
+        if o.map.contains_key("min") {
+            room.bounds.min = o.vec3_where("min", "finite", |_| true)?;
+        }
+        if o.map.contains_key("max") {
+            room.bounds.max = o.vec3_where("max", "finite", |_| true)?;
+        }
+        for i in 0..3 {
+            if room.bounds.max[i] <= room.bounds.min[i] {
+                return Err(o.err("max", format!("must exceed 'min' on every axis (axis {i})")));
+            }
+        }
+        if let Some(v) = o.map.get("obstacles") {
+            let arr = v
+                .as_array()
+                .ok_or_else(|| o.err("obstacles", "expected an array of objects"))?;
+            room.obstacles.clear();
+            for (i, item) in arr.iter().enumerate() {
+                let path = format!("{}[{i}]", o.key_path("obstacles"));
+                let oo = Obj::new(item, o.source, &path)?;
+                oo.only(&["name", "min", "max"])?;
+                let min = oo.vec3_where("min", "finite", |_| true)?;
+                let max = oo.vec3_where("max", "finite", |_| true)?;
+                if (0..3).any(|j| max[j] <= min[j]) {
+                    return Err(oo.err("max", "must exceed 'min' on every axis"));
+                }
+                let name = oo
+                    .opt_str("name")?
+                    .map_or(format!("obstacle {}", i + 1), str::to_string);
+                room.obstacles.push(Obstacle {
+                    name,
+                    bounds: Aabb { min, max },
+                });
+            }
+        }
+        check_room(&room).map_err(|e| o.err("obstacles", e))?;
+        Ok(room)
+    }
+
+    /// The room as JSON (the form [`Room::from_obj`] reads).
+    pub fn to_value(&self) -> Value {
+        let mut m = Map::new();
+        m.insert("min".into(), nums(&self.bounds.min));
+        m.insert("max".into(), nums(&self.bounds.max));
+        let obs = self
+            .obstacles
+            .iter()
+            .map(|o| {
+                let mut om = Map::new();
+                om.insert("name".into(), Value::String(o.name.clone()));
+                om.insert("min".into(), nums(&o.bounds.min));
+                om.insert("max".into(), nums(&o.bounds.max));
+                Value::Object(om)
+            })
+            .collect();
+        m.insert("obstacles".into(), Value::Array(obs));
+        Value::Object(m)
+    }
+
+    /// What the point touches, if anything (walls, floor and ceiling first).
+    pub fn surface_at(&self, p: [f64; 3]) -> Option<Surface> {
+        let (lo, hi) = (self.bounds.min, self.bounds.max);
+        if p[2] <= lo[2] {
+            return Some(Surface::Floor);
+        }
+        if p[2] >= hi[2] {
+            return Some(Surface::Ceiling);
+        }
+        for axis in 0..2 {
+            if p[axis] <= lo[axis] {
+                return Some(Surface::Wall { axis, side: -1 });
+            }
+            if p[axis] >= hi[axis] {
+                return Some(Surface::Wall { axis, side: 1 });
+            }
+        }
+        self.obstacles
+            .iter()
+            .enumerate()
+            .find(|(_, o)| o.bounds.contains(p))
+            .map(|(index, o)| Surface::Obstacle {
+                index,
+                name: o.name.clone(),
+            })
+    }
+
+    /// The first of `points` in contact, with what it touches.
+    pub fn contact(&self, points: &[[f64; 3]]) -> Option<(usize, Surface)> {
+        points
+            .iter()
+            .enumerate()
+            .find_map(|(i, &p)| self.surface_at(p).map(|s| (i, s)))
+    }
+
+    /// The least distance of the points to any surface, and that surface.
+    pub fn clearance(&self, points: &[[f64; 3]]) -> (f64, Surface) {
+        let mut best = (f64::INFINITY, Surface::Floor);
+        let (lo, hi) = (self.bounds.min, self.bounds.max);
+        for &p in points {
+            let cands = [
+                (p[2] - lo[2], Surface::Floor),
+                (hi[2] - p[2], Surface::Ceiling),
+                (p[0] - lo[0], Surface::Wall { axis: 0, side: -1 }),
+                (hi[0] - p[0], Surface::Wall { axis: 0, side: 1 }),
+                (p[1] - lo[1], Surface::Wall { axis: 1, side: -1 }),
+                (hi[1] - p[1], Surface::Wall { axis: 1, side: 1 }),
+            ];
+            for (d, s) in cands {
+                if d < best.0 {
+                    best = (d, s);
+                }
+            }
+            for (index, o) in self.obstacles.iter().enumerate() {
+                let d = if o.bounds.contains(p) {
+                    0.0
+                } else {
+                    o.bounds.distance_outside(p)
+                };
+                if d < best.0 {
+                    best = (
+                        d,
+                        Surface::Obstacle {
+                            index,
+                            name: o.name.clone(),
+                        },
+                    );
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The vehicle's collision body: 26 points on a box in the body frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Half sizes of the box (m).
+    pub half: [f64; 3],
+    /// The 26 points (body frame, m).
+    pub points: [[f64; 3]; 26],
+}
+
+impl Body {
+    /// The body box of a vehicle (see the module notes).
+    pub fn for_vehicle(p: &Params) -> Body {
+        let r = positions(p.layout, p.arm);
+        let rp = p
+            .effects
+            .ground_effect
+            .as_ref()
+            .map_or(0.5 * p.arm, |g| g.r_p);
+        let hx = r.iter().map(|ri| ri[0].abs()).fold(0.0, f64::max) + rp;
+        let hy = r.iter().map(|ri| ri[1].abs()).fold(0.0, f64::max) + rp;
+        let hz = (0.25 * p.arm).max(0.05);
+        Body::from_half([hx, hy, hz])
+    }
+
+    /// The 26 points of a box with half sizes `half`.
+    pub fn from_half(half: [f64; 3]) -> Body {
+        let mut points = [[0.0; 3]; 26];
+        let mut n = 0;
+        for i in -1..=1 {
+            for j in -1..=1 {
+                for k in -1..=1 {
+                    if i == 0 && j == 0 && k == 0 {
+                        continue;
+                    }
+                    points[n] = [i as f64 * half[0], j as f64 * half[1], k as f64 * half[2]];
+                    n += 1;
+                }
+            }
+        }
+        Body { half, points }
+    }
+
+    /// The points in the world for a trajectory row (x, y, z, …, roll,
+    /// pitch, yaw, …).
+    pub fn world_points(&self, row: &[f64; 12]) -> [[f64; 3]; 26] {
+        let r = rotation_from_euler(row[6], row[7], row[8]);
+        self.points.map(|b| {
+            let w = r * glam::DVec3::from_array(b);
+            [row[0] + w.x, row[1] + w.y, row[2] + w.z]
+        })
+    }
+}
+
+/// Check a room: every obstacle inside it (a warning-free setup).
+pub fn check_room(room: &Room) -> Result<()> {
+    for o in &room.obstacles {
+        for i in 0..3 {
+            if o.bounds.max[i] < room.bounds.min[i] || o.bounds.min[i] > room.bounds.max[i] {
+                return Err(Error::msg(format!(
+                    "room: obstacle '{}' lies outside the room",
+                    o.name
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    fn row(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> [f64; 12] {
+        [x, y, z, 0.0, 0.0, 0.0, roll, pitch, yaw, 0.0, 0.0, 0.0]
+    }
+
+    #[test]
+    fn the_room_is_the_papers_on_the_contracts_ground() {
+        let r = Room::vrml();
+        assert_eq!(r.bounds.min, [-2.5, -2.5, 0.0]);
+        assert_eq!(r.bounds.max, [2.5, 2.5, 2.0]);
+        assert_eq!(r.obstacles.len(), 3);
+        for o in &r.obstacles {
+            assert_eq!(o.bounds.min[2], 0.0, "{} stands on the floor", o.name);
+        }
+        check_room(&r).unwrap();
+        let back = Room::from_obj(&Obj::new(&r.to_value(), "room", "room").unwrap()).unwrap();
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn body_has_26_distinct_points_on_its_box() {
+        let b = Body::for_vehicle(&Params::preset("luukkonen-450").unwrap());
+        assert!((b.half[0] - (0.225 + 0.1125)).abs() < 1e-12);
+        for (i, p) in b.points.iter().enumerate() {
+            assert!(
+                (0..3).any(|k| (p[k].abs() - b.half[k]).abs() < 1e-15),
+                "on the surface"
+            );
+            for q in &b.points[i + 1..] {
+                assert_ne!(p, q);
+            }
+        }
+    }
+
+    #[test]
+    fn contacts_with_floor_ceiling_walls_and_obstacles() {
+        let room = Room::vrml();
+        let body = Body::for_vehicle(&Params::preset("luukkonen-450").unwrap());
+        let hit = |r: [f64; 12]| room.contact(&body.world_points(&r)).map(|(_, s)| s);
+        assert_eq!(hit(row(0.0, 0.0, 1.0, 0.0, 0.0, 0.0)), None);
+        assert_eq!(
+            hit(row(0.0, 0.0, 0.04, 0.0, 0.0, 0.0)),
+            Some(Surface::Floor)
+        );
+        assert_eq!(
+            hit(row(0.0, 0.0, 1.96, 0.0, 0.0, 0.0)),
+            Some(Surface::Ceiling)
+        );
+        assert_eq!(
+            hit(row(2.2, 0.0, 1.0, 0.0, 0.0, 0.0)),
+            Some(Surface::Wall { axis: 0, side: 1 })
+        );
+        assert_eq!(
+            hit(row(0.0, -2.2, 1.0, 0.0, 0.0, 0.0)),
+            Some(Surface::Wall { axis: 1, side: -1 })
+        );
+        // Yawed 45°, the box's corner reaches further: 0.3375·√2 = 0.477 m.
+        assert_eq!(hit(row(2.1, 0.0, 1.0, 0.0, 0.0, 0.0)), None);
+        assert!(hit(row(2.1, 0.0, 1.0, 0.0, 0.0, 0.785)).is_some());
+        // Tilted: the arm dips.
+        assert_eq!(hit(row(0.0, 0.0, 0.3, 0.0, 0.0, 0.0)), None);
+        assert_eq!(hit(row(0.0, 0.0, 0.3, 1.2, 0.0, 0.0)), Some(Surface::Floor));
+        // Over the crate (0.8 m high) and beside the pillar.
+        assert_eq!(hit(row(1.3, 1.3, 1.0, 0.0, 0.0, 0.0)), None);
+        match hit(row(1.3, 1.3, 0.8, 0.0, 0.0, 0.0)) {
+            Some(Surface::Obstacle { name, .. }) => assert_eq!(name, "crate"),
+            other => panic!("{other:?}"),
+        }
+        match hit(row(-1.2, -0.7, 1.0, 0.0, 0.0, 0.0)) {
+            Some(Surface::Obstacle { name, .. }) => assert_eq!(name, "pillar"),
+            other => panic!("{other:?}"),
+        }
+        // Clearance: near the wall at y = −2.5 the wall is nearest.
+        let (d, s) = room.clearance(&body.world_points(&row(0.0, -2.0, 1.0, 0.0, 0.0, 0.0)));
+        assert!((d - (0.5 - body.half[1])).abs() < 1e-12, "{d} {s:?}");
+        assert_eq!(s, Surface::Wall { axis: 1, side: -1 });
+        let (d, s) = room.clearance(&body.world_points(&row(-1.2, 0.0, 1.0, 0.0, 0.0, 0.0)));
+        assert!((d - (0.9 - body.half[1])).abs() < 1e-12);
+        assert!(matches!(s, Surface::Obstacle { .. }));
+    }
+
+    #[test]
+    fn room_files_are_checked() {
+        let bad = [
+            (r#"{"min":[0,0,0],"max":[1,1,0]}"#, "key 'room.max'"),
+            (
+                r#"{"obstacles":[{"min":[0,0,0]}]}"#,
+                "key 'room.obstacles[0].max'",
+            ),
+            (r#"{"obstacles":{}}"#, "key 'room.obstacles'"),
+            (r#"{"walls":1}"#, "key 'room.walls'"),
+            (
+                r#"{"obstacles":[{"name":"far","min":[5,5,0],"max":[6,6,1]}]}"#,
+                "key 'room.obstacles': room: obstacle 'far' lies outside the room",
+            ),
+        ];
+        for (text, want) in bad {
+            let v: Value = serde_json::from_str(text).unwrap();
+            let e = Room::from_obj(&Obj::new(&v, "s.json", "room").unwrap())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{e} / {want}");
+        }
+    }
+}

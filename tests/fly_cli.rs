@@ -1,0 +1,355 @@
+//! `quadlab fly` end to end (CONTRACT §5): output columns, summary, the log
+//! replayed by `quadlab simulate`, and bad input that names what is wrong.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_quadlab")
+}
+
+/// A fresh directory for one test.
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("quadlab-fly-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(d: &PathBuf, args: &[&str]) -> Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(d)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// Rows of a CSV written by fly: header and numbers.
+fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<f64>>) {
+    let s = std::fs::read_to_string(path).unwrap();
+    let mut lines = s.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn step_z_writes_the_trajectory_with_commands_and_prints_metrics() {
+    let d = dir("stepz");
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "step-z",
+            "--out",
+            "z.csv",
+        ],
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("10.000 s flown") && out.contains("5001 rows"),
+        "{out}"
+    );
+    assert!(
+        out.contains("step z 1 -> 2 at t = 1 s")
+            && out.contains("overshoot")
+            && out.contains("settling (2 %)"),
+        "{out}"
+    );
+    assert!(out.contains("room: none"), "{out}");
+    let (h, rows) = read_csv(&d.join("z.csv"));
+    let want = [
+        "t", "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "w1", "w2",
+        "w3", "w4",
+    ];
+    assert_eq!(h, want);
+    assert_eq!(rows.len(), 5001);
+    assert!((rows[0][3] - 1.0).abs() < 1e-12 && (rows[5000][3] - 2.0).abs() < 0.01);
+    assert!((rows[5000][0] - 10.0).abs() < 1e-9);
+    let w_max = (2.0_f64 * 0.468 * 9.81 / (4.0 * 2.98e-6)).sqrt();
+    for r in &rows {
+        for w in &r[13..17] {
+            assert!((0.0..=w_max + 1e-9).contains(w), "{w}");
+        }
+    }
+}
+
+#[test]
+fn the_log_replayed_by_simulate_gives_the_same_flight() {
+    // The w1..w4 columns are the commands held to the next row: fed to
+    // `simulate` as an inputs file (extra columns are ignored) from the same
+    // initial state, they fly the same trajectory.
+    let d = dir("replay");
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "step-xy",
+            "--duration",
+            "3",
+            "--out",
+            "f.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    std::fs::write(d.join("init.json"), r#"{"z": 1}"#).unwrap();
+    let o = run(
+        &d,
+        &[
+            "simulate",
+            "--params",
+            "luukkonen-450",
+            "--inputs",
+            "f.csv",
+            "--init",
+            "init.json",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    let (_, fly) = read_csv(&d.join("f.csv"));
+    let (_, sim) = read_csv(&d.join("s.csv"));
+    assert_eq!(fly.len(), sim.len());
+    for (a, b) in fly.iter().zip(&sim) {
+        for j in 0..13 {
+            assert!(
+                (a[j] - b[j]).abs() < 1e-9,
+                "column {j}: {} vs {}",
+                a[j],
+                b[j]
+            );
+        }
+    }
+    assert!(fly.last().unwrap()[1] > 0.9, "it flew the step");
+}
+
+#[test]
+fn room_tour_and_the_other_scenarios_fly() {
+    let d = dir("tour");
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "room-tour",
+            "--out",
+            "t.csv",
+        ],
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("all 9 waypoints reached")
+            && out.contains("collisions: none")
+            && out.contains("min clearance"),
+        "{out}"
+    );
+    for sc in ["hover", "step-xy", "vrml-sequence"] {
+        let o = run(
+            &d,
+            &[
+                "fly",
+                "--params",
+                "testbench-1200",
+                "--scenario",
+                sc,
+                "--out",
+                "o.csv",
+            ],
+        );
+        let (out, err) = text(&o);
+        assert!(
+            o.status.success() && out.contains("collisions: none"),
+            "{sc}: {out} {err}"
+        );
+    }
+}
+
+#[test]
+fn wind_pushes_only_the_plant_and_the_integral_holds_it() {
+    let d = dir("wind");
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "hover",
+            "--wind",
+            "0,0.3,0",
+            "--out",
+            "w.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    let (_, rows) = read_csv(&d.join("w.csv"));
+    let peak = rows.iter().map(|r| r[2].abs()).fold(0.0, f64::max);
+    let after = rows
+        .iter()
+        .filter(|r| r[0] >= 5.0)
+        .map(|r| (r[1].powi(2) + r[2].powi(2) + (r[3] - 1.0).powi(2)).sqrt())
+        .fold(0.0, f64::max);
+    assert!(
+        peak > 0.03 && after < 0.02,
+        "peak {peak}, after 5 s {after}"
+    );
+}
+
+#[test]
+fn a_scenario_file_a_controller_file_and_a_collision() {
+    let d = dir("files");
+    std::fs::write(
+        d.join("wall.json"),
+        r#"{"name": "into-the-wall", "duration": 6, "init": {"z": 1}, "setpoints": [{"t": 0, "x": 3}]}"#,
+    )
+    .unwrap();
+    std::fs::write(d.join("slow.json"), r#"{"position": {"max_speed": 0.5}}"#).unwrap();
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "wall.json",
+            "--controller",
+            "slow.json",
+            "--out",
+            "c.csv",
+            "--save-controller",
+            "used.json",
+        ],
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("scenario into-the-wall")
+            && out.contains("end: collision at t = ")
+            && out.contains("the wall at x+"),
+        "{out}"
+    );
+    let (_, rows) = read_csv(&d.join("c.csv"));
+    // The speed asked is limited to 0.5 m/s (the speed flown may run up to a
+    // third over it while the integral makes up the lag of getting going;
+    // with the default 1 m/s it would reach more than 1 m/s).
+    let vmax = rows.iter().map(|r| r[4]).fold(0.0, f64::max);
+    assert!(
+        vmax > 0.45 && vmax < 0.7,
+        "the controller file's speed limit: {vmax}"
+    );
+    let used = std::fs::read_to_string(d.join("used.json")).unwrap();
+    assert!(used.contains("\"max_speed\": 0.5"), "{used}");
+    // The saved file reads back.
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "hover",
+            "--controller",
+            "used.json",
+            "--duration",
+            "0.5",
+            "--out",
+            "h.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o).1);
+    // Flying on through the wall.
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "wall.json",
+            "--continue",
+            "--out",
+            "c.csv",
+        ],
+    );
+    let (out, _) = text(&o);
+    assert!(
+        o.status.success()
+            && out.contains("end: duration reached")
+            && out.contains("collisions: 1"),
+        "{out}"
+    );
+}
+
+#[test]
+fn bad_input_is_a_short_message_naming_the_problem() {
+    let d = dir("bad");
+    std::fs::write(
+        d.join("s1.json"),
+        r#"{"duration": 5, "setpoints": [{"t": 0, "z": "high"}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("s2.json"),
+        "{\"duration\": 5,\n \"waypoints\": [{\"x\": 1,}]}",
+    )
+    .unwrap();
+    std::fs::write(d.join("c1.json"), r#"{"attitude": {"roll": {"kp": -3}}}"#).unwrap();
+    std::fs::write(d.join("c2.json"), r#"{"attitude": {"yaw": {"kd": 1e999}}}"#).unwrap();
+    std::fs::write(d.join("c3.json"), r#"{"position": {"ki": "NaN"}}"#).unwrap();
+    std::fs::write(d.join("c4.json"), r#"{"altitude": {"gain": 2}}"#).unwrap();
+    let base = ["fly", "--params", "luukkonen-450", "--out", "x.csv"];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--scenario", "hoover"], "unknown scenario 'hoover' (built-in scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual"),
+        (vec!["--scenario", "s1.json"], "s1.json: key 'setpoints[0].z': expected a finite number"),
+        (vec!["--scenario", "s2.json"], "s2.json:2:"),
+        (vec!["--scenario", "hover", "--controller", "c1.json"], "c1.json: key 'attitude.roll.kp': must be finite and >= 0, found -3"),
+        (vec!["--scenario", "hover", "--controller", "c2.json"], "key 'attitude.yaw.kd'"),
+        (vec!["--scenario", "hover", "--controller", "c3.json"], "c3.json: key 'position.ki': expected a finite number"),
+        (vec!["--scenario", "hover", "--controller", "c4.json"], "c4.json: key 'altitude.gain': unknown key"),
+        (vec!["--scenario", "hover", "--controller", "none.json"], "none.json: cannot read"),
+        (vec!["--scenario", "hover", "--wind", "0,0.3"], "option --wind"),
+        (vec!["--scenario", "hover", "--wind", "a,b,c"], "option --wind"),
+        (vec!["--scenario", "hover", "--rate", "1"], "option --rate"),
+        (vec!["--scenario", "hover", "--duration", "0"], "option --duration"),
+        (vec!["--scenario", "hover", "--speed", "2"], "unknown option --speed"),
+        (vec![], "missing required option --scenario"),
+    ];
+    for (extra, want) in cases {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(extra.iter());
+        let o = run(&d, &args);
+        let (out, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {out} {err}");
+        assert!(err.contains(want), "{args:?}: {err} / {want}");
+        assert!(
+            err.lines().count() <= 3 && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+    assert!(!d.join("x.csv").exists(), "nothing written on bad input");
+}
