@@ -256,6 +256,13 @@ impl<'a> Engine<'a> {
         let t = &self.log.t;
         let t0 = t[0];
         let mut s = self.state_at(a, rotors);
+        // RK4 is stable for a lag only with steps below ~2.8·tau: stay well inside.
+        let dt_max = model
+            .params
+            .effects
+            .motor_lag
+            .as_ref()
+            .map_or(self.dt_max, |l| self.dt_max.min(0.5 * l.tau_m));
         let mut prev = state_to_row(&s, AttitudeForm::Quaternion, self.log.rig, None);
         // Start the unwrapping at the measured angles.
         for ax in 0..3 {
@@ -264,7 +271,7 @@ impl<'a> Engine<'a> {
         for j in a..b {
             let u = self.command(j);
             let dur = t[j + 1] - t[j];
-            let n = (dur / self.dt_max - 1e-9).ceil().max(1.0) as usize;
+            let n = (dur / dt_max - 1e-9).ceil().max(1.0) as usize;
             let h = dur / n as f64;
             for i in 0..n {
                 rk4::step_kinks::<false>(model, t[j] - t0 + i as f64 * h, &mut s, &u, h);
@@ -286,10 +293,12 @@ impl<'a> Engine<'a> {
     fn residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
         let meas = self.log.meas[c].as_ref().map_or(0.0, |v| v[k]);
         let d = row[c] - meas;
-        if is_angle(c) {
-            wrap(d)
-        } else {
+        let d = if is_angle(c) { wrap(d) } else { d };
+        // A prediction that left physics counts as a very large error.
+        if d.is_finite() {
             d
+        } else {
+            1e6
         }
     }
 

@@ -41,11 +41,9 @@ pub struct Options {
     pub horizon: Option<f64>,
     /// Fraction of windows held out from fitting.
     pub held_out: f64,
-    /// Score (held-out likelihood ratio) a candidate must exceed.
+    /// Score (held-out likelihood ratio, without the one window it improves
+    /// most) a candidate must exceed.
     pub significance: f64,
-    /// Paired t-statistic of the per-window log error ratios a candidate must
-    /// exceed: most held-out windows must improve, not one.
-    pub consistency: f64,
     /// Held-out gain a candidate must exceed.
     pub min_gain: f64,
     /// Most effects in the extended model.
@@ -59,8 +57,7 @@ impl Default for Options {
         Options {
             horizon: None,
             held_out: 0.3,
-            significance: 10.0,
-            consistency: 2.0,
+            significance: 8.0,
             min_gain: 0.02,
             max_effects: 3,
             refine: 3,
@@ -78,6 +75,9 @@ pub struct CandidateResult {
     pub gain: f64,
     /// Held-out likelihood-ratio score: n_windows·ln(E_before²/E_after²).
     pub score: f64,
+    /// The same without the held-out window it improves most: a cause must
+    /// show in more than one window.
+    pub robust_score: f64,
     /// Paired t-statistic of the per-window log error ratios.
     pub consistency: f64,
     pub heldout_error: f64,
@@ -131,7 +131,28 @@ pub struct Report {
 }
 
 fn significant(o: &Options, r: &CandidateResult) -> bool {
-    r.score > o.significance && r.gain > o.min_gain && r.consistency > o.consistency
+    r.robust_score > o.significance && r.gain > o.min_gain
+}
+
+/// n·ln(ΣE_before/ΣE_after) over the held-out windows, and the same without
+/// the window whose error falls most.
+fn lr_scores(before: &[f64], after: &[f64]) -> (f64, f64) {
+    let n = before.len().min(after.len());
+    let sb: f64 = before[..n].iter().sum();
+    let sa: f64 = after[..n].iter().sum();
+    let lr = |b: f64, a: f64, n: usize| {
+        if b > 0.0 && a > 0.0 && a.is_finite() {
+            n as f64 * (b / a).ln()
+        } else {
+            0.0
+        }
+    };
+    let best = (0..n).max_by(|&i, &j| (before[i] - after[i]).total_cmp(&(before[j] - after[j])));
+    let robust = match best {
+        Some(k) if n > 1 => lr(sb - before[k], sa - after[k], n - 1),
+        _ => 0.0,
+    };
+    (lr(sb, sa, n), robust)
 }
 
 /// The paired t-statistic of per-window improvements, on the log of the
@@ -293,6 +314,9 @@ impl<'a> Job<'a> {
         for start in &cand.starts {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(&self.current, th));
             let r = lm::minimize(f, start, &cand.scale, &cand.lower, &cand.upper, 25);
+            if std::env::var("QL_DEBUG").is_ok() {
+                eprintln!("eq fit {} from {:?}: {:?} cost {} sens {:?} evals {}", cand.label(), start, r.theta, r.cost, r.sensitivity, r.evals);
+            }
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
@@ -311,14 +335,14 @@ impl<'a> Job<'a> {
         let e1 = held.total();
         let gain = if e0 > 0.0 { 1.0 - e1 / e0 } else { 0.0 };
         let consistency = paired_t(&self.current_held.per_window, &held.per_window);
-        let nw = held.per_window.len() as f64;
-        let score = if e0 > 0.0 && e1 > 0.0 { nw * (e0 * e0 / (e1 * e1)).ln() } else { 0.0 };
+        let (score, robust_score) = lr_scores(&self.current_held.per_window, &held.per_window);
         CandidateResult {
             name: cand.name.to_string(),
             label: cand.label(),
             params: cand.params_json(&theta),
             gain,
             score,
+            robust_score,
             consistency,
             heldout_error: e1,
             evidence: None,
@@ -595,13 +619,12 @@ impl<'a> Job<'a> {
         let Some(first) = self.chosen.first() else {
             let best = effects.first();
             return format!(
-                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, consistency {:.1}; a cause needs a score above {}, a consistency above {} and a gain above {:.0} %), so the model explains the log to within its noise.",
+                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %), so the model explains the log to within its noise.",
                 best.map_or("-".to_string(), |b| b.label.clone()),
                 100.0 * best.map_or(0.0, |b| b.gain),
                 best.map_or(0.0, |b| b.score),
-                best.map_or(0.0, |b| b.consistency),
+                best.map_or(0.0, |b| b.robust_score),
                 self.opts.significance,
-                self.opts.consistency,
                 100.0 * self.opts.min_gain
             );
         };
@@ -687,6 +710,7 @@ impl Report {
                 m.insert("params".into(), Value::Object(e.params.clone()));
                 m.insert("gain".into(), num(e.gain));
                 m.insert("score".into(), num(if e.score.is_finite() { e.score } else { 1e9 }));
+                m.insert("robust_score".into(), num(e.robust_score));
                 m.insert("consistency".into(), num(if e.consistency.is_finite() { e.consistency } else { 1e9 }));
                 m.insert("heldout_error".into(), num(e.heldout_error));
                 if let Some((ch, corr)) = &e.evidence {

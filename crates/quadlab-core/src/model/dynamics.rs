@@ -77,7 +77,6 @@ pub struct Model {
     inertia: DVec3,
     inv_inertia: DVec3,
     ki: [f64; 4],
-    b: f64,
     /// 1 for the rates the rig lets move, 0 for the held ones.
     rate_mask: DVec3,
     /// k_i·y_i and −k_i·x_i: roll and pitch moment per squared rotor speed.
@@ -116,7 +115,6 @@ impl Model {
             inertia,
             inv_inertia: inertia.recip(),
             ki: thrust_coefficients(params),
-            b: params.b,
             rate_mask: DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 })),
             kry: [0, 1, 2, 3].map(|i| thrust_coefficients(params)[i] * r[i][1]),
             krx: [0, 1, 2, 3].map(|i| -thrust_coefficients(params)[i] * r[i][0]),
