@@ -1,6 +1,6 @@
 //! `quadlab diagnose LOG.csv --params P.json [--rig R] [--json]
 //! [--out-params EXT.json]` (CONTRACT §5), with `--horizon S` and
-//! `--held-out F` to change the metric.
+//! `--folds K` to change the metric.
 
 use super::{load_params, read_file, write_file, Args};
 use quadlab_core::diagnosis::{diagnose, log::Log, Options};
@@ -24,11 +24,11 @@ pub fn run(args: &[String]) -> Result<()> {
         }
         opts.horizon = Some(h);
     }
-    if let Some(f) = a.f64_opt("held-out")? {
-        if !(f > 0.05 && f < 0.95) {
-            return Err(Error::msg(format!("option --held-out: must be in (0.05, 0.95), found {f}")));
+    if let Some(k) = a.f64_opt("folds")? {
+        if !(k.fract() == 0.0 && (2.0..=10.0).contains(&k)) {
+            return Err(Error::msg(format!("option --folds: must be a whole number from 2 to 10, found {k}")));
         }
-        opts.held_out = f;
+        opts.folds = k as usize;
     }
     a.finish()?;
     let log = Log::read(&read_file(log_path)?, log_path, rig)?;

@@ -10,7 +10,9 @@
 //!   measurement at every sample. Re-initialising per window keeps an
 //!   unstable free-flying vehicle from drifting away. Errors are divided by
 //!   each channel's noise level, so the channels add up like a likelihood.
-//!   Windows alternate between fitting (70 %) and held out (30 %).
+//!   Windows are dealt round-robin into K folds for cross-validation: a fit
+//!   on the other folds is scored on each fold, so every window is held out
+//!   once and no window is scored by parameters fitted to it.
 
 use super::estimate::{lagged_rotors, Series};
 use super::log::{is_angle, Log, CHANNELS};
@@ -23,15 +25,19 @@ use crate::{Model, Params};
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Part {
-    Train,
-    HeldOut,
+    /// Every fold but this one (what a fold's parameters are fitted to).
+    Train(usize),
+    /// This fold only (where they are scored).
+    Test(usize),
+    /// Every window.
+    All,
 }
 
 /// Errors of a model on a set of windows.
 #[derive(Clone, Debug, Default)]
 pub struct Errors {
-    /// Normalised squared error summed per window (in window order).
-    pub per_window: Vec<f64>,
+    /// Normalised squared error summed per window: (window, error).
+    pub per_window: Vec<(usize, f64)>,
     /// Raw squared error (channel units) and count, per channel.
     pub sse: [f64; 12],
     pub n: [usize; 12],
@@ -40,6 +46,23 @@ pub struct Errors {
 }
 
 impl Errors {
+    /// Add the errors of other windows.
+    pub fn merge(&mut self, o: &Errors) {
+        self.per_window.extend_from_slice(&o.per_window);
+        for c in 0..12 {
+            self.sse[c] += o.sse[c];
+            self.nsse[c] += o.nsse[c];
+            self.n[c] += o.n[c];
+        }
+    }
+
+    /// Per-window errors in window order.
+    pub fn by_window(&self) -> Vec<f64> {
+        let mut v = self.per_window.clone();
+        v.sort_by_key(|(w, _)| *w);
+        v.into_iter().map(|(_, e)| e).collect()
+    }
+
     /// The normalised RMS error (the diagnosis' error number).
     pub fn total(&self) -> f64 {
         let s: f64 = self.nsse.iter().sum();
@@ -70,10 +93,13 @@ pub struct Engine<'a> {
     pub scale: [f64; 12],
     /// Windows as (first sample, last sample).
     pub windows: Vec<(usize, usize)>,
-    pub held: Vec<bool>,
+    /// The fold of each window.
+    pub fold: Vec<usize>,
+    pub folds: usize,
     pub horizon: f64,
-    /// Samples used for the equation error (training windows only).
-    pub eq_samples: Vec<usize>,
+    /// Samples used for the equation error, per fold (its training windows)
+    /// and, last, of every window.
+    pub eq_samples: Vec<Vec<usize>>,
     /// Equation-error channels: 0..3 linear acceleration, 3..6 angular.
     pub eq_channels: Vec<usize>,
     pub eq_scale: [f64; 6],
@@ -88,7 +114,7 @@ fn wrap(d: f64) -> f64 {
 
 impl<'a> Engine<'a> {
     /// Prepare a log for comparisons against models derived from `base`.
-    pub fn new(log: &'a Log, base: &Params, horizon: Option<f64>, held_fraction: f64) -> Engine<'a> {
+    pub fn new(log: &'a Log, base: &Params, horizon: Option<f64>, folds: usize) -> Engine<'a> {
         let series = Series::estimate(log);
         let rig = log.rig;
         let channels: Vec<usize> = log
@@ -106,7 +132,7 @@ impl<'a> Engine<'a> {
         let t = &log.t;
         let n = t.len();
         let duration = t[n - 1] - t[0];
-        let mut h = horizon.unwrap_or(0.5);
+        let mut h = horizon.unwrap_or(1.0);
         if duration < 10.0 * h {
             h = duration / 10.0;
         }
@@ -126,24 +152,29 @@ impl<'a> Engine<'a> {
             windows.push((k, e));
             k = e;
         }
-        // Held-out windows spread evenly: a fraction `held_fraction` of them.
         let nw = windows.len();
-        let held: Vec<bool> = (0..nw)
-            .map(|i| {
-                let f = held_fraction;
-                ((i + 1) as f64 * f + 0.5).floor() > (i as f64 * f + 0.5).floor()
+        let folds = folds.max(2);
+        let fold: Vec<usize> = (0..nw).map(|i| i % folds).collect();
+        let subsample = |mut v: Vec<usize>| {
+            if v.len() > 4000 {
+                let step = v.len().div_ceil(4000);
+                v = v.into_iter().step_by(step).collect();
+            }
+            v
+        };
+        let mut eq_samples: Vec<Vec<usize>> = (0..folds)
+            .map(|f| {
+                subsample(
+                    windows
+                        .iter()
+                        .enumerate()
+                        .filter(|(w, _)| fold[*w] != f)
+                        .flat_map(|(_, &(a, b))| a..b)
+                        .collect(),
+                )
             })
             .collect();
-        let mut eq_samples = Vec::new();
-        for (w, &(a, b)) in windows.iter().enumerate() {
-            if !held[w] {
-                eq_samples.extend(a..b);
-            }
-        }
-        if eq_samples.len() > 4000 {
-            let step = eq_samples.len().div_ceil(4000);
-            eq_samples = eq_samples.into_iter().step_by(step).collect();
-        }
+        eq_samples.push(subsample(windows.iter().flat_map(|&(a, b)| a..b).collect()));
         let known = &series.known;
         let mut eq_channels = Vec::new();
         if rig.translates() && (0..6).any(|c| log.meas[c].is_some()) {
@@ -161,7 +192,8 @@ impl<'a> Engine<'a> {
             channels,
             scale,
             windows,
-            held,
+            fold,
+            folds,
             horizon: h,
             eq_samples,
             eq_channels,
@@ -170,7 +202,7 @@ impl<'a> Engine<'a> {
         };
         // Equation-error normalisation: the robust spread of the baseline's
         // residual per channel.
-        let r = eng.eq_raw(base);
+        let r = eng.eq_raw(base, None);
         let m = eng.eq_channels.len();
         for (k, &c) in eng.eq_channels.clone().iter().enumerate() {
             let mut v: Vec<f64> = r.iter().skip(k).step_by(m.max(1)).map(|x| x.abs()).collect();
@@ -210,14 +242,25 @@ impl<'a> Engine<'a> {
         }
     }
 
-    /// Raw equation-error residuals (measured − model), flattened sample by
-    /// sample over `eq_channels`, not yet normalised.
-    pub fn eq_raw(&self, p: &Params) -> Vec<f64> {
+    /// Whether window `w` belongs to `part`.
+    pub fn in_part(&self, w: usize, part: Part) -> bool {
+        match part {
+            Part::Train(f) => self.fold[w] != f,
+            Part::Test(f) => self.fold[w] == f,
+            Part::All => true,
+        }
+    }
+
+    /// Raw equation-error residuals (measured − model) on the training
+    /// samples of `fold` (every window for None), flattened sample by sample
+    /// over `eq_channels`, not yet normalised.
+    pub fn eq_raw(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
+        let samples = &self.eq_samples[fold.unwrap_or(self.folds)];
         let model = Model::new(p, self.log.rig);
         let rotors = self.rotors(p);
         let t0 = self.log.t[0];
-        let mut out = Vec::with_capacity(self.eq_samples.len() * self.eq_channels.len());
-        for &k in &self.eq_samples {
+        let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
+        for &k in samples {
             let s = self.state_at(k, &rotors);
             let u = self.command(k);
             let d = model.derivative::<false>(self.log.t[k] - t0, &s, &u);
@@ -234,8 +277,8 @@ impl<'a> Engine<'a> {
     }
 
     /// Normalised equation-error residuals.
-    pub fn eq_residuals(&self, p: &Params) -> Vec<f64> {
-        let mut r = self.eq_raw(p);
+    pub fn eq_residuals(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
+        let mut r = self.eq_raw(p, fold);
         let m = self.eq_channels.len().max(1);
         for (i, v) in r.iter_mut().enumerate() {
             *v /= self.eq_scale[self.eq_channels[i % m]];
@@ -302,15 +345,20 @@ impl<'a> Engine<'a> {
         }
     }
 
-    /// Normalised prediction residuals over the windows of `part`.
-    pub fn window_residuals(&self, p: &Params, part: Part) -> Vec<f64> {
+    /// A residual divided by its channel's noise.
+    pub fn normalised_residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
+        self.residual(c, k, row) / self.scale[c]
+    }
+
+    /// Normalised prediction residuals over the windows of `part` (at most
+    /// `max_windows` of them, evenly spread).
+    pub fn window_residuals(&self, p: &Params, part: Part, max_windows: usize) -> Vec<f64> {
         let model = Model::new(p, self.log.rig);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
-        for w in 0..self.windows.len() {
-            if self.held[w] != (part == Part::HeldOut) {
-                continue;
-            }
+        let ws: Vec<usize> = (0..self.windows.len()).filter(|&w| self.in_part(w, part)).collect();
+        let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
+        for &w in ws.iter().step_by(stride) {
             self.simulate_window(&model, &rotors, w, |k, row| {
                 for &c in &self.channels {
                     out.push(self.residual(c, k, row) / self.scale[c]);
@@ -326,7 +374,7 @@ impl<'a> Engine<'a> {
         let rotors = self.rotors(p);
         let mut e = Errors::default();
         for w in 0..self.windows.len() {
-            if self.held[w] != (part == Part::HeldOut) {
+            if !self.in_part(w, part) {
                 continue;
             }
             let mut sw = 0.0;
@@ -340,7 +388,7 @@ impl<'a> Engine<'a> {
                     sw += nd * nd;
                 }
             });
-            e.per_window.push(sw);
+            e.per_window.push((w, sw));
         }
         e
     }
@@ -358,10 +406,5 @@ impl<'a> Engine<'a> {
             });
         }
         out
-    }
-
-    /// Whether window `w` is held out.
-    pub fn is_held(&self, w: usize) -> bool {
-        self.held[w]
     }
 }

@@ -6,18 +6,21 @@
 //! can show progress without freezing):
 //! 1. Estimate the state at every sample (smoothing, derived velocities and
 //!    rates, rotor speeds through any lag) and the noise of each channel.
-//! 2. Baseline: short-horizon prediction error of the user's model on the
-//!    training and the held-out windows (see [`engine`]).
+//! 2. Cut the log into windows of a fixed horizon, dealt into K folds.
+//!    Baseline: the short-horizon prediction error of the user's model on
+//!    every window (see [`engine`]).
 //! 3. Every candidate effect is fitted by equation error (fast, linear for
-//!    most effects), from several starts for the non-linear ones, and scored
-//!    on held-out windows.
-//! 4. The best few are refined by prediction error on the training windows
-//!    (Levenberg–Marquardt), and scored again.
-//! 5. A candidate names the cause only if it beats the noise: its improvement
-//!    over the baseline, window by window on held-out data, has a paired
-//!    t-statistic above `significance` and a gain above `min_gain`. Then the
-//!    remaining candidates are tried on top of the extended model, for logs
-//!    with more than one effect.
+//!    most effects; several starts for the non-linear ones) on the windows of
+//!    all folds but one, and scored on that one: each window is scored by
+//!    parameters fitted without it (cross-validation).
+//! 4. The best few are refined by prediction error (Levenberg–Marquardt on
+//!    the training windows of each fold) and scored again.
+//! 5. A candidate names the cause only if it beats the noise: a held-out
+//!    gain above `min_gain` and a likelihood-ratio score above
+//!    `significance` even without the one window it improves most. Then the
+//!    other candidates are tried on top of it, for logs with more than one
+//!    effect. The extended model's parameters are finally fitted to every
+//!    window.
 
 pub mod candidates;
 pub mod engine;
@@ -28,7 +31,7 @@ pub mod synth;
 
 use crate::error::Result;
 use crate::io::json::num;
-use crate::model::Params;
+use crate::model::{Model, Params};
 use candidates::Candidate;
 use engine::{Engine, Errors, Part};
 use log::{Log, CHANNELS, UNITS};
@@ -37,10 +40,10 @@ use serde_json::{json, Map, Value};
 /// Settings of a diagnosis.
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// Prediction horizon (s); default 0.5 s.
+    /// Prediction horizon (s); default 1 s.
     pub horizon: Option<f64>,
-    /// Fraction of windows held out from fitting.
-    pub held_out: f64,
+    /// Folds of the cross-validation over windows.
+    pub folds: usize,
     /// Score (held-out likelihood ratio, without the one window it improves
     /// most) a candidate must exceed.
     pub significance: f64,
@@ -56,7 +59,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             horizon: None,
-            held_out: 0.3,
+            folds: 3,
             significance: 8.0,
             min_gain: 0.02,
             max_effects: 3,
@@ -84,7 +87,11 @@ pub struct CandidateResult {
     /// Correlation of the baseline's equation-error residual with this
     /// effect's signature, and in which channel.
     pub evidence: Option<(String, f64)>,
+    /// Parameters (mean over the folds; for a chosen effect, fitted to all
+    /// windows).
     theta: Vec<f64>,
+    /// Per fold.
+    thetas: Vec<Vec<f64>>,
     cand: Candidate,
 }
 
@@ -223,12 +230,12 @@ pub struct Job<'a> {
     cands: Vec<Candidate>,
     skipped: Vec<(String, String)>,
     stage: Stage,
-    /// The model so far (baseline plus chosen effects).
-    current: Params,
-    current_train: Errors,
-    current_held: Errors,
-    baseline_held: Errors,
-    baseline_train: Errors,
+    /// The model so far (baseline plus chosen effects), one per fold (the
+    /// chosen effects fitted without that fold).
+    current: Vec<Params>,
+    /// Cross-validated errors of `current` and of the baseline.
+    current_cv: Errors,
+    baseline_cv: Errors,
     chosen: Vec<CandidateResult>,
     round: Vec<CandidateResult>,
     first_round: Vec<CandidateResult>,
@@ -240,15 +247,16 @@ pub struct Job<'a> {
 impl<'a> Job<'a> {
     /// Prepare a diagnosis of `log` against `base`.
     pub fn new(log: &'a Log, base: &Params, opts: Options) -> Result<Job<'a>> {
-        let eng = Engine::new(log, base, opts.horizon, opts.held_out);
-        if eng.windows.len() < 4 || !eng.held.iter().any(|&h| h) {
+        let eng = Engine::new(log, base, opts.horizon, opts.folds);
+        if eng.windows.len() < 2 * eng.folds {
             return Err(crate::Error::in_file(
                 &log.source,
                 format!(
-                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least 4 needed",
+                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least {} needed",
                     log.len(),
                     log.t[log.len() - 1] - log.t[0],
-                    eng.windows.len()
+                    eng.windows.len(),
+                    2 * eng.folds
                 ),
             ));
         }
@@ -256,7 +264,8 @@ impl<'a> Job<'a> {
             return Err(crate::Error::in_file(&log.source, "no measured channel that the rig moves"));
         }
         let (cands, skipped) = candidates::candidates(log, &eng.series, base);
-        let eq_base = eng.eq_residuals(base);
+        let eq_base = eng.eq_residuals(base, None);
+        let folds = eng.folds;
         Ok(Job {
             opts,
             eq_base,
@@ -265,11 +274,9 @@ impl<'a> Job<'a> {
             cands,
             skipped,
             stage: Stage::Baseline,
-            current: base.clone(),
-            current_train: Errors::default(),
-            current_held: Errors::default(),
-            baseline_held: Errors::default(),
-            baseline_train: Errors::default(),
+            current: vec![base.clone(); folds],
+            current_cv: Errors::default(),
+            baseline_cv: Errors::default(),
             chosen: Vec::new(),
             round: Vec::new(),
             first_round: Vec::new(),
@@ -306,17 +313,27 @@ impl<'a> Job<'a> {
         (f.min(1.0), what)
     }
 
-    /// Fit one candidate on top of the current model by equation error and
-    /// score it on held-out windows.
-    fn try_candidate(&self, cand: &Candidate) -> Option<CandidateResult> {
+    /// Cross-validated errors of `current[f]` with `cand` at `thetas[f]`.
+    fn cv_errors(&self, cand: Option<(&Candidate, &[Vec<f64>])>) -> Errors {
+        let mut e = Errors::default();
+        for f in 0..self.eng.folds {
+            let p = match cand {
+                Some((c, th)) => c.apply(&self.current[f], &th[f]),
+                None => self.current[f].clone(),
+            };
+            e.merge(&self.eng.errors(&p, Part::Test(f)));
+        }
+        e
+    }
+
+    /// Equation-error fit of `cand` on top of `base` on the training samples
+    /// of `fold` (all samples for None), from each start.
+    fn eq_fit(&self, cand: &Candidate, base: &Params, fold: Option<usize>) -> Option<Vec<f64>> {
         let eng = &self.eng;
         let mut best: Option<(f64, Vec<f64>)> = None;
         for start in &cand.starts {
-            let f = |th: &[f64]| eng.eq_residuals(&cand.apply(&self.current, th));
+            let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
             let r = lm::minimize(f, start, &cand.scale, &cand.lower, &cand.upper, 25);
-            if std::env::var("QL_DEBUG").is_ok() {
-                eprintln!("eq fit {} from {:?}: {:?} cost {} sens {:?} evals {}", cand.label(), start, r.theta, r.cost, r.sensitivity, r.evals);
-            }
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
@@ -324,47 +341,75 @@ impl<'a> Job<'a> {
                 best = Some((r.cost, r.theta));
             }
         }
-        let (_, theta) = best?;
-        Some(self.score(cand, theta))
+        best.map(|(_, t)| t)
     }
 
-    fn score(&self, cand: &Candidate, theta: Vec<f64>) -> CandidateResult {
-        let p = cand.apply(&self.current, &theta);
-        let held = self.eng.errors(&p, Part::HeldOut);
-        let e0 = self.current_held.total();
-        let e1 = held.total();
+    /// Fit one candidate on top of the current model by equation error, fold
+    /// by fold, and score it by cross-validation.
+    fn try_candidate(&self, cand: &Candidate) -> Option<CandidateResult> {
+        let mut thetas = Vec::with_capacity(self.eng.folds);
+        for f in 0..self.eng.folds {
+            thetas.push(self.eq_fit(cand, &self.current[f], Some(f))?);
+        }
+        Some(self.score(cand, thetas))
+    }
+
+    fn score(&self, cand: &Candidate, thetas: Vec<Vec<f64>>) -> CandidateResult {
+        let cv = self.cv_errors(Some((cand, &thetas)));
+        let e0 = self.current_cv.total();
+        let e1 = cv.total();
         let gain = if e0 > 0.0 { 1.0 - e1 / e0 } else { 0.0 };
-        let consistency = paired_t(&self.current_held.per_window, &held.per_window);
-        let (score, robust_score) = lr_scores(&self.current_held.per_window, &held.per_window);
+        let before = self.current_cv.by_window();
+        let after = cv.by_window();
+        let consistency = paired_t(&before, &after);
+        let (score, robust_score) = lr_scores(&before, &after);
+        let k = thetas.len().max(1) as f64;
+        let mean: Vec<f64> = (0..cand.free.len())
+            .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
+            .collect();
         CandidateResult {
             name: cand.name.to_string(),
             label: cand.label(),
-            params: cand.params_json(&theta),
+            params: cand.params_json(&mean),
             gain,
             score,
             robust_score,
             consistency,
             heldout_error: e1,
             evidence: None,
-            theta,
+            theta: mean,
+            thetas,
             cand: cand.clone(),
         }
     }
 
-    /// Refine by prediction error on the training windows.
+    /// Refine by prediction error on each fold's training windows.
     fn refine(&self, r: &CandidateResult) -> CandidateResult {
         let eng = &self.eng;
         let cand = &r.cand;
-        let f = |th: &[f64]| eng.window_residuals(&cand.apply(&self.current, th), Part::Train);
-        let res = lm::minimize(f, &r.theta, &cand.scale, &cand.lower, &cand.upper, 10);
-        let mut out = self.score(cand, res.theta);
-        // Keep the better of the two on the training windows' cost.
-        let train_before = eng.errors(&cand.apply(&self.current, &r.theta), Part::Train).total();
-        let train_after = eng.errors(&cand.apply(&self.current, &out.theta), Part::Train).total();
-        if train_after > train_before {
-            out = self.score(cand, r.theta.clone());
+        let mut thetas = Vec::with_capacity(eng.folds);
+        for f in 0..eng.folds {
+            let base = &self.current[f];
+            let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), 40);
+            let start = &r.thetas[f];
+            let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 8);
+            thetas.push(res.theta);
         }
-        out
+        let out = self.score(cand, thetas);
+        if out.heldout_error <= r.heldout_error {
+            out
+        } else {
+            r.clone()
+        }
+    }
+
+    /// The parameters of a chosen effect fitted to every window: equation
+    /// error from the folds' mean, then prediction error.
+    fn fit_all(&self, r: &CandidateResult, base: &Params) -> Vec<f64> {
+        let eng = &self.eng;
+        let cand = &r.cand;
+        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, 60);
+        lm::minimize(fun, &r.theta, &cand.scale, &cand.lower, &cand.upper, 8).theta
     }
 
     fn significant(&self, r: &CandidateResult) -> bool {
@@ -374,7 +419,7 @@ impl<'a> Job<'a> {
     fn evidence(&self, r: &CandidateResult) -> Option<(String, f64)> {
         let eng = &self.eng;
         let ext = r.cand.apply(&self.base, &r.theta);
-        let e_ext = eng.eq_residuals(&ext);
+        let e_ext = eng.eq_residuals(&ext, None);
         let m = eng.eq_channels.len();
         if m == 0 || e_ext.len() != self.eq_base.len() {
             return None;
@@ -406,10 +451,8 @@ impl<'a> Job<'a> {
     pub fn step(&mut self) -> bool {
         match self.stage {
             Stage::Baseline => {
-                self.baseline_held = self.eng.errors(&self.base, Part::HeldOut);
-                self.baseline_train = self.eng.errors(&self.base, Part::Train);
-                self.current_held = self.baseline_held.clone();
-                self.current_train = self.baseline_train.clone();
+                self.baseline_cv = self.cv_errors(None);
+                self.current_cv = self.baseline_cv.clone();
                 self.stage = Stage::Candidates;
                 self.next_cand = 0;
             }
@@ -456,9 +499,10 @@ impl<'a> Job<'a> {
                 let best = round.first().filter(|r| self.significant(r)).cloned();
                 match best {
                     Some(b) if self.chosen.len() < self.opts.max_effects => {
-                        self.current = b.cand.apply(&self.current, &b.theta);
-                        self.current_held = self.eng.errors(&self.current, Part::HeldOut);
-                        self.current_train = self.eng.errors(&self.current, Part::Train);
+                        for f in 0..self.eng.folds {
+                            self.current[f] = b.cand.apply(&self.current[f], &b.thetas[f]);
+                        }
+                        self.current_cv = self.cv_errors(None);
                         self.cands.retain(|c| c.name != b.name);
                         self.chosen.push(b);
                         if self.chosen.len() < self.opts.max_effects && !self.cands.is_empty() {
@@ -493,19 +537,22 @@ impl<'a> Job<'a> {
 
     fn build_report(&self) -> Report {
         let eng = &self.eng;
-        let base_e = self.baseline_held.total();
-        let ext_held = &self.current_held;
-        let ext_e = if self.chosen.is_empty() { base_e } else { ext_held.total() };
+        let base_e = self.baseline_cv.total();
+        let ext_cv = &self.current_cv;
+        let ext_e = if self.chosen.is_empty() { base_e } else { ext_cv.total() };
         let gain = if self.chosen.is_empty() || base_e <= 0.0 {
             0.0
         } else {
             1.0 - ext_e / base_e
         };
-        // Candidates, best first: the chosen ones (with gains on top of the
-        // ones before), then the rest of the first round.
+        // The extended model: the chosen effects fitted to every window.
+        let mut extended = self.base.clone();
         let mut effects: Vec<CandidateResult> = Vec::new();
         for c in &self.chosen {
             let mut c = c.clone();
+            c.theta = self.fit_all(&c, &extended);
+            c.params = c.cand.params_json(&c.theta);
+            extended = c.cand.apply(&extended, &c.theta);
             c.evidence = self.evidence(&c);
             effects.push(c);
         }
@@ -521,42 +568,46 @@ impl<'a> Job<'a> {
             .map(|&c| ChannelError {
                 name: CHANNELS[c],
                 unit: UNITS[c],
-                baseline_rmse: self.baseline_held.rmse(c),
-                extended_rmse: ext_held.rmse(c),
+                baseline_rmse: self.baseline_cv.rmse(c),
+                extended_rmse: if self.chosen.is_empty() { self.baseline_cv.rmse(c) } else { ext_cv.rmse(c) },
             })
             .collect();
-        // Worst held-out windows of the baseline.
-        let held_idx: Vec<usize> = (0..eng.windows.len()).filter(|&w| eng.is_held(w)).collect();
-        let mut order: Vec<usize> = (0..held_idx.len()).collect();
-        order.sort_by(|&a, &b| self.baseline_held.per_window[b].total_cmp(&self.baseline_held.per_window[a]));
-        let worst_channel = eng
-            .channels
-            .iter()
-            .copied()
-            .max_by(|&a, &b| self.baseline_held.nsse[a].total_cmp(&self.baseline_held.nsse[b]))
-            .unwrap_or(0);
-        let npts: usize = self.baseline_held.n.iter().sum::<usize>().max(1);
+        // Where the baseline is worst: its worst windows, and in each the
+        // channel with the largest error.
+        let mut order = self.baseline_cv.per_window.clone();
+        order.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let base_model = Model::new(&self.base, eng.log.rig);
+        let base_rotors = eng.rotors(&self.base);
         let worst: Vec<WorstWindow> = order
             .iter()
             .take(3)
-            .map(|&i| {
-                let (a, b) = eng.windows[held_idx[i]];
+            .map(|&(w, sse)| {
+                let (a, b) = eng.windows[w];
+                let mut per = [0.0f64; 12];
+                eng.simulate_window(&base_model, &base_rotors, w, |k, row| {
+                    for &c in &eng.channels {
+                        let d = eng.normalised_residual(c, k, row);
+                        per[c] += d * d;
+                    }
+                });
+                let ch = eng.channels.iter().copied().max_by(|&x, &y| per[x].total_cmp(&per[y])).unwrap_or(0);
                 let per_sample = (b - a).max(1) * eng.channels.len().max(1);
                 WorstWindow {
                     t0: eng.log.t[a],
                     t1: eng.log.t[b],
-                    error: (self.baseline_held.per_window[i] / per_sample as f64).sqrt(),
-                    channel: CHANNELS[worst_channel],
+                    error: (sse / per_sample as f64).sqrt(),
+                    channel: CHANNELS[ch],
                 }
             })
             .collect();
-        let _ = npts;
-        let (residual_t, residuals) = self.residual_plot();
+        let (residual_t, residuals) = self.residual_plot(&extended);
         let explanation = self.explain(&effects, base_e, ext_e);
-        let mut extended = self.current.clone();
         if let Some(n) = &extended.name {
             if !self.chosen.is_empty() {
-                extended.name = Some(format!("{n}+{}", self.chosen.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("+")));
+                extended.name = Some(format!(
+                    "{n}+{}",
+                    self.chosen.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("+")
+                ));
             }
         }
         Report {
@@ -568,10 +619,10 @@ impl<'a> Job<'a> {
             extended_effects: self.chosen.iter().map(|c| c.name.clone()).collect(),
             explanation,
             metric: format!(
-                "noise-normalised RMS error of {:.2} s-horizon predictions re-initialised from the measured state, on {} held-out windows ({:.0} % of the log)",
+                "noise-normalised RMS error of {:.2} s-horizon predictions re-initialised from the measured state, {}-fold cross-validated over {} windows (each scored by parameters fitted without it)",
                 eng.horizon,
-                held_idx.len(),
-                100.0 * held_idx.len() as f64 / eng.windows.len().max(1) as f64
+                eng.folds,
+                eng.windows.len()
             ),
             channels,
             worst,
@@ -585,10 +636,10 @@ impl<'a> Job<'a> {
         }
     }
 
-    fn residual_plot(&self) -> (Vec<f64>, Vec<(&'static str, Vec<f64>, Vec<f64>)>) {
+    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<(&'static str, Vec<f64>, Vec<f64>)>) {
         let eng = &self.eng;
         let b = eng.residual_series(&self.base);
-        let e = eng.residual_series(&self.current);
+        let e = eng.residual_series(extended);
         let step = b.len().div_ceil(600).max(1);
         let t: Vec<f64> = b.iter().step_by(step).map(|(t, _)| *t).collect();
         let mut out = Vec::new();
@@ -606,17 +657,18 @@ impl<'a> Job<'a> {
             .channels
             .iter()
             .copied()
-            .max_by(|&a, &b| self.baseline_held.nsse[a].total_cmp(&self.baseline_held.nsse[b]));
+            .max_by(|&a, &b| self.baseline_cv.nsse[a].total_cmp(&self.baseline_cv.nsse[b]));
         let where_ = worst.map_or(String::new(), |c| {
             format!(
-                "The baseline's prediction error is largest in {} ({:.3e} {} RMS over {:.2} s horizons). ",
+                "The baseline's prediction error is largest in {} ({:.3e} {} RMS over {:.2} s horizons, {:.1} times its noise). ",
                 CHANNELS[c],
-                self.baseline_held.rmse(c),
+                self.baseline_cv.rmse(c),
                 UNITS[c],
-                eng.horizon
+                eng.horizon,
+                (self.baseline_cv.nsse[c] / self.baseline_cv.n[c].max(1) as f64).sqrt()
             )
         });
-        let Some(first) = self.chosen.first() else {
+        let Some(first) = effects.first().filter(|_| !self.chosen.is_empty()) else {
             let best = effects.first();
             return format!(
                 "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %), so the model explains the log to within its noise.",
@@ -629,8 +681,7 @@ impl<'a> Job<'a> {
             );
         };
         let mut s = where_;
-        let ev = self.evidence(first);
-        s.push_str(&cause_sentence(first, ev.as_ref()));
+        s.push_str(&cause_sentence(first, first.evidence.as_ref()));
         s.push_str(&format!(
             " Adding it removes {:.0} % of the held-out error ({:.3} → {:.3}).",
             100.0 * (1.0 - ext_e / base_e.max(1e-300)),
