@@ -105,6 +105,8 @@ pub struct Engine<'a> {
     pub eq_scale: [f64; 6],
     /// Largest RK4 step inside a sample interval.
     pub dt_max: f64,
+    /// The smoothed measured state at every sample (rotor speeds left 0).
+    states: Vec<State>,
 }
 
 fn wrap(d: f64) -> f64 {
@@ -199,7 +201,9 @@ impl<'a> Engine<'a> {
             eq_channels,
             eq_scale: [1.0; 6],
             dt_max: 0.005,
+            states: Vec::new(),
         };
+        eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         // Equation-error normalisation: the robust spread of the baseline's
         // residual per channel.
         let r = eng.eq_raw(base, None);
@@ -221,8 +225,16 @@ impl<'a> Engine<'a> {
         lagged_rotors(&self.log.t, &self.log.w, p.effects.motor_lag.as_ref().map(|m| m.tau_m))
     }
 
-    /// The model state at sample `k` from the smoothed measurements.
+    /// The model state at sample `k` from the smoothed measurements, with
+    /// the rotor speeds of `rotors`.
+    #[inline]
     pub fn state_at(&self, k: usize, rotors: &[[f64; 4]]) -> State {
+        let mut x = self.states[k];
+        x[ix::ROTOR..ix::ROTOR + 4].copy_from_slice(&rotors[k]);
+        x
+    }
+
+    fn smoothed_state(&self, k: usize) -> State {
         let s = &self.series;
         let mut x = [0.0; NX];
         let p = if self.log.rig.translates() { s.p[k] } else { s.p[0] * 0.0 };
@@ -231,7 +243,6 @@ impl<'a> Engine<'a> {
         let q = quat_from_euler(s.eta[k].x, s.eta[k].y, s.eta[k].z);
         x[ix::ATT..ix::ATT + 4].copy_from_slice(&[q.w, q.x, q.y, q.z]);
         x[ix::NU..ix::NU + 3].copy_from_slice(&s.nu[k].to_array());
-        x[ix::ROTOR..ix::ROTOR + 4].copy_from_slice(&rotors[k]);
         x
     }
 

@@ -43,7 +43,8 @@ pub fn minimize(
     let mut sens = vec![0.0; p];
     for _ in 0..max_iter {
         let m = r.len();
-        let mut jac = DMatrix::<f64>::zeros(m, p);
+        // Jacobian columns by forward differences.
+        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(p);
         for j in 0..p {
             let mut h = 1e-4 * x[j].abs().max(scale[j]);
             // Step inwards at an upper bound.
@@ -57,16 +58,20 @@ pub fn minimize(
             if rp.len() != m {
                 return LmResult { theta: x, cost: c, evals, sensitivity: sens };
             }
-            for i in 0..m {
-                jac[(i, j)] = (rp[i] - r[i]) / h;
+            cols.push(rp.iter().zip(&r).map(|(a, b)| (a - b) / h).collect());
+        }
+        // JᵀJ and Jᵀr, accumulated without forming J as a matrix.
+        let mut jtj = DMatrix::<f64>::zeros(p, p);
+        let mut g = DVector::<f64>::zeros(p);
+        for a in 0..p {
+            sens[a] = cols[a].iter().map(|v| v * v).sum::<f64>().sqrt();
+            g[a] = cols[a].iter().zip(&r).map(|(u, v)| u * v).sum();
+            for b in a..p {
+                let v: f64 = cols[a].iter().zip(&cols[b]).map(|(u, w)| u * w).sum();
+                jtj[(a, b)] = v;
+                jtj[(b, a)] = v;
             }
         }
-        for j in 0..p {
-            sens[j] = jac.column(j).norm();
-        }
-        let jt = jac.transpose();
-        let jtj = &jt * &jac;
-        let g = &jt * DVector::from_vec(r.clone());
         let mut improved = false;
         for _ in 0..8 {
             let mut a = jtj.clone();
