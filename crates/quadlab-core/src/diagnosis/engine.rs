@@ -109,6 +109,34 @@ pub struct Engine<'a> {
     states: Vec<State>,
 }
 
+/// Remove the least-squares constant (and, with `ramp`, the ramp in `t`)
+/// from `r`.
+fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
+    let n = r.len().min(t.len());
+    if n == 0 {
+        return;
+    }
+    let nf = n as f64;
+    let mr = r[..n].iter().sum::<f64>() / nf;
+    if !ramp || n < 3 {
+        for v in r[..n].iter_mut() {
+            *v -= mr;
+        }
+        return;
+    }
+    let mt = t[..n].iter().sum::<f64>() / nf;
+    let (mut stt, mut str_) = (0.0, 0.0);
+    for i in 0..n {
+        let dt = t[i] - mt;
+        stt += dt * dt;
+        str_ += dt * (r[i] - mr);
+    }
+    let slope = if stt > 0.0 { str_ / stt } else { 0.0 };
+    for i in 0..n {
+        r[i] -= mr + slope * (t[i] - mt);
+    }
+}
+
 fn wrap(d: f64) -> f64 {
     let tau = std::f64::consts::TAU;
     d - (d / tau).round() * tau
@@ -362,19 +390,39 @@ impl<'a> Engine<'a> {
     }
 
     /// Normalised prediction residuals over the windows of `part` (at most
-    /// `max_windows` of them, evenly spread).
+    /// `max_windows` of them, evenly spread), for fitting parameters.
+    ///
+    /// The part of each window's error that an error of its initial state
+    /// would make — a constant and a ramp in positions and angles, a
+    /// constant in velocities and rates — is projected out. Otherwise a
+    /// damping effect (drag, friction) would be fitted too strong, because
+    /// damping also shrinks the drift that noise in the initial state starts.
     pub fn window_residuals(&self, p: &Params, part: Part, max_windows: usize) -> Vec<f64> {
         let model = Model::new(p, self.log.rig);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
         let ws: Vec<usize> = (0..self.windows.len()).filter(|&w| self.in_part(w, part)).collect();
         let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
+        let nc = self.channels.len();
+        let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
+        let mut times: Vec<f64> = Vec::new();
         for &w in ws.iter().step_by(stride) {
+            for b in buf.iter_mut() {
+                b.clear();
+            }
+            times.clear();
+            let t0 = self.log.t[self.windows[w].0];
             self.simulate_window(&model, &rotors, w, |k, row| {
-                for &c in &self.channels {
-                    out.push(self.residual(c, k, row) / self.scale[c]);
+                times.push(self.log.t[k] - t0);
+                for (i, &c) in self.channels.iter().enumerate() {
+                    buf[i].push(self.residual(c, k, row) / self.scale[c]);
                 }
             });
+            for (i, &c) in self.channels.iter().enumerate() {
+                let ramp = c < 3 || (6..9).contains(&c);
+                project_out(&mut buf[i], &times, ramp);
+                out.extend_from_slice(&buf[i]);
+            }
         }
         out
     }

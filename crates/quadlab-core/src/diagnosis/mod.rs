@@ -392,15 +392,10 @@ impl<'a> Job<'a> {
             let base = &self.current[f];
             let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), 40);
             let start = &r.thetas[f];
-            let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 8);
+            let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 10);
             thetas.push(res.theta);
         }
-        let out = self.score(cand, thetas);
-        if out.heldout_error <= r.heldout_error {
-            out
-        } else {
-            r.clone()
-        }
+        self.score(cand, thetas)
     }
 
     /// The parameters of a chosen effect fitted to every window: equation
@@ -409,7 +404,7 @@ impl<'a> Job<'a> {
         let eng = &self.eng;
         let cand = &r.cand;
         let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, 60);
-        lm::minimize(fun, &r.theta, &cand.scale, &cand.lower, &cand.upper, 8).theta
+        lm::minimize(fun, &r.theta, &cand.scale, &cand.lower, &cand.upper, 20).theta
     }
 
     fn significant(&self, r: &CandidateResult) -> bool {

@@ -200,10 +200,12 @@ pub fn bench_log(plant: &Params, nominal: &Params, rig: Rig, o: &SynthOptions) -
             let phase = ax as f64 * 0.7;
             let i = inertia[ax];
             if ax == 2 {
-                // Yaw: the rotors' drag moments are weak; damp the rate and
-                // hold a gentle reference.
-                let reference = 0.05 * (0.5 * t).sin();
-                tau[2] = i * (2.0 * (reference - s.x[8]) - 2.0 * s.x[11]);
+                // Yaw: the rotors' drag moments are weak, so the bench turns
+                // the vehicle with a known external moment (mz) tracking a
+                // slower square wave; the rotors only damp.
+                let reference = 0.4 * if (t * 0.3 + 0.25).fract() < 0.5 { 1.0 } else { -1.0 };
+                m[2] = i * (25.0 * (reference - s.x[8]) - 6.0 * s.x[11]);
+                tau[2] = -i * 0.5 * s.x[11];
                 continue;
             }
             let reference = 0.25 * if ((t + phase) * 0.4).fract() < 0.5 { 1.0 } else { -1.0 }
@@ -258,13 +260,32 @@ pub fn flight_path(t: f64, duration: f64) -> ([f64; 3], f64) {
     let lx = fade_in * 1.2 * (0.7 * tau).sin();
     let ly = fade_in * 0.9 * (1.1 * tau).sin();
     let lz = 1.0 + fade_in * 0.5 * (0.5 * tau).sin();
-    let yaw = fade_in * 0.6 * (0.35 * tau).sin();
+    // Brisk heading swings: they spin the rotors apart (Ω = ω1 − ω2 + ω3 − ω4)
+    // while the vehicle rolls and pitches, which the gyroscopic and
+    // rotational-drag moments need to show.
+    let yaw = fade_in * (1.2 * (0.9 * tau).sin() + 0.4 * (2.3 * tau).sin());
     let z_start = 0.05;
     let z_end = 0.1;
     let up = smooth(t / climb);
     let down = smooth((t - land) / 1.5);
     let z = if t < climb { z_start + (1.0 - z_start) * up } else { lz * (1.0 - down) + z_end * down };
     ([lx * (1.0 - down), ly * (1.0 - down), z], yaw * (1.0 - down))
+}
+
+/// A free flight along [`flight_path`] flown by quadlab's own controller
+/// (position cascade, default gains for `nominal`, updated at the log's
+/// rate): the plant may hold effects the controller's model does not know.
+pub fn controlled_flight_log(plant: &Params, nominal: &Params, o: &SynthOptions) -> crate::Result<String> {
+    use crate::control::controller::{Controller, ControllerConfig, Setpoint};
+    let mut cfg = ControllerConfig::for_params(nominal)?;
+    cfg.rate_hz = o.rate_hz;
+    let mut ctl = Controller::new(nominal, &cfg)?;
+    let d = o.duration;
+    Ok(flight_log(plant, o, move |s| {
+        let (pos, yaw) = flight_path(s.t, d);
+        let out = ctl.update(&Setpoint::Position { pos, yaw }, s.x);
+        Command { w: out.w(), m: [0.0; 3] }
+    }))
 }
 
 /// A free flight along [`flight_path`], starting at rest just above the
