@@ -1,11 +1,186 @@
-//! The diagnosis run in the page, in chunks across frames.
+//! A diagnosis run in the page: quadlab-core's [`Job`] stepped a little each
+//! frame (or between turns of the browser's event loop for the hook), so the
+//! page never freezes; and the example logs, one per rig, made on demand by
+//! the core's synthetic logger.
 
-use super::ui::Shared;
+use quadlab_core::control::{Controller, ControllerConfig, Setpoint};
+use quadlab_core::diagnosis::log::Log;
+use quadlab_core::diagnosis::synth::{self, Noise, SynthOptions};
+use quadlab_core::diagnosis::{Job, Options, Report};
+use quadlab_core::model::Command;
+use quadlab_core::{Params, Rig};
+use serde_json::json;
 
-/// Run a diagnosis of `csv` against `params_json` to its end.
-pub async fn run_to_end(
-    _lab: &Shared,
-    _ctx: &eframe::egui::Context,
-    _csv: String, _params_json: String) -> Result<String, String> {
-    Err("diagnose: the diagnosis is not in this build yet (quadlab-core has no diagnosis API yet)".into())
+/// A diagnosis in progress. The job borrows the log it reads; the run owns
+/// both (the log on the heap, freed after the job).
+pub struct DiagRun {
+    job: Option<Job<'static>>,
+    log: *mut Log,
+    report: Option<Report>,
+    pub source: String,
+    pub steps: usize,
+}
+
+impl DiagRun {
+    /// Read `csv` (a log, CONTRACT §3.3) and prepare its diagnosis against
+    /// `params`; `rig` overrides the file's `# rig:`.
+    pub fn new(csv: &str, source: &str, params: &Params, rig: Option<Rig>) -> Result<DiagRun, String> {
+        let log = Log::read(csv, source, rig).map_err(|e| e.to_string())?;
+        let ptr = Box::into_raw(Box::new(log));
+        // SAFETY: `ptr` stays valid until `drop`, which drops the job (the
+        // only borrower) first; the reference never leaves this struct.
+        let log_ref: &'static Log = unsafe { &*ptr };
+        match Job::new(log_ref, params, Options::default()) {
+            Ok(job) => Ok(DiagRun {
+                job: Some(job),
+                log: ptr,
+                report: None,
+                source: source.to_string(),
+                steps: 0,
+            }),
+            Err(e) => {
+                // SAFETY: no job was made; nothing borrows the log.
+                unsafe { drop(Box::from_raw(ptr)) };
+                Err(e.to_string())
+            }
+        }
+    }
+
+    /// Run one stage; true once the report is ready.
+    pub fn step(&mut self) -> bool {
+        if self.report.is_some() {
+            return true;
+        }
+        let Some(job) = &mut self.job else { return true };
+        self.steps += 1;
+        if job.step() {
+            self.report = job.report().cloned();
+            self.job = None;
+            return true;
+        }
+        false
+    }
+
+    /// Run stages until done or `budget_ms` (by `now_ms`) is used.
+    pub fn step_for(&mut self, budget_ms: f64, now_ms: &dyn Fn() -> f64) -> bool {
+        let t0 = now_ms();
+        loop {
+            if self.step() {
+                return true;
+            }
+            if now_ms() - t0 >= budget_ms {
+                return false;
+            }
+        }
+    }
+
+    /// Fraction done and what is being done.
+    pub fn progress(&self) -> (f64, String) {
+        match (&self.job, &self.report) {
+            (_, Some(_)) => (1.0, "done".into()),
+            (Some(j), None) => j.progress(),
+            (None, None) => (1.0, "done".into()),
+        }
+    }
+
+    /// The report, once done.
+    pub fn report(&self) -> Option<&Report> {
+        self.report.as_ref()
+    }
+}
+
+impl Drop for DiagRun {
+    fn drop(&mut self) {
+        self.job = None;
+        // SAFETY: the job, the only borrower, is gone.
+        unsafe { drop(Box::from_raw(self.log)) };
+    }
+}
+
+/// The `quadlab diagnose --json` document of a finished run.
+pub fn report_json(r: &Report) -> String {
+    r.to_json().to_string()
+}
+
+/// What each rig's example log hides (the current model lacks it).
+pub fn example_effect(rig: Rig) -> (&'static str, serde_json::Value) {
+    match rig {
+        Rig::Free => ("wind", json!({"F_w": [0.35, -0.25, 0.0]})),
+        Rig::Gimbal => ("motor_lag", json!({"tau_m": 0.06})),
+        Rig::HingeX => ("pendulum_offset", json!({"d": 0.03})),
+        Rig::HingeY => ("bearing_friction", json!({"c": 0.004})),
+    }
+}
+
+/// An example log for `rig`: the vehicle `nominal` with one hidden effect
+/// (see [`example_effect`]), flown or held on the bench, with a logger's
+/// noise. Returns (file name, CSV text).
+pub fn example_log(nominal: &Params, rig: Rig) -> Result<(String, String), String> {
+    let (effect, value) = example_effect(rig);
+    let mut base = nominal.clone();
+    base.effects.remove(effect);
+    let mut plant = base.clone();
+    plant.effects.set_json(effect, &value).map_err(|e| e.to_string())?;
+    let name = format!("example-{}-{effect}.csv", rig.name());
+    let text = match rig {
+        Rig::Free => {
+            let o = SynthOptions::new(100.0, 24.0, Noise::TYPICAL, 7);
+            let mut cfg = ControllerConfig::for_vehicle(&base);
+            cfg.rate_hz = o.rate_hz;
+            let mut ctrl = Controller::new(&base, &cfg).map_err(|e| e.to_string())?;
+            let duration = o.duration;
+            synth::flight_log(&plant, &o, move |s| {
+                let (pos, yaw) = synth::flight_path(s.t, duration);
+                let out = ctrl.update(&Setpoint::Position { pos, yaw }, s.x);
+                Command { w: out.mix.w, m: [0.0; 3] }
+            })
+        }
+        _ => {
+            let o = SynthOptions::new(100.0, 20.0, Noise::TYPICAL, 11);
+            synth::bench_log(&plant, &base, rig, &o)
+        }
+    };
+    Ok((name, text))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_log_is_a_message() {
+        let p = Params::default();
+        let e = DiagRun::new("t,roll\n0,0\n", "log.csv", &p, None).err().unwrap();
+        assert!(e.starts_with("log.csv"), "{e}");
+        assert!(DiagRun::new("", "log.csv", &p, None).is_err());
+        assert!(DiagRun::new("t,x\n0,nan\n", "log.csv", &p, None).is_err());
+    }
+
+    #[test]
+    fn example_logs_read_on_every_rig() {
+        let p = Params::default();
+        for rig in Rig::ALL {
+            let (name, text) = example_log(&p, rig).unwrap();
+            let log = Log::read(&text, &name, None).unwrap();
+            assert_eq!(log.rig, rig, "{name}");
+            assert!(log.len() > 500, "{name}");
+        }
+    }
+
+    #[test]
+    fn the_gimbal_example_names_its_hidden_effect_in_steps() {
+        let p = Params::default();
+        let (name, text) = example_log(&p, Rig::Gimbal).unwrap();
+        let mut run = DiagRun::new(&text, &name, &p, None).unwrap();
+        let mut n = 0;
+        while !run.step() {
+            n += 1;
+            assert!(n < 10_000);
+        }
+        assert!(run.steps > 3, "it runs in several steps");
+        let r = run.report().unwrap();
+        assert_eq!(r.verdict, "motor_lag", "{}", r.to_text());
+        let v: serde_json::Value = serde_json::from_str(&report_json(r)).unwrap();
+        assert_eq!(v["verdict"], "motor_lag");
+    }
 }

@@ -1,21 +1,121 @@
-//! The flight the page shows: the simulator driven by the scenario, with
-//! bounded buffers of what happened (plots, trail) and the first collision.
+//! The flight the page shows, frame by frame, over quadlab-core's control:
+//! in free flight [`quadlab_core::control::Flight`] (controller, scenario
+//! plan, the VRML room and its collision points); on a bench rig (gimbal,
+//! hinge) the same controller and plan on the rig's simulator, with
+//! position setpoints turned into level attitude holds.
+//!
+//! What happened is kept in bounded buffers: the recent window at full rate,
+//! the whole run decimated, the trail; contacts are capped by the core.
 
 use super::lab::Setup;
 use super::ring::{Decimated, Ring};
-use quadlab_core::integrator::simulate::{SimOptions, Simulator};
+use quadlab_core::control::room::Room;
+use quadlab_core::control::metrics::{step_metrics, StepMetrics, StepSpec};
+use quadlab_core::control::scenario::{Plan, Progress, Target};
+use quadlab_core::control::{self, Controller, ControllerConfig, ControlOutput, FlyOptions, Scenario, Setpoint, StopReason};
+use quadlab_core::integrator::simulate::{initial_state, SimOptions, Simulator};
+use quadlab_core::integrator::Init;
 use quadlab_core::model::{Command, Model};
-use quadlab_core::Rig;
+use quadlab_core::{Params, Rig};
 use serde_json::{Map, Value};
 
-/// Control and recording period (s).
+/// Recording period (s).
 pub const PERIOD: f64 = 0.01;
 /// Seconds of the recent plot window.
 pub const WINDOW_S: f64 = 30.0;
 /// Points of the whole-run record.
 pub const RUN_POINTS: usize = 4000;
-/// Points of the trail (one per 2 periods).
+/// Points of the trail (one per 2 periods: the last minute).
 pub const TRAIL_POINTS: usize = 3000;
+/// Most simulated time per frame (s), whatever the time scale.
+pub const MAX_FRAME_SIM: f64 = 2.5;
+
+/// The page's own scenarios (attitude steps, for the benches too).
+pub const PAGE_SCENARIOS: [(&str, &str); 3] = [
+    (
+        "step-roll",
+        r#"{"name": "step-roll", "description": "Attitude step: roll 0.3 rad at t = 1 s, back at t = 4 s, height held (also on the gimbal and hinge-x benches).", "duration": 8, "init": {"z": 1}, "room": true,
+           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0.3, "pitch": 0, "yaw": 0, "z": 1}, {"t": 4, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}]}"#,
+    ),
+    (
+        "step-pitch",
+        r#"{"name": "step-pitch", "description": "Attitude step: pitch 0.3 rad at t = 1 s, back at t = 4 s, height held (also on the gimbal and hinge-y benches).", "duration": 8, "init": {"z": 1}, "room": true,
+           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0, "pitch": 0.3, "yaw": 0, "z": 1}, {"t": 4, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}]}"#,
+    ),
+    (
+        "step-yaw",
+        r#"{"name": "step-yaw", "description": "Heading step: yaw 1 rad at t = 1 s, height held (also on the gimbal bench).", "duration": 8, "init": {"z": 1}, "room": true,
+           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 1, "z": 1}]}"#,
+    ),
+];
+
+/// Every scenario offered: `quadlab fly`'s built-ins and the page's own.
+pub fn scenario_names() -> Vec<&'static str> {
+    let mut v = control::scenario::names();
+    v.extend(PAGE_SCENARIOS.iter().map(|(n, _)| *n));
+    v
+}
+
+/// A scenario by name.
+pub fn scenario(name: &str) -> Result<Scenario, String> {
+    if let Some((n, text)) = PAGE_SCENARIOS.iter().find(|(n, _)| *n == name) {
+        return Scenario::from_json_str(text, &format!("scenario {n}")).map_err(|e| e.to_string());
+    }
+    Scenario::builtin(name).map_err(|e| e.to_string())
+}
+
+/// The steps of a scenario's schedule whose response is measured: the
+/// position and heading steps of [`Scenario::steps`], and the attitude steps
+/// (roll, pitch, yaw of `attitude` entries).
+pub fn step_specs(sc: &Scenario) -> Vec<StepSpec> {
+    let mut out = sc.steps();
+    let Plan::Schedule(entries) = &sc.plan else { return out };
+    let att = |t: &Target| match t {
+        Target::Fixed(Setpoint::Attitude { roll, pitch, yaw, .. }) => Some([*roll, *pitch, *yaw]),
+        _ => None,
+    };
+    for (j, ch) in ["roll", "pitch", "yaw"].iter().enumerate() {
+        let mut open: Option<usize> = None;
+        for w in entries.windows(2) {
+            let ((_, a), (t1, b)) = (&w[0], &w[1]);
+            if let (Some(va), Some(vb)) = (att(a), att(b)) {
+                if va[j] != vb[j] {
+                    if let Some(i) = open.take() {
+                        out[i].t_end = *t1;
+                    }
+                    out.push(StepSpec { channel: (*ch).into(), t_step: *t1, from: va[j], to: vb[j], t_end: sc.duration });
+                    open = Some(out.len() - 1);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Index of a trajectory channel in a sample's state.
+fn channel_index(name: &str) -> Option<usize> {
+    ["x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r"].iter().position(|c| *c == name)
+}
+
+/// The controller settings of a setup: the vehicle's defaults with the
+/// setup's controller object laid over them.
+pub fn controller_config(setup: &Setup) -> Result<ControllerConfig, String> {
+    let base = ControllerConfig::for_params(&setup.params).map_err(|e| e.to_string())?;
+    if setup.controller.is_empty() {
+        return Ok(base);
+    }
+    ControllerConfig::from_value(&Value::Object(setup.controller.clone()), "controller", &base).map_err(|e| e.to_string())
+}
+
+/// Check a controller object (the form of `quadlab fly --controller C.json`).
+pub fn validate_controller(v: &Value) -> Result<Map<String, Value>, String> {
+    let base = ControllerConfig::for_vehicle(&Params::default());
+    ControllerConfig::from_value(v, "controller", &base).map_err(|e| e.to_string())?;
+    match v {
+        Value::Object(m) => Ok(m.clone()),
+        _ => Err("expected a JSON object".into()),
+    }
+}
 
 /// One recorded instant (f32: it is for drawing).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -25,8 +125,12 @@ pub struct Sample {
     pub x: [f32; 12],
     /// Actual rotor speeds (rad/s).
     pub w: [f32; 4],
-    /// Setpoint x, y, z, yaw (NaN where none).
-    pub sp: [f32; 4],
+    /// Rotor commands (rad/s).
+    pub wc: [f32; 4],
+    /// Position target x, y, z (NaN where none).
+    pub sp: [f32; 3],
+    /// Attitude setpoint roll, pitch, yaw (rad).
+    pub att_sp: [f32; 3],
 }
 
 /// Where and when the vehicle first touched the room or an obstacle.
@@ -37,92 +141,341 @@ pub struct Collision {
     pub what: String,
 }
 
-/// Check a controller object (the form of `--controller C.json`).
-pub fn validate_controller(v: &Value) -> Result<Map<String, Value>, String> {
-    match v {
-        Value::Object(m) => {
-            for (k, x) in m {
-                if !x.is_number() && !x.is_array() && !x.is_object() {
-                    return Err(format!("key '{k}': expected numbers"));
-                }
-            }
-            Ok(m.clone())
+/// Manual sticks, each in [−1, 1].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sticks {
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    pub climb: f64,
+}
+
+impl Sticks {
+    /// The manual setpoint: tilts up to `max_tilt`, yaw rate up to 1.5 rad/s,
+    /// climb up to 1 m/s.
+    pub fn setpoint(&self, max_tilt: f64) -> Setpoint {
+        let c = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
+        Setpoint::Manual {
+            roll: c(self.roll) * max_tilt,
+            pitch: c(self.pitch) * max_tilt,
+            yaw_rate: c(self.yaw) * 1.5,
+            climb_rate: c(self.climb) * 1.0,
         }
-        _ => Err("expected a JSON object".into()),
     }
+}
+
+/// The bench loop: the controller on a rig's simulator.
+struct RigRun {
+    sim: Simulator,
+    ctrl: Controller,
+    plan: Option<Plan>,
+    progress: Progress,
+    setpoint: Setpoint,
+    hover: [f64; 4],
+    k: u64,
+    dt: f64,
+    duration: f64,
+    row: [f64; 12],
+    out: ControlOutput,
+    cmd: Command,
+    stop: Option<String>,
+}
+
+impl RigRun {
+    fn new(setup: &Setup, gains: &ControllerConfig, sc: &Scenario, duration: f64) -> Result<RigRun, String> {
+        let ctrl = Controller::new(&setup.params, gains).map_err(|e| e.to_string())?;
+        let model = Model::new(&setup.params, setup.rig);
+        let hover = ctrl.hover_speeds();
+        let first = Command { w: hover, m: [0.0; 3] };
+        // On a bench the pivot stands at (0, 0, 1): nothing moves but the
+        // free angles.
+        let mut init = Init::default();
+        init.set("z", 1.0);
+        let s0 = initial_state(&model, &init, &first, SimOptions::default().form).map_err(|e| e.to_string())?;
+        let sim = Simulator::new(model, s0, SimOptions::default());
+        let row = sim.row(None);
+        let dt = ctrl.dt();
+        Ok(RigRun {
+            sim,
+            ctrl,
+            plan: Some(sc.plan.clone()),
+            progress: Progress::new(),
+            setpoint: Setpoint::Attitude { roll: 0.0, pitch: 0.0, yaw: 0.0, z: 1.0 },
+            hover,
+            k: 0,
+            dt,
+            duration,
+            row,
+            out: ControlOutput::default(),
+            cmd: first,
+            stop: None,
+        })
+    }
+
+    /// What a free-flight setpoint means on the bench.
+    fn on_bench(sp: Setpoint, z: f64) -> Setpoint {
+        match sp {
+            Setpoint::Position { yaw, .. } => Setpoint::Attitude { roll: 0.0, pitch: 0.0, yaw, z },
+            Setpoint::Attitude { roll, pitch, yaw, .. } => Setpoint::Attitude { roll, pitch, yaw, z },
+            Setpoint::Manual { roll, pitch, yaw_rate, .. } => Setpoint::Manual { roll, pitch, yaw_rate, climb_rate: 0.0 },
+            other => other,
+        }
+    }
+
+    fn tick(&mut self) -> bool {
+        if self.stop.is_some() {
+            return false;
+        }
+        let t = self.k as f64 * self.dt;
+        if let Some(plan) = &self.plan {
+            self.setpoint = self.progress.setpoint(plan, t, &self.row, self.hover);
+        }
+        let sp = RigRun::on_bench(self.setpoint, self.row[2]);
+        self.out = self.ctrl.update(&sp, &self.row);
+        self.cmd = Command { w: self.out.mix.w, m: [0.0; 3] };
+        if t >= self.duration - 1e-9 {
+            self.stop = Some("duration reached".into());
+            return false;
+        }
+        if let Err(m) = self.sim.advance(&self.cmd, self.dt) {
+            self.stop = Some(m);
+            return false;
+        }
+        self.k += 1;
+        self.row = self.sim.row(Some(&self.row));
+        true
+    }
+}
+
+enum Run {
+    Free(Box<control::Flight>),
+    Bench(Box<RigRun>),
 }
 
 /// A running flight.
 pub struct Flight {
-    sim: Simulator,
-    cmd: Command,
-    row: [f64; 12],
-    rotor: [f64; 4],
-    /// The simulated time asked for so far (s).
+    run: Option<Run>,
+    pub scenario: Option<Scenario>,
+    /// Why the flight could not start, if it could not.
+    pub error: Option<String>,
+    /// Time flown before the core flight was last rebuilt (s).
+    t_offset: f64,
+    /// Simulated time asked for so far (s, since the last rebuild).
     target: f64,
+    /// Ticks per recorded sample.
+    every: u64,
+    ticks: u64,
+    room: Option<Room>,
     pub recent: Ring<Sample>,
-    pub run: Decimated<Sample>,
+    pub run_record: Decimated<Sample>,
     pub trail: Ring<[f32; 3]>,
     collision: Option<Collision>,
-    tick: u64,
+    /// Manual sticks (used when `manual` is on).
+    pub sticks: Sticks,
+    pub manual: bool,
+    /// Fly on through contacts instead of stopping at the first.
+    pub fly_through: bool,
+    /// The user's own setpoint, when set (takes over from the plan).
+    pub user_setpoint: Option<Setpoint>,
+    max_tilt: f64,
 }
 
 impl Flight {
     /// Start the setup's scenario.
     pub fn new(setup: &Setup) -> Flight {
-        let model = Model::new(&setup.params, setup.rig);
-        let w = setup.params.hover_speed();
-        let cmd = Command { w: [w; 4], m: [0.0; 3] };
-        let mut state = [0.0; quadlab_core::model::dynamics::NX];
-        state[6] = 1.0; // unit quaternion
-        if setup.rig == Rig::Free {
-            state[2] = 1.0;
-        }
-        for i in 0..4 {
-            state[13 + i] = w;
-        }
-        let sim = Simulator::new(model, state, SimOptions::default());
-        let row = sim.row(None);
-        let rotor = sim.rotor(&cmd);
         let mut f = Flight {
-            sim,
-            cmd,
-            row,
-            rotor,
+            run: None,
+            scenario: None,
+            error: None,
+            t_offset: 0.0,
             target: 0.0,
+            every: 5,
+            ticks: 0,
+            room: None,
             recent: Ring::new((WINDOW_S / PERIOD) as usize),
-            run: Decimated::new(RUN_POINTS),
+            run_record: Decimated::new(RUN_POINTS),
             trail: Ring::new(TRAIL_POINTS),
             collision: None,
-            tick: 0,
+            sticks: Sticks::default(),
+            manual: setup.scenario == "manual",
+            fly_through: false,
+            user_setpoint: None,
+            max_tilt: 0.5,
         };
-        f.record();
+        if let Err(e) = f.start(setup, None) {
+            f.error = Some(e);
+        }
         f
     }
 
-    /// Rebuild the model from the setup and keep the state.
+    /// Build the core flight; `from` continues from a state (row, rotor
+    /// speeds) with the setpoint given.
+    fn start(&mut self, setup: &Setup, from: Option<([f64; 12], [f64; 4], Setpoint)>) -> Result<(), String> {
+        let mut sc = scenario(&setup.scenario)?;
+        let gains = controller_config(setup)?;
+        self.max_tilt = gains.max_tilt;
+        let duration = if setup.scenario == "manual" { f64::INFINITY } else { sc.duration };
+        if let Some((row, w, _)) = &from {
+            sc.init = Init::from_row(row, Some(*w));
+        }
+        self.room = if setup.rig == Rig::Free { sc.room.clone() } else { None };
+        let run = if setup.rig == Rig::Free {
+            let opts = FlyOptions {
+                duration: Some(if from.is_some() { f64::INFINITY } else { duration }),
+                continue_on_collision: Some(self.fly_through),
+                ..Default::default()
+            };
+            let mut fl = control::Flight::new(&setup.params, &setup.params, &gains, &sc, &opts).map_err(|e| e.to_string())?;
+            if let Some((_, _, sp)) = from {
+                fl.set_setpoint(sp);
+            }
+            self.every = ((PERIOD / fl.dt()).round() as u64).max(1);
+            Run::Free(Box::new(fl))
+        } else {
+            let mut rr = RigRun::new(setup, &gains, &sc, if from.is_some() { f64::INFINITY } else { duration })?;
+            if let Some((row, _, sp)) = from {
+                // Keep the free angles and rates where they were.
+                let keep = Init::from_row(&row, None);
+                let mut init = Init::default();
+                for key in ["roll", "pitch", "yaw", "p", "q", "r"] {
+                    if setup.rig.allows(key) {
+                        if let Some(v) = keep.get(key) {
+                            init.set(key, v);
+                        }
+                    }
+                }
+                init.set("z", 1.0);
+                let first = Command { w: rr.hover, m: [0.0; 3] };
+                if let Ok(s0) = initial_state(&rr.sim.model, &init, &first, rr.sim.opts.form) {
+                    rr.sim.state = s0;
+                    rr.row = rr.sim.row(None);
+                }
+                rr.plan = None;
+                rr.setpoint = sp;
+            }
+            self.every = ((PERIOD / rr.dt).round() as u64).max(1);
+            Run::Bench(Box::new(rr))
+        };
+        self.scenario = Some(sc);
+        self.run = Some(run);
+        self.target = 0.0;
+        self.ticks = 0;
+        if let Some(sp) = self.user_setpoint {
+            self.apply_setpoint(sp);
+        }
+        self.record();
+        Ok(())
+    }
+
+    /// The model or the rig changed: go on from the current state with the
+    /// current setpoint (the scenario's plan is left; Reset starts it again).
     pub fn set_model(&mut self, setup: &Setup) {
-        self.sim.model = Model::new(&setup.params, setup.rig);
+        let Some(run) = &self.run else {
+            *self = Flight::new(setup);
+            return;
+        };
+        let (row, w, sp, t) = match run {
+            Run::Free(f) => (f.state(), f.rotor_speeds(), f.setpoint(), f.t()),
+            Run::Bench(r) => (r.row, r.sim.rotor(&r.cmd), r.setpoint, r.k as f64 * r.dt),
+        };
+        let offset = self.t_offset + t;
+        match self.start(setup, Some((row, w, sp))) {
+            Ok(()) => {
+                self.t_offset = offset;
+                self.error = None;
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// New gains in flight (validated).
+    pub fn set_gains(&mut self, gains: &ControllerConfig) -> Result<(), String> {
+        self.max_tilt = gains.max_tilt;
+        match &mut self.run {
+            Some(Run::Free(f)) => f.set_gains(gains).map_err(|e| e.to_string()),
+            Some(Run::Bench(r)) => r.ctrl.set_config(gains).map_err(|e| e.to_string()),
+            None => Ok(()),
+        }
+    }
+
+    /// Follow `sp` from now on (leaves the scenario's plan).
+    pub fn apply_setpoint(&mut self, sp: Setpoint) {
+        match &mut self.run {
+            Some(Run::Free(f)) => f.set_setpoint(sp),
+            Some(Run::Bench(r)) => {
+                r.plan = None;
+                r.setpoint = sp;
+            }
+            None => {}
+        }
+    }
+
+    /// The setpoint followed now.
+    pub fn setpoint(&self) -> Option<Setpoint> {
+        match &self.run {
+            Some(Run::Free(f)) => Some(f.setpoint()),
+            Some(Run::Bench(r)) => Some(r.setpoint),
+            None => None,
+        }
+    }
+
+    /// Whether the scenario's plan drives the setpoint.
+    pub fn follows_plan(&self) -> bool {
+        match &self.run {
+            Some(Run::Free(f)) => f.follows_plan(),
+            Some(Run::Bench(r)) => r.plan.is_some(),
+            None => false,
+        }
     }
 
     /// Simulated time (s).
     pub fn t(&self) -> f64 {
-        self.sim.t
+        self.t_offset
+            + match &self.run {
+                Some(Run::Free(f)) => f.t(),
+                Some(Run::Bench(r)) => r.k as f64 * r.dt,
+                None => 0.0,
+            }
     }
 
     /// The trajectory row now.
-    pub fn row(&self) -> &[f64; 12] {
-        &self.row
+    pub fn row(&self) -> [f64; 12] {
+        match &self.run {
+            Some(Run::Free(f)) => f.state(),
+            Some(Run::Bench(r)) => r.row,
+            None => [0.0; 12],
+        }
     }
 
     /// The actual rotor speeds now.
     pub fn rotor(&self) -> [f64; 4] {
-        self.rotor
+        match &self.run {
+            Some(Run::Free(f)) => f.rotor_speeds(),
+            Some(Run::Bench(r)) => r.sim.rotor(&r.cmd),
+            None => [0.0; 4],
+        }
     }
 
-    /// The model flown.
-    pub fn model(&self) -> &Model {
-        &self.sim.model
+    /// The last controller output.
+    pub fn output(&self) -> ControlOutput {
+        match &self.run {
+            Some(Run::Free(f)) => *f.output(),
+            Some(Run::Bench(r)) => r.out,
+            None => ControlOutput::default(),
+        }
+    }
+
+    /// The room flown in (free flight only).
+    pub fn room(&self) -> Option<&Room> {
+        self.room.as_ref()
+    }
+
+    /// The 26 collision points now (free flight only).
+    pub fn body_points(&self) -> Option<[[f64; 3]; 26]> {
+        match &self.run {
+            Some(Run::Free(f)) => Some(f.body_points()),
+            _ => None,
+        }
     }
 
     /// The first collision, if any.
@@ -130,34 +483,269 @@ impl Flight {
         self.collision.as_ref()
     }
 
-    /// Advance `dt` simulated seconds.
-    pub fn advance(&mut self, dt: f64) -> Result<(), String> {
-        self.target += dt;
-        while self.target - self.sim.t >= PERIOD * (1.0 - 1e-6) {
-            self.sim.advance(&self.cmd, PERIOD)?;
-            self.row = self.sim.row(Some(&self.row));
-            self.rotor = self.sim.rotor(&self.cmd);
-            self.record();
+    /// Why the flight stopped, if it did.
+    pub fn stopped(&self) -> Option<String> {
+        match &self.run {
+            Some(Run::Free(f)) => f.stop_reason().map(|s| match s {
+                StopReason::Duration => format!("scenario finished at t = {:.2} s", self.t()),
+                other => other.to_string(),
+            }),
+            Some(Run::Bench(r)) => r.stop.clone().map(|s| {
+                if s == "duration reached" {
+                    format!("scenario finished at t = {:.2} s", self.t())
+                } else {
+                    s
+                }
+            }),
+            None => self.error.clone(),
         }
-        Ok(())
+    }
+
+    /// After a stop by collision: fly on.
+    pub fn resume(&mut self) {
+        if let Some(Run::Free(f)) = &mut self.run {
+            f.set_continue_on_collision(self.fly_through);
+            f.resume();
+        }
+    }
+
+    /// Fly through contacts (recording them) or stop at the next one.
+    pub fn set_fly_through(&mut self, on: bool) {
+        self.fly_through = on;
+        if let Some(Run::Free(f)) = &mut self.run {
+            f.set_continue_on_collision(on);
+        }
+    }
+
+    /// Advance `dt` simulated seconds (at most [`MAX_FRAME_SIM`]). Returns
+    /// false once the flight has stopped.
+    pub fn advance(&mut self, dt: f64) -> bool {
+        if self.run.is_none() {
+            return false;
+        }
+        if self.manual {
+            let sp = self.sticks.setpoint(self.max_tilt);
+            self.apply_setpoint(sp);
+        }
+        let dt = if dt.is_finite() { dt.clamp(0.0, MAX_FRAME_SIM) } else { 0.0 };
+        self.target += dt;
+        loop {
+            let (t_local, step) = match &self.run {
+                Some(Run::Free(f)) => (f.t(), f.dt()),
+                Some(Run::Bench(r)) => (r.k as f64 * r.dt, r.dt),
+                None => return false,
+            };
+            if t_local + step > self.target + 1e-9 {
+                break;
+            }
+            let going = match &mut self.run {
+                Some(Run::Free(f)) => f.tick(),
+                Some(Run::Bench(r)) => r.tick(),
+                None => false,
+            };
+            self.ticks += 1;
+            if self.ticks % self.every == 0 || !going {
+                self.record();
+            }
+            if !going {
+                self.note_contacts();
+                self.target = t_local;
+                return false;
+            }
+        }
+        self.note_contacts();
+        true
+    }
+
+    /// Step-response metrics of the current run, for the scenario's steps
+    /// that have begun (the window ends now while it is still open). Empty
+    /// once the plan is left (the steps are no longer the scenario's).
+    pub fn step_metrics(&self) -> Vec<(StepSpec, Result<StepMetrics, String>)> {
+        let Some(sc) = &self.scenario else { return vec![] };
+        if self.t_offset > 0.0 || (!self.follows_plan() && self.stopped().is_none()) {
+            return vec![];
+        }
+        let now = self.t();
+        let mut out = Vec::new();
+        for mut spec in step_specs(sc) {
+            if spec.t_step >= now {
+                continue;
+            }
+            spec.t_end = spec.t_end.min(now);
+            let Some(j) = channel_index(&spec.channel) else { continue };
+            // The recent window at full rate if it holds the step, else the
+            // whole (decimated) run.
+            let full = self.recent.iter().next().is_some_and(|s| s.t <= spec.t_step);
+            let pick = |s: &Sample| (s.t >= spec.t_step - 1e-9 && s.t <= spec.t_end + 1e-9).then_some((s.t, s.x[j] as f64));
+            let pts: Vec<(f64, f64)> = if full {
+                self.recent.iter().filter_map(pick).collect()
+            } else {
+                self.run_record.as_slice().iter().filter_map(pick).collect()
+            };
+            let (t, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+            let m = step_metrics(&t, &y, &spec).map_err(|e| e.to_string());
+            out.push((spec, m));
+        }
+        out
+    }
+
+    fn note_contacts(&mut self) {
+        if self.collision.is_some() {
+            return;
+        }
+        if let Some(Run::Free(f)) = &self.run {
+            if let Some(c) = f.contacts().first() {
+                self.collision = Some(Collision {
+                    t: self.t_offset + c.t,
+                    at: c.position,
+                    what: c.to_string(),
+                });
+            }
+        }
     }
 
     fn record(&mut self) {
-        let mut x = [0f32; 12];
-        for (d, s) in x.iter_mut().zip(self.row.iter()) {
-            *d = *s as f32;
-        }
+        let row = self.row();
+        let w = self.rotor();
+        let out = self.output();
+        let f = |x: f64| x as f32;
         let s = Sample {
-            t: self.sim.t,
-            x,
-            w: self.rotor.map(|w| w as f32),
-            sp: [f32::NAN; 4],
+            t: self.t(),
+            x: row.map(f),
+            w: w.map(f),
+            wc: out.mix.w.map(f),
+            sp: out.target.map(f),
+            att_sp: out.attitude.map(f),
         };
         self.recent.push(s);
-        self.run.push(s);
-        if self.tick % 2 == 0 {
-            self.trail.push([x[0], x[1], x[2]]);
+        self.run_record.push(s);
+        if self.ticks % (2 * self.every) == 0 {
+            self.trail.push([s.x[0], s.x[1], s.x[2]]);
         }
-        self.tick += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup(scenario: &str, rig: Rig) -> Setup {
+        Setup {
+            scenario: scenario.into(),
+            rig,
+            ..Setup::default()
+        }
+    }
+
+    #[test]
+    fn every_scenario_starts_on_every_rig() {
+        for name in scenario_names() {
+            for rig in Rig::ALL {
+                let mut f = Flight::new(&setup(name, rig));
+                assert!(f.error.is_none(), "{name} on {}: {:?}", rig.name(), f.error);
+                for _ in 0..30 {
+                    f.advance(1.0 / 60.0);
+                }
+                assert!(f.t() > 0.2, "{name} on {}: t = {}", rig.name(), f.t());
+                assert!(f.row().iter().all(|x| x.is_finite()));
+            }
+        }
+    }
+
+    #[test]
+    fn hover_holds_and_buffers_stay_bounded() {
+        let mut f = Flight::new(&setup("manual", Rig::Free));
+        // Ten minutes of manual flight with centred sticks (the buffers are
+        // full long before; ring.rs checks an hour of samples).
+        let mut frames = 0;
+        while f.t() < 600.0 && frames < 100_000 {
+            f.advance(2.5);
+            frames += 1;
+        }
+        assert!(f.t() >= 599.0, "t = {}", f.t());
+        assert!(f.run_record.stride() > 1, "the whole-run record was decimated");
+        let row = f.row();
+        assert!((row[2] - 1.0).abs() < 0.05, "z = {}", row[2]);
+        assert!(f.recent.len() <= f.recent.capacity());
+        assert!(f.run_record.len() <= RUN_POINTS);
+        assert!(f.trail.len() <= TRAIL_POINTS);
+    }
+
+    #[test]
+    fn step_z_follows_its_plan_and_finishes() {
+        let mut f = Flight::new(&setup("step-z", Rig::Free));
+        let mut going = true;
+        for _ in 0..2000 {
+            going = f.advance(1.0 / 60.0);
+            if !going {
+                break;
+            }
+        }
+        assert!(!going);
+        assert!(f.stopped().unwrap().contains("finished"), "{:?}", f.stopped());
+        assert!((f.row()[2] - 2.0).abs() < 0.05, "z = {}", f.row()[2]);
+    }
+
+    #[test]
+    fn step_metrics_of_the_step_scenarios() {
+        for (name, ch) in [("step-z", "z"), ("step-roll", "roll")] {
+            let mut f = Flight::new(&setup(name, Rig::Free));
+            while f.advance(0.05) {}
+            let m = f.step_metrics();
+            let (spec, r) = m.iter().find(|(s, _)| s.channel == ch).unwrap_or_else(|| panic!("{name}: {m:?}"));
+            let r = r.as_ref().unwrap();
+            assert!(r.rise_time.is_some_and(|t| t > 0.0 && t < 3.0), "{name}: {spec:?} {r:?}");
+            assert!(r.steady_state_error.abs() < 0.05 * (spec.to - spec.from).abs(), "{name}: {r:?}");
+        }
+        // On the gimbal bench too.
+        let mut f = Flight::new(&setup("step-pitch", Rig::Gimbal));
+        while f.advance(0.05) {}
+        assert!(f.step_metrics().iter().any(|(s, r)| s.channel == "pitch" && r.is_ok()));
+    }
+
+    #[test]
+    fn a_model_edit_keeps_the_state_and_the_time() {
+        let s = setup("hover", Rig::Free);
+        let mut f = Flight::new(&s);
+        for _ in 0..60 {
+            f.advance(1.0 / 60.0);
+        }
+        let t = f.t();
+        let z = f.row()[2];
+        let mut s2 = s.clone();
+        s2.params.mass *= 1.3;
+        f.set_model(&s2);
+        assert!((f.t() - t).abs() < 1e-9);
+        assert!((f.row()[2] - z).abs() < 1e-9);
+        for _ in 0..600 {
+            f.advance(1.0 / 60.0);
+        }
+        assert!((f.row()[2] - 1.0).abs() < 0.1, "the heavier vehicle still holds 1 m: {}", f.row()[2]);
+    }
+
+    #[test]
+    fn manual_sticks_fly_the_vehicle() {
+        let mut f = Flight::new(&setup("manual", Rig::Free));
+        f.sticks.pitch = 0.5;
+        for _ in 0..60 {
+            f.advance(1.0 / 60.0);
+        }
+        let row = f.row();
+        assert!(row[7] > 0.05, "pitch {}", row[7]);
+        assert!(row[3] > 0.05, "a positive pitch flies towards +x: vx = {}", row[3]);
+    }
+
+    #[test]
+    fn collisions_are_recorded_where_they_happen() {
+        let mut f = Flight::new(&setup("manual", Rig::Free));
+        f.sticks.climb = -1.0;
+        for _ in 0..600 {
+            if !f.advance(1.0 / 60.0) {
+                break;
+            }
+        }
+        let c = f.collision().expect("a sink into the floor collides");
+        assert!(c.at[2].abs() < 0.05, "{c:?}");
+        assert!(f.stopped().unwrap().contains("floor"), "{:?}", f.stopped());
     }
 }

@@ -37,6 +37,28 @@ pub fn page_base() -> String {
         .unwrap_or_default()
 }
 
+/// Let the browser run its event loop once (a zero-delay timeout).
+async fn yield_now() {
+    let p = js_sys::Promise::new(&mut |resolve, _| {
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, 0);
+        }
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(p).await;
+}
+
+/// `quadlab diagnose --json` on CSV text, a few milliseconds at a time.
+async fn diagnose(csv: String, params_json: String) -> Result<String, String> {
+    let p = quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
+    let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
+    while !run.step_for(10.0, &super::panels::diagnosis::now_ms) {
+        yield_now().await;
+    }
+    run.report()
+        .map(super::diag_job::report_json)
+        .ok_or_else(|| "diagnose: no report".to_string())
+}
+
 /// Install `window.quadlab`.
 pub fn install(lab: Shared, ctx: egui::Context) {
     let obj = js_sys::Object::new();
@@ -88,23 +110,68 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     set_fn(&obj, "fit", fit.as_ref());
     fit.forget();
 
-    let l = lab.clone();
-    let c = ctx.clone();
     let diagnose = Closure::<dyn Fn(JsValue, JsValue) -> js_sys::Promise>::new(
         move |csv: JsValue, params: JsValue| {
-            let l = l.clone();
-            let c = c.clone();
             wasm_bindgen_futures::future_to_promise(async move {
                 let csv = csv.as_string().ok_or_else(|| err("diagnose: expected CSV text"))?;
                 let params = params
                     .as_string()
                     .ok_or_else(|| err("diagnose: expected parameters JSON text"))?;
-                super::diag_job::run_to_end(&l, &c, csv, params).await.map(JsValue::from).map_err(err)
+                diagnose(csv, params).await.map(JsValue::from).map_err(err)
             })
         },
     );
     set_fn(&obj, "diagnose", diagnose.as_ref());
     diagnose.forget();
+
+    // Beyond CONTRACT §6, for scripting: the scenario, run/pause, and the
+    // example logs of the diagnosis workshop (`example_log(rig)`).
+    let l = lab.clone();
+    let c = ctx.clone();
+    let set_scenario = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
+        let name = v.as_string().ok_or_else(|| err("set_scenario: expected a name"))?;
+        with_lab(&l, &c, |lab| lab.set_scenario(&name))
+    });
+    set_fn(&obj, "set_scenario", set_scenario.as_ref());
+    set_scenario.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let run = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
+        let on = v.as_bool().unwrap_or(true);
+        with_lab(&l, &c, |lab| {
+            if on != lab.running {
+                lab.toggle_run();
+            }
+            Ok(())
+        })
+    });
+    set_fn(&obj, "run", run.as_ref());
+    run.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let example = Closure::<dyn Fn(JsValue) -> Result<String, JsValue>>::new(move |v: JsValue| {
+        let name = v.as_string().unwrap_or_else(|| "gimbal".into());
+        with_lab(&l, &c, |lab| {
+            let rig = quadlab_core::Rig::parse(&name).map_err(|e| e.to_string())?;
+            super::diag_job::example_log(&lab.setup.params, rig).map(|(_, text)| text)
+        })
+    });
+    set_fn(&obj, "example_log", example.as_ref());
+    example.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let example = Closure::<dyn Fn(JsValue) -> Result<String, JsValue>>::new(move |v: JsValue| {
+        let name = v.as_string().unwrap_or_else(|| "gimbal".into());
+        with_lab(&l, &c, |lab| {
+            let rig = quadlab_core::Rig::parse(&name).map_err(|e| e.to_string())?;
+            super::diag_job::example_log(&lab.setup.params, rig).map(|(_, text)| text)
+        })
+    });
+    set_fn(&obj, "example_log", example.as_ref());
+    example.forget();
 
     if let Some(w) = web_sys::window() {
         let _ = js_sys::Reflect::set(&w, &JsValue::from_str("quadlab"), &obj);

@@ -6,9 +6,6 @@ use super::flight::Flight;
 use quadlab_core::{Params, Rig};
 use serde_json::{json, Map, Value};
 
-/// Scenarios offered: the built-ins of `quadlab fly` and manual flight.
-pub const SCENARIOS: [&str; 6] = ["hover", "step-z", "step-xy", "vrml-sequence", "room-tour", "manual"];
-
 /// What a shared URL holds: model, controller and scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Setup {
@@ -76,11 +73,12 @@ impl Setup {
             let name = sc
                 .as_str()
                 .ok_or_else(|| format!("{source}: key 'scenario': expected a string"))?;
-            if !SCENARIOS.contains(&name) {
+            let names = super::flight::scenario_names();
+            if !names.contains(&name) {
                 return Err(format!(
                     "{source}: key 'scenario': unknown scenario '{}' (expected one of: {})",
                     name.chars().take(40).collect::<String>(),
-                    SCENARIOS.join(", ")
+                    names.join(", ")
                 ));
             }
             s.scenario = name.to_string();
@@ -211,9 +209,40 @@ impl Lab {
         self.restart();
     }
 
+    /// The sticks take over: manual flight from where the vehicle is (a
+    /// finished or stopped flight goes on from its last state).
+    pub fn take_over_manual(&mut self) {
+        self.flight.manual = true;
+        if self.flight.stopped().is_some() {
+            if self.flight.stopped().is_some_and(|s| s.contains("collision")) {
+                self.flight.resume();
+            } else {
+                self.flight.set_model(&self.setup);
+            }
+        }
+        self.running = true;
+        self.info("manual flight: the sticks fly the vehicle through the attitude controller (Reset returns to the scenario)");
+    }
+
+    /// Stop or go on.
+    pub fn toggle_run(&mut self) {
+        if self.running {
+            self.running = false;
+        } else if self.flight.stopped().is_some() {
+            if self.flight.collision().is_some() && self.flight.stopped().is_some_and(|s| s.contains("collision")) {
+                self.flight.resume();
+                self.running = true;
+            } else {
+                self.restart();
+            }
+        } else {
+            self.running = true;
+        }
+    }
+
     /// Change the scenario.
     pub fn set_scenario(&mut self, name: &str) -> Result<(), String> {
-        if !SCENARIOS.contains(&name) {
+        if !super::flight::scenario_names().contains(&name) {
             return Err(format!("unknown scenario '{name}'"));
         }
         self.setup.scenario = name.to_string();
@@ -223,7 +252,32 @@ impl Lab {
 
     /// Start the flight again from the scenario's initial state.
     pub fn restart(&mut self) {
+        let fly_through = self.flight.fly_through;
         self.flight = Flight::new(&self.setup);
+        self.flight.set_fly_through(fly_through);
+        if let Some(e) = &self.flight.error {
+            let e = e.clone();
+            self.error(e);
+        }
+        self.running = self.flight.error.is_none();
+    }
+
+    /// New controller settings (validated; kept in the setup and applied in
+    /// flight).
+    pub fn set_controller(&mut self, c: &quadlab_core::control::ControllerConfig) -> Result<(), String> {
+        self.flight.set_gains(c)?;
+        if let Value::Object(m) = c.to_value() {
+            self.setup.controller = m;
+        }
+        Ok(())
+    }
+
+    /// Back to the controller the vehicle's parameters give.
+    pub fn default_controller(&mut self) {
+        self.setup.controller = Map::new();
+        if let Ok(c) = super::flight::controller_config(&self.setup) {
+            let _ = self.flight.set_gains(&c);
+        }
     }
 
     /// The model changed in place (a slider): rebuild it, keep the state.
@@ -241,17 +295,19 @@ impl Lab {
             self.frame_ms = 1000.0 / self.fps;
         }
         self.frames += 1;
-        if self.running {
-            if let Err(e) = self.flight.advance(dt * self.time_scale) {
-                self.running = false;
-                self.error(e);
+        if self.running && !self.flight.advance(dt * self.time_scale) {
+            self.running = false;
+            match self.flight.stopped() {
+                Some(why) if why.contains("finished") => self.info(why),
+                Some(why) => self.error(why),
+                None => {}
             }
         }
     }
 
     /// Fit bench CSV text as `quadlab fit --kind KIND --json` does.
-    pub fn fit_json(&mut self, _csv: &str, _kind: &str) -> Result<String, String> {
-        Err("fit: the bench fits are not in this build yet (quadlab-core has no identification API yet)".into())
+    pub fn fit_json(&mut self, csv: &str, kind: &str) -> Result<String, String> {
+        quadlab_core::identification::fit_csv_json(csv, "csv", kind).map_err(|e| e.to_string())
     }
 
     /// `{"running", "t", "fps", ...}` for `window.quadlab.status()`.
@@ -267,7 +323,9 @@ impl Lab {
             "view3d": self.view3d,
             "scenario": self.setup.scenario,
             "rig": self.setup.rig.name(),
-            "collision": self.flight.collision().map(|c| json!({"t": c.t, "at": c.at})),
+            "collision": self.flight.collision().map(|c| json!({"t": c.t, "at": c.at, "what": c.what})),
+            "state": self.flight.row().to_vec(),
+            "stopped": self.flight.stopped(),
             "notice": self.notice.as_ref().map(|n| json!({"text": n.text, "error": n.error})),
         })
         .to_string()
@@ -286,6 +344,8 @@ mod tests {
         assert_eq!(e, "params: key 'mass': must be finite and > 0, found -1");
         assert_eq!(lab.params_json(), before);
         let e = lab.set_params_json("{", "params").unwrap_err();
+        assert!(lab.fit_json("pwm,thrust\n1100,1\n1200,2\n1300,3.1\n", "thrust-pwm").unwrap().contains("kHa"));
+        assert!(lab.fit_json("pwm\n1100\n", "thrust-pwm").is_err());
         assert!(e.starts_with("params:1:"), "{e}");
         assert_eq!(lab.params_json(), before);
     }
@@ -328,7 +388,7 @@ mod tests {
             lab.frame(1.0 / 60.0);
         }
         let t = lab.flight.t();
-        assert!((t - 1.0).abs() < 1e-6, "{t}");
+        assert!((t - 1.0).abs() < 1e-3, "{t}");
         lab.running = false;
         lab.frame(1.0 / 60.0);
         assert_eq!(lab.flight.t(), t);

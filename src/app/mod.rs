@@ -7,6 +7,11 @@
 //! [`App`] here, the panels, [`view3d`] (wgpu paint callback), [`plots`] and,
 //! in the page only, [`hook`] (`window.quadlab`).
 
+// Natively (tests) the UI that calls these is not compiled.
+#![cfg_attr(not(any(target_arch = "wasm32", feature = "desktop")), allow(dead_code))]
+
+pub mod catalog;
+pub mod diag_job;
 pub mod flight;
 pub mod lab;
 pub mod ring;
@@ -14,11 +19,17 @@ pub mod scene;
 pub mod share;
 
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+mod files;
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+mod input;
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+mod panels;
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+pub mod plots;
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod ui;
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub mod view3d;
-#[cfg(target_arch = "wasm32")]
-mod diag_job;
 #[cfg(target_arch = "wasm32")]
 pub mod hook;
 

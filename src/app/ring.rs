@@ -14,6 +14,7 @@ pub struct Ring<T> {
     cap: usize,
 }
 
+#[allow(dead_code)] // the whole API is tested, not all used by the UI
 impl<T> Ring<T> {
     /// An empty ring holding at most `cap` (≥ 1) items.
     pub fn new(cap: usize) -> Self {
@@ -74,6 +75,7 @@ pub struct Decimated<T> {
     skipped: usize,
 }
 
+#[allow(dead_code)]
 impl<T: Clone> Decimated<T> {
     /// An empty buffer of at most `cap` (≥ 4) points.
     pub fn new(cap: usize) -> Self {
@@ -133,9 +135,51 @@ impl<T: Clone> Decimated<T> {
     }
 }
 
+/// Keep at most about `max` points of a series for drawing: the points are
+/// split into buckets of equal count and each bucket keeps its lowest and
+/// highest point (in time order), so peaks survive.
+pub fn min_max_decimate(pts: &[[f64; 2]], max: usize) -> Vec<[f64; 2]> {
+    let max = max.max(4);
+    if pts.len() <= max {
+        return pts.to_vec();
+    }
+    let buckets = max / 2;
+    let size = pts.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets + 2);
+    for b in pts.chunks(size) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in b.iter().enumerate() {
+            if p[1] < b[lo][1] {
+                lo = i;
+            }
+            if p[1] > b[hi][1] {
+                hi = i;
+            }
+        }
+        let (a, c) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(b[a]);
+        if c != a {
+            out.push(b[c]);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn min_max_decimation_keeps_peaks_and_order() {
+        let pts: Vec<[f64; 2]> = (0..10_000)
+            .map(|i| [i as f64, if i == 4321 { 100.0 } else if i == 777 { -50.0 } else { (i as f64 * 0.01).sin() }])
+            .collect();
+        let d = min_max_decimate(&pts, 800);
+        assert!(d.len() <= 802, "{}", d.len());
+        assert!(d.iter().any(|p| p[1] == 100.0) && d.iter().any(|p| p[1] == -50.0));
+        assert!(d.windows(2).all(|w| w[0][0] < w[1][0]));
+        assert_eq!(min_max_decimate(&pts[..10], 800).len(), 10);
+    }
 
     #[test]
     fn ring_keeps_the_last_items() {

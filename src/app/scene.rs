@@ -32,26 +32,40 @@ pub struct Aabb {
     pub max: [f32; 3],
 }
 
-/// The room: its size and its obstacles.
+/// The room: its size and its obstacles (or open space: a floor only).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Room {
     pub min: [f32; 3],
     pub max: [f32; 3],
     pub obstacles: Vec<Aabb>,
+    /// Walls and ceiling (false: open space, the floor is drawn only).
+    pub walls: bool,
 }
 
 impl Default for Room {
     fn default() -> Self {
-        // The VRML paper: 5 × 5 × 2 m, three obstacles of different sizes
-        // standing on the floor.
-        Room {
-            min: [-2.5, -2.5, 0.0],
-            max: [2.5, 2.5, 2.0],
-            obstacles: vec![
-                Aabb { min: [1.0, 0.8, 0.0], max: [1.6, 1.6, 1.2] },
-                Aabb { min: [-1.8, -1.5, 0.0], max: [-1.0, -0.9, 0.7] },
-                Aabb { min: [-0.4, -2.2, 0.0], max: [0.6, -1.6, 1.6] },
-            ],
+        Room::from_core(Some(&quadlab_core::control::Room::vrml()))
+    }
+}
+
+impl Room {
+    /// The room quadlab-core flies in (the VRML paper's 5 × 5 × 2 m with three
+    /// obstacles on the floor), or open space.
+    pub fn from_core(room: Option<&quadlab_core::control::Room>) -> Room {
+        let f = |a: [f64; 3]| a.map(|x| x as f32);
+        match room {
+            Some(r) => Room {
+                min: f(r.bounds.min),
+                max: f(r.bounds.max),
+                obstacles: r.obstacles.iter().map(|o| Aabb { min: f(o.bounds.min), max: f(o.bounds.max) }).collect(),
+                walls: true,
+            },
+            None => Room {
+                min: [-2.5, -2.5, 0.0],
+                max: [2.5, 2.5, 2.0],
+                obstacles: vec![],
+                walls: false,
+            },
         }
     }
 }
@@ -85,6 +99,13 @@ impl CameraMode {
         CameraMode::Side34,
     ];
 
+    /// The next camera in [`CameraMode::ALL`] (`step` = ±1).
+    pub fn cycle(self, step: i32) -> CameraMode {
+        let n = CameraMode::ALL.len() as i32;
+        let i = CameraMode::ALL.iter().position(|m| *m == self).unwrap_or(0) as i32;
+        CameraMode::ALL[((i + step).rem_euclid(n)) as usize]
+    }
+
     /// A label.
     pub fn label(self) -> String {
         match self {
@@ -111,7 +132,7 @@ pub struct Orbit {
 impl Default for Orbit {
     fn default() -> Self {
         Orbit {
-            yaw: -2.2,
+            yaw: -0.75,
             pitch: 0.45,
             distance: 3.0,
         }
@@ -347,6 +368,9 @@ pub fn room(mesh: &mut Mesh, room: &Room) {
         mesh.line(v(x0, y, z0), v(x1, y, z0), grid);
         y += 0.5;
     }
+    if !room.walls {
+        return;
+    }
     let wall = [0.7, 0.8, 0.95, 0.18];
     mesh.quad([v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)], wall, true);
     mesh.quad([v(x1, y1, z0), v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1)], wall, true);
@@ -447,6 +471,34 @@ pub fn trail<'a>(mesh: &mut Mesh, pts: impl ExactSizeIterator<Item = &'a [f32; 3
     }
 }
 
+/// The bench: a post from the floor to the pivot (gimbal) or an axle
+/// through it (hinges, along the hinge axis).
+pub fn stand(mesh: &mut Mesh, pivot: Vec3, axis: Option<Vec3>, arm: f32) {
+    let w = (arm * 0.05).max(0.005);
+    let base = Vec3::new(pivot.x, pivot.y, 0.0);
+    let h = (pivot.z - arm * 0.15).max(0.0);
+    mesh.cuboid(base + Vec3::Z * h / 2.0, [Vec3::X * w, Vec3::Y * w, Vec3::Z * h / 2.0], [0.6, 0.6, 0.62, 1.0]);
+    mesh.cuboid(base + Vec3::Z * 0.01, [Vec3::X * arm * 0.6, Vec3::Y * arm * 0.6, Vec3::Z * 0.01], [0.45, 0.45, 0.5, 1.0]);
+    if let Some(a) = axis {
+        let a = a.normalize_or_zero();
+        mesh.cuboid(pivot, [a * arm * 1.4, a.any_orthonormal_vector() * w * 0.6, a.cross(a.any_orthonormal_vector()) * w * 0.6], [0.75, 0.75, 0.3, 1.0]);
+    } else {
+        mesh.marker(pivot, w * 2.0, [0.75, 0.75, 0.3, 1.0]);
+    }
+}
+
+/// The 26 collision points of the body (the VRML paper's).
+pub fn body_points(mesh: &mut Mesh, pts: &[[f64; 3]]) {
+    let c = [0.95, 0.95, 0.3, 1.0];
+    let r = 0.012;
+    for p in pts {
+        let p = Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        mesh.line(p - Vec3::X * r, p + Vec3::X * r, c);
+        mesh.line(p - Vec3::Y * r, p + Vec3::Y * r, c);
+        mesh.line(p - Vec3::Z * r, p + Vec3::Z * r, c);
+    }
+}
+
 /// The collision marker.
 pub fn collision(mesh: &mut Mesh, at: Vec3) {
     mesh.marker(at, 0.06, [1.0, 0.1, 0.1, 1.0]);
@@ -483,6 +535,16 @@ mod tests {
                 assert!(in_view(e.view_proj(16.0 / 9.0), pose.pos), "{m:?}");
             }
         }
+    }
+
+    #[test]
+    fn cameras_cycle() {
+        let mut m = CameraMode::Orbit;
+        for _ in 0..CameraMode::ALL.len() {
+            m = m.cycle(1);
+        }
+        assert_eq!(m, CameraMode::Orbit);
+        assert_eq!(CameraMode::Orbit.cycle(-1), CameraMode::Side34);
     }
 
     #[test]

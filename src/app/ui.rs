@@ -1,10 +1,15 @@
 //! The eframe app: one [`App`] holding the shared [`Lab`] and the UI state
-//! that eframe storage keeps across a reload.
+//! that eframe storage keeps across a reload; the panels are drawn in
+//! [`eframe::App::ui`].
 
 use super::lab::{Lab, Setup};
+use super::files::{self, Inbox, Purpose};
+use super::panels::{bench::BenchPanel, diagnosis::DiagPanel, flight::FlightPanel, model::ModelPanel};
+use super::plots::{self, PlotPrefs};
 use super::scene::{self, CameraMode, Mesh, Orbit, Pose, Room, VehicleLook};
 use super::view3d;
 use eframe::egui;
+use quadlab_core::Rig;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -12,6 +17,16 @@ use std::sync::Arc;
 
 /// The lab, shared between the app and `window.quadlab`.
 pub type Shared = Rc<RefCell<Lab>>;
+
+/// The side panel's tabs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tab {
+    Model,
+    Flight,
+    Bench,
+    Diagnosis,
+    Help,
+}
 
 /// What survives a reload (eframe storage, key [`eframe::APP_KEY`]).
 #[derive(Serialize, Deserialize)]
@@ -24,6 +39,10 @@ pub struct Saved {
     pub show_axes: bool,
     pub show_thrust: bool,
     pub show_trail: bool,
+    pub show_points: bool,
+    pub tab: Tab,
+    pub plots: PlotPrefs,
+    pub fly_through: bool,
 }
 
 impl Default for Saved {
@@ -36,6 +55,10 @@ impl Default for Saved {
             show_axes: true,
             show_thrust: true,
             show_trail: true,
+            show_points: false,
+            tab: Tab::Model,
+            plots: PlotPrefs::default(),
+            fly_through: false,
         }
     }
 }
@@ -48,7 +71,14 @@ pub struct App {
     show_axes: bool,
     show_thrust: bool,
     show_trail: bool,
-    room: Room,
+    show_points: bool,
+    tab: Tab,
+    plot_prefs: PlotPrefs,
+    model_panel: ModelPanel,
+    flight_panel: FlightPanel,
+    bench_panel: BenchPanel,
+    diag_panel: DiagPanel,
+    inbox: Inbox,
     blade: [f32; 4],
     last_t: f64,
     mesh: Mesh,
@@ -74,7 +104,8 @@ impl App {
         {
             let mut l = lab.borrow_mut();
             l.apply_setup(saved.setup.clone());
-            l.time_scale = saved.time_scale.clamp(0.05, 20.0);
+            l.flight.set_fly_through(saved.fly_through);
+            l.time_scale = if saved.time_scale.is_finite() { saved.time_scale.clamp(0.05, 10.0) } else { 1.0 };
             if let Some(f) = fragment {
                 match super::share::decode(&f) {
                     Ok(super::share::Restore::Setup(s)) => {
@@ -96,11 +127,51 @@ impl App {
             show_axes: saved.show_axes,
             show_thrust: saved.show_thrust,
             show_trail: saved.show_trail,
-            room: Room::default(),
+            show_points: saved.show_points,
+            tab: saved.tab,
+            plot_prefs: saved.plots,
+            model_panel: ModelPanel::default(),
+            flight_panel: FlightPanel::default(),
+            bench_panel: BenchPanel::default(),
+            diag_panel: DiagPanel::default(),
+            inbox: Inbox::default(),
             blade: [0.0; 4],
             last_t: 0.0,
             mesh: Mesh::default(),
             gpu,
+        }
+    }
+
+    /// Hand the files read to their panels.
+    fn take_files(&mut self, lab: &mut Lab) {
+        let got: Vec<_> = self.inbox.borrow_mut().drain(..).collect();
+        for (purpose, name, text) in got {
+            let text = match text {
+                Ok(t) => t,
+                Err(e) => {
+                    lab.error(format!("{e} (nothing was changed)"));
+                    continue;
+                }
+            };
+            match purpose {
+                Purpose::Bench => {
+                    self.bench_panel.load(&name, &text);
+                    self.tab = Tab::Bench;
+                    if let Some(e) = &self.bench_panel.error {
+                        lab.error(e.clone());
+                    } else {
+                        lab.info(format!("loaded {name}"));
+                    }
+                }
+                Purpose::Params => match lab.set_params_json(&text, &name) {
+                    Ok(()) => lab.info(format!("loaded the parameters of {name}")),
+                    Err(e) => lab.error(format!("{e} (the model is kept)")),
+                },
+                Purpose::Log => {
+                    self.tab = Tab::Diagnosis;
+                    self.diag_panel.load(&name, &text, lab);
+                }
+            }
         }
     }
 
@@ -114,6 +185,10 @@ impl App {
             show_axes: self.show_axes,
             show_thrust: self.show_thrust,
             show_trail: self.show_trail,
+            show_points: self.show_points,
+            tab: self.tab,
+            plots: self.plot_prefs.clone(),
+            fly_through: l.flight.fly_through,
         }
     }
 
@@ -122,28 +197,38 @@ impl App {
             ui.heading("quadlab");
             ui.separator();
             let label = if lab.running { "Pause" } else { "Run" };
-            if ui.button(label).clicked() {
-                lab.running = !lab.running;
+            if ui.button(label).on_hover_text("Space").clicked() {
+                lab.toggle_run();
             }
-            if ui.button("Reset").clicked() {
+            if ui.button("Reset").on_hover_text("Start the scenario again (R)").clicked() {
                 lab.restart();
             }
-            ui.add(
-                egui::Slider::new(&mut lab.time_scale, 0.05..=10.0)
-                    .logarithmic(true)
-                    .text("× time"),
-            );
+            ui.add(egui::Slider::new(&mut lab.time_scale, 0.05..=10.0).logarithmic(true).text("× time"));
             ui.separator();
-            ui.label(format!("t = {:.2} s   {:.0} fps", lab.flight.t(), lab.fps));
+            if ui
+                .button("Share")
+                .on_hover_text("Put the model, the controller and the scenario into the page's URL (copied to the clipboard)")
+                .clicked()
+            {
+                self.share(ui, lab);
+            }
+            ui.separator();
+            ui.label(format!(
+                "{}  ·  {}  ·  t = {:.2} s  ·  {:.0} fps",
+                lab.setup.params.name.as_deref().unwrap_or("custom"),
+                lab.setup.scenario,
+                lab.flight.t(),
+                lab.fps
+            ));
         });
         if let Some(n) = &lab.notice {
             let color = if n.error {
-                egui::Color32::from_rgb(230, 90, 80)
+                egui::Color32::from_rgb(240, 110, 100)
             } else {
-                egui::Color32::from_rgb(120, 190, 120)
+                egui::Color32::from_rgb(130, 200, 130)
             };
             let mut close = false;
-            ui.horizontal(|ui| {
+            ui.horizontal_wrapped(|ui| {
                 ui.colored_label(color, &n.text);
                 close = ui.small_button("✕").clicked();
             });
@@ -151,6 +236,62 @@ impl App {
                 lab.notice = None;
             }
         }
+    }
+
+    #[allow(unused_variables)]
+    fn share(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
+        let frag = super::share::encode(&lab.setup);
+        #[cfg(target_arch = "wasm32")]
+        {
+            let url = super::share::url(&super::hook::page_base(), &lab.setup);
+            if let Some(w) = web_sys::window() {
+                let _ = w.location().set_hash(&frag);
+            }
+            ui.ctx().copy_text(url.clone());
+            lab.info(format!("the link is in the address bar and on the clipboard ({} characters)", url.len()));
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            ui.ctx().copy_text(format!("#{frag}"));
+            lab.info("the link's fragment is on the clipboard");
+        }
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
+        ui.horizontal_wrapped(|ui| {
+            for (t, l) in [
+                (Tab::Model, "Model"),
+                (Tab::Flight, "Flight"),
+                (Tab::Bench, "Bench"),
+                (Tab::Diagnosis, "Diagnosis"),
+                (Tab::Help, "Help"),
+            ] {
+                ui.selectable_value(&mut self.tab, t, l);
+            }
+        });
+        ui.separator();
+        egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match self.tab {
+            Tab::Model => self.model_panel.ui(ui, lab),
+            Tab::Flight => self.flight_panel.ui(ui, lab),
+            Tab::Bench => self.bench_panel.ui(ui, lab, &self.inbox),
+            Tab::Diagnosis => self.diag_panel.ui(ui, lab, &self.inbox),
+            Tab::Help => super::panels::help(ui),
+        });
+    }
+
+    fn view_options(&mut self, ui: &mut egui::Ui) {
+        egui::ComboBox::from_id_salt("camera")
+            .selected_text(format!("camera: {}", self.camera.label()))
+            .show_ui(ui, |ui| {
+                for m in CameraMode::ALL {
+                    ui.selectable_value(&mut self.camera, m, m.label());
+                }
+            });
+        ui.checkbox(&mut self.show_axes, "axes").on_hover_text("Body axes x_b (red), y_b (green), z_b (blue)");
+        ui.checkbox(&mut self.show_thrust, "thrust").on_hover_text("Thrust arrows, length ∝ f_i = k·ω_i²");
+        ui.checkbox(&mut self.show_trail, "trail");
+        ui.checkbox(&mut self.show_points, "collision points")
+            .on_hover_text("The 26 points around the body checked against the room (the VRML paper's)");
     }
 
     fn view_3d(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
@@ -168,8 +309,16 @@ impl App {
                 }
             }
         }
+        if resp.clicked() || resp.drag_started() {
+            // Keys go to the flight, not to a focused button.
+            ui.memory_mut(|m| {
+                if let Some(id) = m.focused() {
+                    m.surrender_focus(id);
+                }
+            });
+        }
         ui.painter().rect_filled(rect, 0.0, egui::Color32::from_rgb(28, 32, 40));
-        let row = *lab.flight.row();
+        let row = lab.flight.row();
         let pose = Pose::from_row(&row);
         let p = &lab.setup.params;
         let arm = p.arm as f32;
@@ -186,8 +335,15 @@ impl App {
             self.blade[i] = (self.blade[i] + spin[i] * w[i] as f32 * dt * 0.02) % std::f32::consts::TAU;
             thrust_ratio[i] = ((w[i] / hover_w).powi(2)) as f32;
         }
+        let room = Room::from_core(lab.flight.room());
         self.mesh.clear();
-        scene::room(&mut self.mesh, &self.room);
+        scene::room(&mut self.mesh, &room);
+        match lab.setup.rig {
+            Rig::Free => {}
+            Rig::Gimbal => scene::stand(&mut self.mesh, pose.pos, None, arm),
+            Rig::HingeX => scene::stand(&mut self.mesh, pose.pos, Some(glam::Vec3::X), arm),
+            Rig::HingeY => scene::stand(&mut self.mesh, pose.pos, Some(glam::Vec3::Y), arm),
+        }
         scene::vehicle(
             &mut self.mesh,
             &pose,
@@ -203,10 +359,15 @@ impl App {
         if self.show_trail {
             scene::trail(&mut self.mesh, lab.flight.trail.iter());
         }
+        if self.show_points {
+            if let Some(pts) = lab.flight.body_points() {
+                scene::body_points(&mut self.mesh, &pts);
+            }
+        }
         if let Some(c) = lab.flight.collision() {
             scene::collision(&mut self.mesh, glam::Vec3::new(c.at[0] as f32, c.at[1] as f32, c.at[2] as f32));
         }
-        let eye = scene::camera(self.camera, &self.orbit, &pose, arm, &self.room);
+        let eye = scene::camera(self.camera, &self.orbit, &pose, arm, &room);
         let vp = eye.view_proj(rect.width() / rect.height().max(1.0));
         if self.gpu {
             view3d::paint(ui, rect, Arc::new(self.mesh.clone()), vp);
@@ -219,15 +380,11 @@ impl App {
                 egui::Color32::WHITE,
             );
         }
-        // Camera picker over the view.
         let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect.shrink(6.0)));
-        egui::ComboBox::from_id_salt("camera")
-            .selected_text(format!("camera: {}", self.camera.label()))
-            .show_ui(&mut child, |ui| {
-                for m in CameraMode::ALL {
-                    ui.selectable_value(&mut self.camera, m, m.label());
-                }
-            });
+        child.horizontal(|ui| self.view_options(ui));
+        if let Some(c) = lab.flight.collision() {
+            child.colored_label(egui::Color32::from_rgb(255, 120, 110), format!("collision: {}", c.what));
+        }
     }
 }
 
@@ -243,15 +400,64 @@ impl eframe::App for App {
                 .and_then(|w| w.performance())
                 .map(|p| (p.now() * 10.0).round() / 10.0);
         }
+        let purpose = if self.tab == Tab::Diagnosis { Purpose::Log } else { Purpose::Bench };
+        files::take_dropped(ui.ctx(), purpose, &self.inbox);
+        self.take_files(&mut lab);
+        let inp = super::input::read(ui.ctx());
+        if inp.toggle_run {
+            lab.toggle_run();
+        }
+        if inp.reset {
+            lab.restart();
+        }
+        if inp.next_camera {
+            self.camera = self.camera.cycle(1);
+        }
+        if inp.prev_camera {
+            self.camera = self.camera.cycle(-1);
+        }
+        if inp.active && (!lab.flight.manual || !lab.running) {
+            lab.take_over_manual();
+        }
+        if lab.flight.manual {
+            lab.flight.sticks = inp.sticks;
+        }
         let dt = ui.input(|i| i.stable_dt) as f64;
         lab.frame(dt);
+        // A diagnosis runs a few milliseconds a frame: the page stays live.
+        let diagnosing = self.diag_panel.tick(10.0);
         if let Some(cpu) = frame.info().cpu_usage {
-            lab.cpu_ms = lab.cpu_ms + 0.05 * (cpu as f64 * 1000.0 - lab.cpu_ms);
+            lab.cpu_ms += 0.05 * (cpu as f64 * 1000.0 - lab.cpu_ms);
         }
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui, &mut lab));
+        egui::Panel::left("side")
+            .resizable(true)
+            .default_size(360.0)
+            .min_size(260.0)
+            .show(ui, |ui| self.side_panel(ui, &mut lab));
+        egui::Panel::bottom("plots")
+            .resizable(true)
+            .default_size(250.0)
+            .min_size(120.0)
+            .show(ui, |ui| plots::ui(ui, &lab.flight, &mut self.plot_prefs));
         egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui, &mut lab));
-        if lab.running {
+        if files::hovering(ui.ctx()) {
+            let rect = ui.ctx().content_rect();
+            let painter = ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("drop")));
+            painter.rect_filled(rect, 0.0, egui::Color32::from_black_alpha(160));
+            painter.text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "Drop a bench CSV (Bench), a flight log (Diagnosis) or a parameters JSON",
+                egui::FontId::proportional(22.0),
+                egui::Color32::WHITE,
+            );
+        }
+        if lab.running || diagnosing {
             ui.ctx().request_repaint();
+        } else {
+            // Keep polling the gamepad and keep the status fresh.
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(150));
         }
     }
 

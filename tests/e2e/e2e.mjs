@@ -212,10 +212,76 @@ try {
     check(JSON.stringify(p) === JSON.stringify(q), `the model survives a reload (mass ${q.mass})`);
   }
 
-  // 7. Frame time while flying.
+  // 7. Manual flight from the keyboard, through the attitude controller.
+  console.log('manual flight');
+  {
+    await page.evaluate(() => window.quadlab.set_scenario('hover'));
+    await page.mouse.click(st.view3d[0] + st.view3d[2] / 2, st.view3d[1] + st.view3d[3] / 2);
+    await page.keyboard.down('KeyW');
+    await page.waitForFunction(() => JSON.parse(window.quadlab.status()).state[7] > 0.05, null, { timeout: 20000, polling: 100 })
+      .catch(() => {});
+    const s = await status(page);
+    await page.keyboard.up('KeyW');
+    check(s.state[7] > 0.05, `W pitches the vehicle forward (pitch ${s.state[7].toFixed(3)} rad)`);
+    check(s.notice && /manual flight/.test(s.notice.text), 'the sticks took over (manual flight)');
+  }
+
+  // 8. Bench fits through the hook: a file with a known least-squares
+  // answer (computed here), and a real RCbenchmark export.
+  console.log('fit');
+  {
+    const pwm = [], thrust = [];
+    for (let i = 0; i < 40; i++) {
+      const p = 1100 + 20 * i;
+      pwm.push(p);
+      thrust.push(0.0099 * p - 10.8766 + 0.05 * Math.sin(1.7 * i));
+    }
+    const csv = 'pwm,thrust\n' + pwm.map((p, i) => `${p},${thrust[i]}`).join('\n') + '\n';
+    const n = pwm.length;
+    const mx = pwm.reduce((a, b) => a + b) / n, my = thrust.reduce((a, b) => a + b) / n;
+    let sxy = 0, sxx = 0;
+    for (let i = 0; i < n; i++) { sxy += (pwm[i] - mx) * (thrust[i] - my); sxx += (pwm[i] - mx) ** 2; }
+    const kHa = sxy / sxx, kHb = my - kHa * mx;
+    const fit = JSON.parse(await page.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [csv]));
+    check(Math.abs(fit.params.kHa - kHa) <= 1e-9 * Math.abs(kHa) && Math.abs(fit.params.kHb - kHb) <= 1e-9 * Math.abs(kHb) && fit.n === n,
+      `fit(csv, 'thrust-pwm') gives the least-squares line (kHa ${fit.params.kHa} vs ${kHa})`);
+    check(fit.stderr.kHa > 0 && fit.stderr.kHa < 0.05 * kHa, `with a standard error (${fit.stderr.kHa})`);
+    const real = readFileSync(new URL('../../web/examples/rcbenchmark-a1_11.csv', import.meta.url), 'utf8');
+    const rf = JSON.parse(await page.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [real]));
+    check(rf.params.kHa > 0 && rf.n >= 8, `a real RCbenchmark export fits (kHa ${rf.params.kHa} N/µs, n ${rf.n})`);
+    const badFit = await page.evaluate(() => { try { window.quadlab.fit('pwm,thrust\n1,x\n', 'thrust-pwm'); return null; } catch (e) { return e.message; } });
+    check(badFit && /csv:2/.test(badFit), `a bad CSV throws with its line (${badFit})`);
+  }
+
+  // 9. Diagnosis through the hook: a Promise, the page drawing meanwhile.
+  console.log('diagnose');
+  {
+    const log = await page.evaluate(() => window.quadlab.example_log('gimbal'));
+    const f0 = (await status(page)).frames;
+    const t0 = Date.now();
+    const out = await page.evaluate(async (l) => {
+      const frames = [];
+      const p = window.quadlab.diagnose(l, window.quadlab.params());
+      const timer = setInterval(() => frames.push(JSON.parse(window.quadlab.status()).frames), 200);
+      const r = await p;
+      clearInterval(timer);
+      return { r, frames };
+    }, log);
+    const d = JSON.parse(out.r);
+    const took = Date.now() - t0;
+    notes.push(`diagnosis of the gimbal example: ${took} ms`);
+    check(d.verdict === 'motor_lag' && d.gain > 0.2, `diagnose() names the hidden motor_lag (verdict ${d.verdict}, gain ${d.gain.toFixed(3)})`);
+    const drawn = out.frames.length ? out.frames[out.frames.length - 1] - f0 : 0;
+    check(out.frames.length === 0 || drawn > 0, `the page kept drawing during the diagnosis (${drawn} frames in ${took} ms)`);
+    const bad = await page.evaluate(async () => { try { await window.quadlab.diagnose('t\n0\n', window.quadlab.params()); return null; } catch (e) { return e.message; } });
+    check(bad && bad.length > 0, `a bad log rejects the Promise (${bad})`);
+  }
+
+  // 10. Frame time while flying.
   console.log('measurements');
   {
-    await page.waitForTimeout(3000);
+    await page.evaluate(() => window.quadlab.set_scenario('room-tour'));
+    await page.waitForTimeout(4000);
     const s = await status(page);
     notes.push(`while flying: ${s.fps} fps, frame interval ${s.frame_ms} ms, app CPU per frame ${s.cpu_ms} ms`);
     check(s.running && s.fps >= 1, `the flight keeps running (${s.fps} fps)`);

@@ -1,0 +1,278 @@
+//! The bench workshop: load a bench CSV (CONTRACT §3.4, the real exports as
+//! they come), choose the fit, see estimate ± standard error, the data with
+//! the fit and the residuals, what the fit misses, and apply the result to
+//! the model. Everything is quadlab-core's identification.
+
+use super::super::files::{self, Inbox, Purpose};
+use super::super::lab::Lab;
+use super::section;
+use eframe::egui;
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use quadlab_core::identification::misses::{self, Misses};
+use quadlab_core::identification::{self, FitOptions, FitReport, Kind};
+use quadlab_core::io::bench::BenchData;
+
+/// Bundled examples: (label, file name, text).
+pub const EXAMPLES: [(&str, &str, &str); 2] = [
+    (
+        "RCbenchmark 1520 export (one motor, 3S)",
+        "rcbenchmark-a1_11.csv",
+        include_str!("../../../web/examples/rcbenchmark-a1_11.csv"),
+    ),
+    (
+        "Crazyflie 2.1 system-id log (4 rotors on one load cell)",
+        "crazyflie-cf21_stock2.csv",
+        include_str!("../../../web/examples/crazyflie-cf21_stock2.csv"),
+    ),
+];
+
+/// The workshop's state.
+pub struct BenchPanel {
+    pub name: Option<String>,
+    pub data: Option<BenchData>,
+    pub kind: Kind,
+    pub report: Option<FitReport>,
+    pub misses: Option<Result<Misses, String>>,
+    pub error: Option<String>,
+}
+
+impl Default for BenchPanel {
+    fn default() -> Self {
+        BenchPanel {
+            name: None,
+            data: None,
+            kind: Kind::ThrustPwm,
+            report: None,
+            misses: None,
+            error: None,
+        }
+    }
+}
+
+/// What a fit gives the model, if anything: (what, apply).
+fn applicable(r: &FitReport) -> Option<(String, Box<dyn Fn(&mut quadlab_core::Params)>)> {
+    let v = |n: &str| r.value(n);
+    match r.kind {
+        Kind::ThrustSpeed => {
+            let k = v("k");
+            Some((format!("k = {k:.4e} N·s²"), Box::new(move |p| p.k = k)))
+        }
+        Kind::TorqueSpeed => {
+            let b = v("b");
+            Some((format!("b = {b:.4e} N·m·s²"), Box::new(move |p| p.b = b)))
+        }
+        Kind::TorqueThrust => {
+            let rh = v("R_H");
+            Some((
+                format!("R_H = {rh:.4e} m, and b = R_H·k"),
+                Box::new(move |p| {
+                    p.r_h = Some(rh);
+                    p.b = rh * p.k;
+                }),
+            ))
+        }
+        Kind::ThrustPwm => {
+            let (a, b) = (v("kHa"), v("kHb"));
+            Some((
+                format!("the pwm line kHa = {a:.4e} N/µs, kHb = {b:.4} N"),
+                Box::new(move |p| p.pwm = Some(quadlab_core::model::PwmLine { kha: a, khb: b })),
+            ))
+        }
+        Kind::InertiaStep => {
+            let i = v("I");
+            let axis = r.extra.get("axis").and_then(|a| a.as_str()).and_then(|a| ["x", "y", "z"].iter().position(|x| *x == a))?;
+            let name = ["Ixx", "Iyy", "Izz"][axis];
+            Some((format!("{name} = {i:.4e} kg·m²"), Box::new(move |p| p.inertia[axis] = i)))
+        }
+        Kind::MotorStep => {
+            let t = v("T");
+            Some((
+                format!("motor_lag with tau_m = T = {t:.4} s"),
+                Box::new(move |p| {
+                    let _ = p.effects.set_json("motor_lag", &serde_json::json!({ "tau_m": t }));
+                }),
+            ))
+        }
+        _ => None,
+    }
+}
+
+impl BenchPanel {
+    /// Load CSV text; a bad file keeps what was loaded before.
+    pub fn load(&mut self, name: &str, text: &str) {
+        match BenchData::parse(text, name) {
+            Ok(d) => {
+                self.name = Some(name.to_string());
+                self.data = Some(d);
+                self.error = None;
+                self.fit();
+            }
+            Err(e) => self.error = Some(format!("{e} (the file loaded before is kept)")),
+        }
+    }
+
+    fn fit(&mut self) {
+        self.report = None;
+        self.misses = None;
+        let Some(d) = &self.data else { return };
+        match identification::fit(d, self.kind, &FitOptions::default()) {
+            Ok(r) => {
+                self.misses = Some(misses::diagnose(d, &r).map_err(|e| e.to_string()));
+                self.report = Some(r);
+                self.error = None;
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    pub fn ui(&mut self, ui: &mut egui::Ui, lab: &mut Lab, inbox: &Inbox) {
+        ui.label("Fit a thrust stand's or a flight log's bench data (RCbenchmark / Flight Stand exports, Crazyflie system-id logs, or the canonical columns pwm, w, thrust, torque, voltage, current, t). Drop a CSV on the page or:");
+        ui.horizontal_wrapped(|ui| {
+            if files::HAS_PICKER && ui.button("Open CSV…").clicked() {
+                files::pick(Purpose::Bench, ".csv,.txt,text/csv", inbox, ui.ctx());
+            }
+            for (label, name, text) in EXAMPLES {
+                if ui.button(format!("Example: {name}")).on_hover_text(label).clicked() {
+                    self.load(name, text);
+                }
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(egui::Color32::from_rgb(240, 110, 100), e);
+        }
+        let Some(d) = &self.data else {
+            return;
+        };
+        ui.label(format!(
+            "{}: {} ({} rows{}{})",
+            self.name.as_deref().unwrap_or(""),
+            d.format.name(),
+            d.rows(),
+            if d.rotors > 1 { format!(", {} rotors per load cell", d.rotors) } else { String::new() },
+            d.speed_source.as_ref().map(|s| format!(", speed from {s}")).unwrap_or_default()
+        ));
+        let mut kind = self.kind;
+        egui::ComboBox::from_id_salt("fit-kind")
+            .selected_text(kind.name())
+            .width(200.0)
+            .show_ui(ui, |ui| {
+                for k in Kind::ALL {
+                    ui.selectable_value(&mut kind, k, k.name()).on_hover_text(k.model());
+                }
+            });
+        if kind != self.kind {
+            self.kind = kind;
+            self.fit();
+        }
+        ui.label(egui::RichText::new(self.kind.model()).italics());
+        let Some(r) = &self.report else { return };
+        egui::Grid::new("estimates").striped(true).show(ui, |ui| {
+            ui.strong("param");
+            ui.strong("estimate ± stderr");
+            ui.strong("95 % interval");
+            ui.end_row();
+            for e in &r.params {
+                ui.monospace(&e.name);
+                ui.monospace(format!("{} ± {} {}", identification::sig(e.value), identification::sig(e.stderr), e.unit));
+                ui.monospace(format!("[{}, {}]", identification::sig(e.ci95.0), identification::sig(e.ci95.1)));
+                ui.end_row();
+            }
+        });
+        ui.label(format!(
+            "RMSE {} {}   R² {}   n {}",
+            identification::sig(r.rmse),
+            r.y_unit,
+            if r.r2.is_finite() { format!("{:.5}", r.r2) } else { "-".into() },
+            r.n
+        ));
+        for n in &r.notes {
+            ui.label(egui::RichText::new(format!("note: {n}")).weak());
+        }
+        if let Some((what, apply)) = applicable(r) {
+            if ui.button(format!("Apply to the model: {what}")).clicked() {
+                let mut p = lab.setup.params.clone();
+                apply(&mut p);
+                match quadlab_core::Params::from_value(&p.to_value(), "fit") {
+                    Ok(p) => {
+                        lab.setup.params = p;
+                        lab.model_edited();
+                        lab.info(format!("applied {what} from {}", self.name.as_deref().unwrap_or("the fit")));
+                    }
+                    Err(e) => lab.error(format!("the fitted value does not make a valid model: {e}")),
+                }
+            }
+        } else {
+            ui.label(egui::RichText::new("(this fit has no parameter of the model to apply)").weak());
+        }
+        plots(ui, r);
+        section(ui, "What the fit misses", true, |ui| match &self.misses {
+            Some(Ok(m)) => {
+                ui.label(egui::RichText::new(format!("verdict: {}   held-out gain {:.1} %", m.verdict, 100.0 * m.gain)).strong());
+                ui.label(&m.explanation);
+                egui::Grid::new("misses").striped(true).show(ui, |ui| {
+                    ui.strong("candidate");
+                    ui.strong("gain");
+                    ui.strong("p");
+                    ui.end_row();
+                    for c in &m.candidates {
+                        ui.label(&c.name).on_hover_text(&c.description);
+                        ui.monospace(format!("{:.1} %", 100.0 * c.gain));
+                        ui.monospace(format!("{:.1e}", c.p_value));
+                        ui.end_row();
+                    }
+                });
+                ui.label(egui::RichText::new(&m.metric).weak().small());
+            }
+            Some(Err(e)) => {
+                ui.label(e);
+            }
+            None => {}
+        });
+    }
+}
+
+/// The data with the fit, and the residuals, against the fit's input (or
+/// the row number where the fit has no single input).
+fn plots(ui: &mut egui::Ui, r: &FitReport) {
+    let (x, xname): (Vec<f64>, String) = match &r.design {
+        Some(d) if d.rows.len() == r.residuals.len() => (d.input(), d.input_name.clone()),
+        _ => (r.rows.iter().map(|&i| i as f64 + 1.0).collect(), "row".into()),
+    };
+    let measured: Vec<[f64; 2]> = x
+        .iter()
+        .zip(r.fitted.iter().zip(&r.residuals))
+        .map(|(&x, (&f, &e))| [x, f + e])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    let mut fitted: Vec<[f64; 2]> = x
+        .iter()
+        .zip(&r.fitted)
+        .map(|(&x, &f)| [x, f])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    fitted.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let resid: Vec<[f64; 2]> = x
+        .iter()
+        .zip(&r.residuals)
+        .map(|(&x, &e)| [x, e])
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect();
+    let yname = format!("{} [{}]", r.y_name, r.y_unit);
+    Plot::new("bench-fit")
+        .height(180.0)
+        .legend(Legend::default())
+        .x_axis_label(xname.clone())
+        .y_axis_label(yname.clone())
+        .show(ui, |p| {
+            p.points(Points::new("measured", PlotPoints::new(measured)).radius(2.0));
+            p.line(Line::new("fit", PlotPoints::new(fitted)).width(2.0));
+        });
+    Plot::new("bench-residuals")
+        .height(120.0)
+        .legend(Legend::default())
+        .x_axis_label(xname)
+        .y_axis_label(format!("residual [{}]", r.y_unit))
+        .show(ui, |p| {
+            p.points(Points::new("measured − fit", PlotPoints::new(resid)).radius(2.0));
+        });
+}
