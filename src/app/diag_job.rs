@@ -168,6 +168,18 @@ mod tests {
     }
 
     #[test]
+    fn every_example_names_its_hidden_effect() {
+        let p = Params::default();
+        for rig in Rig::ALL {
+            let (name, text) = example_log(&p, rig).unwrap();
+            let mut run = DiagRun::new(&text, &name, &p, None).unwrap();
+            while !run.step() {}
+            let r = run.report().unwrap();
+            assert_eq!(r.verdict, example_effect(rig).0, "{name}: {}", r.to_text());
+        }
+    }
+
+    #[test]
     fn the_gimbal_example_names_its_hidden_effect_in_steps() {
         let p = Params::default();
         let (name, text) = example_log(&p, Rig::Gimbal).unwrap();

@@ -125,7 +125,8 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     diagnose.forget();
 
     // Beyond CONTRACT §6, for scripting: the scenario, run/pause, and the
-    // example logs of the diagnosis workshop (`example_log(rig)`).
+    // example logs of the diagnosis workshop (`example_log(rig)`), and which
+    // tab the side panel shows (`show(tab)`).
     let l = lab.clone();
     let c = ctx.clone();
     let set_scenario = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
@@ -151,6 +152,21 @@ pub fn install(lab: Shared, ctx: egui::Context) {
 
     let l = lab.clone();
     let c = ctx.clone();
+    let show = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
+        let tab = v.as_string().unwrap_or_default();
+        with_lab(&l, &c, |lab| {
+            if !["model", "flight", "bench", "diagnosis", "help"].contains(&tab.as_str()) {
+                return Err(format!("show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"));
+            }
+            lab.show_request = Some(tab);
+            Ok(())
+        })
+    });
+    set_fn(&obj, "show", show.as_ref());
+    show.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
     let example = Closure::<dyn Fn(JsValue) -> Result<String, JsValue>>::new(move |v: JsValue| {
         let name = v.as_string().unwrap_or_else(|| "gimbal".into());
         with_lab(&l, &c, |lab| {
@@ -160,6 +176,21 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     });
     set_fn(&obj, "example_log", example.as_ref());
     example.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let show = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
+        let tab = v.as_string().unwrap_or_default();
+        with_lab(&l, &c, |lab| {
+            if !["model", "flight", "bench", "diagnosis", "help"].contains(&tab.as_str()) {
+                return Err(format!("show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"));
+            }
+            lab.show_request = Some(tab);
+            Ok(())
+        })
+    });
+    set_fn(&obj, "show", show.as_ref());
+    show.forget();
 
     let l = lab.clone();
     let c = ctx.clone();

@@ -128,6 +128,8 @@ pub struct Lab {
     pub first_frame_ms: Option<f64>,
     /// Where the 3D view is on the screen (CSS px: x, y, w, h).
     pub view3d: Option<[f32; 4]>,
+    /// A tab the page should show (asked by `window.quadlab.show`).
+    pub show_request: Option<String>,
 }
 
 impl Default for Lab {
@@ -152,6 +154,7 @@ impl Lab {
             frames: 0,
             first_frame_ms: None,
             view3d: None,
+            show_request: None,
         }
     }
 

@@ -186,7 +186,7 @@ pub fn ui(ui: &mut egui::Ui, flight: &Flight, prefs: &mut PlotPrefs) {
             flight.run_record.stride()
         ));
     });
-    let h = (ui.available_height() - 4.0).max(60.0);
+    let h = (ui.available_height() - 4.0).max(150.0);
     ui.columns(2, |cols| {
         plot(&mut cols[0], "plot-left", prefs.left, flight, prefs, h);
         plot(&mut cols[1], "plot-right", prefs.right, flight, prefs, h);

@@ -400,6 +400,15 @@ impl eframe::App for App {
                 .and_then(|w| w.performance())
                 .map(|p| (p.now() * 10.0).round() / 10.0);
         }
+        if let Some(t) = lab.show_request.take() {
+            self.tab = match t.as_str() {
+                "flight" => Tab::Flight,
+                "bench" => Tab::Bench,
+                "diagnosis" => Tab::Diagnosis,
+                "help" => Tab::Help,
+                _ => Tab::Model,
+            };
+        }
         let purpose = if self.tab == Tab::Diagnosis { Purpose::Log } else { Purpose::Bench };
         files::take_dropped(ui.ctx(), purpose, &self.inbox);
         self.take_files(&mut lab);
@@ -432,13 +441,13 @@ impl eframe::App for App {
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui, &mut lab));
         egui::Panel::left("side")
             .resizable(true)
-            .default_size(360.0)
-            .min_size(260.0)
+            .default_size(370.0)
+            .size_range(260.0..=560.0)
             .show(ui, |ui| self.side_panel(ui, &mut lab));
         egui::Panel::bottom("plots")
             .resizable(true)
-            .default_size(250.0)
-            .min_size(120.0)
+            .default_size(260.0)
+            .size_range(160.0..=600.0)
             .show(ui, |ui| plots::ui(ui, &lab.flight, &mut self.plot_prefs));
         egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui, &mut lab));
         if files::hovering(ui.ctx()) {

@@ -188,7 +188,7 @@ impl DiagPanel {
                     ui.label(label);
                     ui.monospace(format!("{:.1} %", 100.0 * e.gain));
                     ui.monospace(sig(e.score.min(1e9)));
-                    ui.monospace(serde_json::Value::Object(e.params.clone()).to_string());
+                    ui.monospace(fmt_params(&e.params));
                     ui.end_row();
                 }
             });
@@ -240,4 +240,17 @@ impl DiagPanel {
             });
         }
     }
+}
+
+/// `key = value` with four significant digits.
+fn fmt_params(p: &serde_json::Map<String, serde_json::Value>) -> String {
+    let one = |v: &serde_json::Value| match v {
+        serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), sig),
+        serde_json::Value::Array(a) => format!(
+            "[{}]",
+            a.iter().map(|x| x.as_f64().map_or(x.to_string(), sig)).collect::<Vec<_>>().join(", ")
+        ),
+        other => other.to_string(),
+    };
+    p.iter().map(|(k, v)| format!("{k} = {}", one(v))).collect::<Vec<_>>().join(", ")
 }

@@ -213,21 +213,21 @@ pub fn step_table(ui: &mut egui::Ui, lab: &Lab) {
         ui.label(egui::RichText::new("No step of the scenario yet (step-z, step-xy, step-roll, step-pitch, step-yaw have steps; a setpoint of yours ends them).").weak());
         return;
     }
-    let opt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.3} s"));
+    let opt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.2} s"));
     egui::Grid::new("steps").striped(true).show(ui, |ui| {
         for h in ["step", "rise 10–90 %", "overshoot", "settling 2 %", "ss error"] {
             ui.strong(h);
         }
         ui.end_row();
         for (spec, r) in &m {
-            ui.monospace(format!("{} {}→{} @{}s", spec.channel, sig(spec.from), sig(spec.to), sig(spec.t_step)))
+            ui.monospace(format!("{} {}→{} @{}s", spec.channel, short(spec.from), short(spec.to), short(spec.t_step)))
                 .on_hover_text("rise: 10 % to 90 % of the step; overshoot: beyond the new value, as a fraction of the step; settling: until it stays within 2 % of the step; ss error: to − mean of the last 10 % of the window");
             match r {
                 Ok(r) => {
                     ui.monospace(opt(r.rise_time));
                     ui.monospace(format!("{:.1} %", 100.0 * r.overshoot));
                     ui.monospace(opt(r.settling_time));
-                    ui.monospace(sig(r.steady_state_error));
+                    ui.monospace(format!("{:.1e}", r.steady_state_error));
                 }
                 Err(e) => {
                     ui.label(e);
@@ -236,4 +236,11 @@ pub fn step_table(ui: &mut egui::Ui, lab: &Lab) {
             ui.end_row();
         }
     });
+}
+
+/// A number in at most 3 significant digits, without trailing zeros.
+fn short(x: f64) -> String {
+    let s = format!("{:.3}", x);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" { "0".into() } else { s.to_string() }
 }
