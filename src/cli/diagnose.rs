@@ -20,13 +20,17 @@ pub fn run(args: &[String]) -> Result<()> {
     let mut opts = Options::default();
     if let Some(h) = a.f64_opt("horizon")? {
         if !(h > 0.0 && h <= 10.0) {
-            return Err(Error::msg(format!("option --horizon: must be in (0, 10] s, found {h}")));
+            return Err(Error::msg(format!(
+                "option --horizon: must be in (0, 10] s, found {h}"
+            )));
         }
         opts.horizon = Some(h);
     }
     if let Some(k) = a.f64_opt("folds")? {
         if !(k.fract() == 0.0 && (2.0..=10.0).contains(&k)) {
-            return Err(Error::msg(format!("option --folds: must be a whole number from 2 to 10, found {k}")));
+            return Err(Error::msg(format!(
+                "option --folds: must be a whole number from 2 to 10, found {k}"
+            )));
         }
         opts.folds = k as usize;
     }
@@ -37,7 +41,10 @@ pub fn run(args: &[String]) -> Result<()> {
         write_file(path, &(report.extended_params.to_json_pretty() + "\n"))?;
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&report.to_json()).unwrap_or_default());
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report.to_json()).unwrap_or_default()
+        );
     } else {
         print!("{}", report.to_text());
         if let Some(path) = out_params {

@@ -15,7 +15,9 @@ pub fn run(args: &[String]) -> Result<()> {
     let rig = Rig::parse(a.get("rig").unwrap_or("free"))?;
     let dt = a.f64_opt("dt")?.unwrap_or(1e-3);
     if !(dt > 0.0 && dt <= 1.0) {
-        return Err(Error::msg(format!("option --dt: must be in (0, 1] s, found {dt}")));
+        return Err(Error::msg(format!(
+            "option --dt: must be in (0, 1] s, found {dt}"
+        )));
     }
     let init = match a.get("init") {
         Some(p) => Init::from_json_str(&read_file(p)?, p)?,
@@ -23,11 +25,17 @@ pub fn run(args: &[String]) -> Result<()> {
     };
     a.finish()?;
     if !a.positional.is_empty() {
-        return Err(Error::msg(format!("simulate: unexpected argument '{}'", a.positional[0])));
+        return Err(Error::msg(format!(
+            "simulate: unexpected argument '{}'",
+            a.positional[0]
+        )));
     }
     let inputs = read_inputs(&read_file(inputs_path)?, inputs_path, Some(&params))?;
     let model = Model::new(&params, rig);
-    let opts = SimOptions { dt, ..Default::default() };
+    let opts = SimOptions {
+        dt,
+        ..Default::default()
+    };
     match simulate(&model, &inputs, &init, opts) {
         Ok(tr) => write_file(out, &write_trajectory(&tr, &[])),
         Err(d) => {

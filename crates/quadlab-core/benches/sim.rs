@@ -8,9 +8,13 @@ use quadlab_core::workloads;
 fn rk4(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4");
     g.throughput(Throughput::Elements(10_000));
-    g.bench_function("full-model step x10k", |b| b.iter(|| black_box(workloads::rk4_steps(10_000))));
+    g.bench_function("full-model step x10k", |b| {
+        b.iter(|| black_box(workloads::rk4_steps(10_000)))
+    });
     g.finish();
-    c.bench_function("simulate 10 s at 1 kHz", |b| b.iter(|| black_box(workloads::simulate_10s())));
+    c.bench_function("simulate 10 s at 1 kHz", |b| {
+        b.iter(|| black_box(workloads::simulate_10s()))
+    });
 }
 
 criterion_group!(benches, rk4);

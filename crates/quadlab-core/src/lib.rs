@@ -7,6 +7,10 @@
 //! [`effects`] (one file per effect), [`rigs`], [`integrator`], [`control`],
 //! [`identification`], [`diagnosis`], [`io`].
 
+// Numerical code indexes several arrays with one loop variable and tests
+// `!(x > 0.0)` on purpose (it is true for NaN too).
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod control;
 pub mod diagnosis;
 pub mod effects;

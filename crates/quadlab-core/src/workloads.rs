@@ -12,14 +12,23 @@ use crate::{Model, Params, Rig};
 pub fn full_model_params() -> Params {
     let mut p = Params::preset("luukkonen-450").expect("preset");
     let e = &mut p.effects;
-    e.quadratic_drag = Some(QuadraticDrag { k: [0.02, 0.03, 0.05] });
-    e.rotational_drag = Some(RotationalDrag { k_eta: [1e-4, 1e-4, 2e-4] });
+    e.quadratic_drag = Some(QuadraticDrag {
+        k: [0.02, 0.03, 0.05],
+    });
+    e.rotational_drag = Some(RotationalDrag {
+        k_eta: [1e-4, 1e-4, 2e-4],
+    });
     e.gyroscopic = Some(Gyroscopic { j_r: 3.357e-5 });
     e.motor_lag = Some(MotorLag { tau_m: 0.03 });
     e.ground_effect = Some(GroundEffect { r_p: 0.12 });
     e.battery_sag = Some(BatterySag { sigma: 0.001 });
-    e.wind = Some(Wind { f_w: [0.1, -0.2, 0.0] });
-    e.motor_imbalance = Some(MotorImbalance { motor: 3, delta: -0.02 });
+    e.wind = Some(Wind {
+        f_w: [0.1, -0.2, 0.0],
+    });
+    e.motor_imbalance = Some(MotorImbalance {
+        motor: 3,
+        delta: -0.02,
+    });
     p
 }
 

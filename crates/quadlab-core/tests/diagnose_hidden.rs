@@ -10,6 +10,8 @@
 //! matrix is printed (`cargo test --release -p quadlab-core --test
 //! diagnose_hidden -- --nocapture`).
 
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use quadlab_core::diagnosis::{self, log::Log, synth::*};
 use quadlab_core::effects::*;
 use quadlab_core::{Params, Rig};
@@ -27,7 +29,8 @@ struct Case {
 }
 
 fn vec3(v: &Value) -> Vec<f64> {
-    v.as_array().map_or(vec![], |a| a.iter().filter_map(|x| x.as_f64()).collect())
+    v.as_array()
+        .map_or(vec![], |a| a.iter().filter_map(|x| x.as_f64()).collect())
 }
 
 /// Relative error of fitted effect parameters against the truth (vectors
@@ -50,7 +53,12 @@ fn param_error(truth: &Params, name: &str, fitted: &serde_json::Map<String, Valu
         if a.len() != b.len() || a.is_empty() {
             return f64::INFINITY;
         }
-        let num: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+        let num: f64 = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt();
         let den: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt();
         worst = worst.max(num / den.max(1e-300));
     }
@@ -67,18 +75,45 @@ fn with(p: &Params, f: impl Fn(&mut Effects)) -> Params {
 fn free_effect(name: &str, p: &Params, m: f64) -> Params {
     let mass = p.mass;
     with(p, |e| match name {
-        "linear_drag" => e.linear_drag = Some(LinearDrag { a: [0.5 * mass * m, 0.5 * mass * m, 0.4 * mass * m] }),
-        "quadratic_drag" => e.quadratic_drag = Some(QuadraticDrag { k: [0.2 * mass * m, 0.2 * mass * m, 0.4 * mass * m] }),
+        "linear_drag" => {
+            e.linear_drag = Some(LinearDrag {
+                a: [0.5 * mass * m, 0.5 * mass * m, 0.4 * mass * m],
+            })
+        }
+        "quadratic_drag" => {
+            e.quadratic_drag = Some(QuadraticDrag {
+                k: [0.2 * mass * m, 0.2 * mass * m, 0.4 * mass * m],
+            })
+        }
         "rotational_drag" => {
             let i = p.inertia;
-            e.rotational_drag = Some(RotationalDrag { k_eta: [0.3 * i[0] * m, 0.3 * i[1] * m, 0.5 * i[2] * m] })
+            e.rotational_drag = Some(RotationalDrag {
+                k_eta: [0.3 * i[0] * m, 0.3 * i[1] * m, 0.5 * i[2] * m],
+            })
         }
-        "gyroscopic" => e.gyroscopic = Some(Gyroscopic { j_r: 0.01 * p.inertia[2] * m }),
+        "gyroscopic" => {
+            e.gyroscopic = Some(Gyroscopic {
+                j_r: 0.01 * p.inertia[2] * m,
+            })
+        }
         "motor_lag" => e.motor_lag = Some(MotorLag { tau_m: 0.04 * m }),
-        "ground_effect" => e.ground_effect = Some(GroundEffect { r_p: 0.5 * p.arm * m }),
+        "ground_effect" => {
+            e.ground_effect = Some(GroundEffect {
+                r_p: 0.5 * p.arm * m,
+            })
+        }
         "battery_sag" => e.battery_sag = Some(BatterySag { sigma: 0.004 * m }),
-        "wind" => e.wind = Some(Wind { f_w: [0.06 * mass * p.g * m, -0.04 * mass * p.g * m, 0.0] }),
-        "motor_imbalance" => e.motor_imbalance = Some(MotorImbalance { motor: 3, delta: -0.04 * m }),
+        "wind" => {
+            e.wind = Some(Wind {
+                f_w: [0.06 * mass * p.g * m, -0.04 * mass * p.g * m, 0.0],
+            })
+        }
+        "motor_imbalance" => {
+            e.motor_imbalance = Some(MotorImbalance {
+                motor: 3,
+                delta: -0.04 * m,
+            })
+        }
         "none" => {}
         other => panic!("no free-flight case for {other}"),
     })
@@ -88,15 +123,30 @@ fn free_effect(name: &str, p: &Params, m: f64) -> Params {
 fn bench_effect(name: &str, p: &Params, m: f64) -> Params {
     with(p, |e| match name {
         "pendulum_offset" => e.pendulum_offset = Some(PendulumOffset { d: 0.015 * m }),
-        "bearing_friction" => e.bearing_friction = Some(BearingFriction { c: 0.5 * p.inertia[0] * m }),
+        "bearing_friction" => {
+            e.bearing_friction = Some(BearingFriction {
+                c: 0.5 * p.inertia[0] * m,
+            })
+        }
         "rotational_drag" => {
             let i = p.inertia;
-            e.rotational_drag = Some(RotationalDrag { k_eta: [0.15 * i[0] * m, 0.15 * i[1] * m, 0.15 * i[2] * m] })
+            e.rotational_drag = Some(RotationalDrag {
+                k_eta: [0.15 * i[0] * m, 0.15 * i[1] * m, 0.15 * i[2] * m],
+            })
         }
-        "gyroscopic" => e.gyroscopic = Some(Gyroscopic { j_r: 0.006 * p.inertia[2] * m }),
+        "gyroscopic" => {
+            e.gyroscopic = Some(Gyroscopic {
+                j_r: 0.006 * p.inertia[2] * m,
+            })
+        }
         "motor_lag" => e.motor_lag = Some(MotorLag { tau_m: 0.04 * m }),
         "battery_sag" => e.battery_sag = Some(BatterySag { sigma: 0.006 * m }),
-        "motor_imbalance" => e.motor_imbalance = Some(MotorImbalance { motor: 2, delta: 0.05 * m }),
+        "motor_imbalance" => {
+            e.motor_imbalance = Some(MotorImbalance {
+                motor: 2,
+                delta: 0.05 * m,
+            })
+        }
         "none" => {}
         other => panic!("no bench case for {other}"),
     })
@@ -148,24 +198,38 @@ fn cases() -> Vec<Case> {
             let nominal = Params::preset(vehicle).unwrap();
             // Some baselines already hold an effect of their own (that the
             // plant shares): drag on the 450.
-            let baseline = if vehicle == "luukkonen-450-nodrag" && vi == 1 && truth != "linear_drag" {
+            let baseline = if vehicle == "luukkonen-450-nodrag" && vi == 1 && truth != "linear_drag"
+            {
                 Params::preset("luukkonen-450").unwrap()
             } else {
                 nominal.clone()
             };
             let plant = free_effect(truth, &baseline, mag);
-            let mut opts = SynthOptions::new(rate, 30.0, Noise::TYPICAL.scaled(noise), seed + ei as u64);
+            let mut opts =
+                SynthOptions::new(rate, 30.0, Noise::TYPICAL.scaled(noise), seed + ei as u64);
             opts.uneven = uneven;
             if !vel {
                 opts.channels.retain(|c| !["vx", "vy", "vz"].contains(c));
             }
-            out.push(Case { truth, rig: Rig::Free, vehicle, baseline, plant, opts });
+            out.push(Case {
+                truth,
+                rig: Rig::Free,
+                vehicle,
+                baseline,
+                plant,
+                opts,
+            });
         }
         for (ei, (truth, rig)) in bench_cases().into_iter().enumerate() {
             let vehicle = "testbench-1200";
             let baseline = Params::preset(vehicle).unwrap();
             let plant = bench_effect(truth, &baseline, mag);
-            let mut opts = SynthOptions::new(rate, 30.0, Noise::TYPICAL.scaled(noise), 1000 + seed + ei as u64);
+            let mut opts = SynthOptions::new(
+                rate,
+                30.0,
+                Noise::TYPICAL.scaled(noise),
+                1000 + seed + ei as u64,
+            );
             opts.uneven = uneven;
             // A bench logs angles and rates, or (an encoder at a high rate)
             // angles alone.
@@ -174,7 +238,14 @@ fn cases() -> Vec<Case> {
             } else {
                 vec!["roll", "pitch", "yaw"]
             };
-            out.push(Case { truth, rig, vehicle, baseline, plant, opts });
+            out.push(Case {
+                truth,
+                rig,
+                vehicle,
+                baseline,
+                plant,
+                opts,
+            });
         }
     }
     out
@@ -204,7 +275,14 @@ fn hidden_effects_are_found_and_none_is_none() {
     let only = std::env::var("QUADLAB_CASE").ok();
     for c in &cases {
         if let Some(o) = &only {
-            let key = format!("{} on {} {} {} {}", c.truth, c.rig.name(), c.vehicle, c.opts.rate_hz, c.opts.seed);
+            let key = format!(
+                "{} on {} {} {} {}",
+                c.truth,
+                c.rig.name(),
+                c.vehicle,
+                c.opts.rate_hz,
+                c.opts.seed
+            );
             if !key.contains(o.as_str()) {
                 continue;
             }
@@ -214,7 +292,10 @@ fn hidden_effects_are_found_and_none_is_none() {
         assert_eq!(log.rig, c.rig);
         let rep = diagnosis::diagnose(&log, &c.baseline, Default::default()).unwrap();
         let row = labels.iter().position(|l| *l == c.truth).unwrap();
-        let col = labels.iter().position(|l| *l == rep.verdict).unwrap_or(labels.len());
+        let col = labels
+            .iter()
+            .position(|l| *l == rep.verdict)
+            .unwrap_or(labels.len());
         confusion[row][col] += 1;
         let what = format!(
             "{} on {} ({}, {} Hz{}{}, noise x{:.1}, seed {})",
@@ -223,12 +304,19 @@ fn hidden_effects_are_found_and_none_is_none() {
             c.vehicle,
             c.opts.rate_hz,
             if c.opts.uneven { ", uneven" } else { "" },
-            if c.opts.channels.len() < 12 && c.rig == Rig::Free { ", no velocities" } else { "" },
+            if c.opts.channels.len() < 12 && c.rig == Rig::Free {
+                ", no velocities"
+            } else {
+                ""
+            },
             c.opts.noise.pos / Noise::TYPICAL.pos,
             c.opts.seed
         );
         if rep.verdict != c.truth {
-            failures.push(format!("{what}: verdict {} (gain {:.3})", rep.verdict, rep.gain));
+            failures.push(format!(
+                "{what}: verdict {} (gain {:.3})",
+                rep.verdict, rep.gain
+            ));
             continue;
         }
         if c.truth == "none" {
@@ -240,7 +328,11 @@ fn hidden_effects_are_found_and_none_is_none() {
         let err = param_error(&c.plant, c.truth, fitted);
         gains.push(rep.gain);
         if !(err < 0.1) {
-            failures.push(format!("{what}: parameters {:?} are {:.1} % off", fitted, 100.0 * err));
+            failures.push(format!(
+                "{what}: parameters {:?} are {:.1} % off",
+                fitted,
+                100.0 * err
+            ));
         }
         if !(rep.gain > 0.0) {
             failures.push(format!("{what}: held-out gain {}", rep.gain));
@@ -248,7 +340,10 @@ fn hidden_effects_are_found_and_none_is_none() {
         // The extended model holds the effect under the contract's keys.
         assert!(rep.extended_params.effects.names().contains(&c.truth));
     }
-    println!("\nconfusion matrix (rows: hidden effect, columns: verdict), {} logs:", cases.len());
+    println!(
+        "\nconfusion matrix (rows: hidden effect, columns: verdict), {} logs:",
+        cases.len()
+    );
     let short = |s: &str| s.chars().take(7).collect::<String>();
     print!("{:>17}", "");
     for l in &labels {
@@ -264,7 +359,17 @@ fn hidden_effects_are_found_and_none_is_none() {
     }
     if !gains.is_empty() {
         gains.sort_by(f64::total_cmp);
-        println!("held-out gains when found: min {:.3}, median {:.3}", gains[0], gains[gains.len() / 2]);
+        println!(
+            "held-out gains when found: min {:.3}, median {:.3}",
+            gains[0],
+            gains[gains.len() / 2]
+        );
     }
-    assert!(failures.is_empty(), "{} of {} cases wrong:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases wrong:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }

@@ -42,7 +42,10 @@ fn state_at(model: &Model, init: &Init, w: [f64; 4]) -> State {
 
 #[test]
 fn hover_is_an_equilibrium() {
-    for layout in [quadlab_core::model::Layout::Plus, quadlab_core::model::Layout::X] {
+    for layout in [
+        quadlab_core::model::Layout::Plus,
+        quadlab_core::model::Layout::X,
+    ] {
         let mut p = Params::preset("luukkonen-450").unwrap();
         p.layout = layout;
         let wh = p.hover_speed();
@@ -82,7 +85,12 @@ fn momentum_energy(model: &Model, s: &State, p: &Params, omega: f64) -> (DVec3, 
     let i = DVec3::from_array(p.inertia);
     let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
     let r = rotation_from_quat([s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]]);
-    let j_r = model.params.effects.gyroscopic.as_ref().map_or(0.0, |g| g.j_r);
+    let j_r = model
+        .params
+        .effects
+        .gyroscopic
+        .as_ref()
+        .map_or(0.0, |g| g.j_r);
     let h = r * (i * nu + DVec3::new(0.0, 0.0, j_r * omega));
     (h, 0.5 * nu.dot(i * nu))
 }
@@ -115,7 +123,10 @@ fn torque_free_body_conserves_momentum_and_energy() {
             quadlab_core::integrator::rk4::step::<false>(&model, i as f64 * 1e-3, &mut s, &u, 1e-3);
         }
         let (h1, e1) = momentum_energy(&model, &s, &p, omega);
-        assert!((h1 - h0).length() < 1e-9 * h0.length(), "momentum: {h0} → {h1}");
+        assert!(
+            (h1 - h0).length() < 1e-9 * h0.length(),
+            "momentum: {h0} → {h1}"
+        );
         assert!((e1 - e0).abs() < 1e-9 * e0, "energy: {e0} → {e1}");
     }
 }
@@ -132,19 +143,42 @@ fn torque_signs_follow_the_contract() {
     };
     let up = 1.05 * wh;
     let r2 = acc([wh, up, wh, wh]);
-    assert!(r2[0] > 0.0 && r2[1].abs() < 1e-12, "rotor 2 faster → positive roll: {r2:?}");
+    assert!(
+        r2[0] > 0.0 && r2[1].abs() < 1e-12,
+        "rotor 2 faster → positive roll: {r2:?}"
+    );
     let r3 = acc([wh, wh, up, wh]);
-    assert!(r3[1] > 0.0 && r3[0].abs() < 1e-12, "rotor 3 faster → positive pitch: {r3:?}");
+    assert!(
+        r3[1] > 0.0 && r3[0].abs() < 1e-12,
+        "rotor 3 faster → positive pitch: {r3:?}"
+    );
     let r24 = acc([wh, up, wh, up]);
-    assert!(r24[2] > 0.0 && r24[0].abs() < 1e-12, "rotors 2, 4 faster → positive yaw: {r24:?}");
+    assert!(
+        r24[2] > 0.0 && r24[0].abs() < 1e-12,
+        "rotors 2, 4 faster → positive yaw: {r24:?}"
+    );
     // Positive roll moves towards −y, positive pitch towards +x (ERRATA.md).
     let mut init = Init::default();
     init.set("roll", 0.1);
-    let d = model.derivative::<false>(0.0, &state_at(&model, &init, [wh; 4]), &Command { w: [wh; 4], m: [0.0; 3] });
+    let d = model.derivative::<false>(
+        0.0,
+        &state_at(&model, &init, [wh; 4]),
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
     assert!(d[ix::V + 1] < 0.0);
     let mut init = Init::default();
     init.set("pitch", 0.1);
-    let d = model.derivative::<false>(0.0, &state_at(&model, &init, [wh; 4]), &Command { w: [wh; 4], m: [0.0; 3] });
+    let d = model.derivative::<false>(
+        0.0,
+        &state_at(&model, &init, [wh; 4]),
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
     assert!(d[ix::V] > 0.0);
 }
 
@@ -154,9 +188,16 @@ fn motor_lag_step_reaches_63_percent_at_tau() {
     let tau = 0.05;
     p.effects.motor_lag = Some(MotorLag { tau_m: tau });
     let model = Model::new(&p, Rig::HingeX);
-    let u = inputs(0.2, 1000.0, |t| if t < 0.01 { [100.0; 4] } else { [300.0; 4] });
+    let u = inputs(
+        0.2,
+        1000.0,
+        |t| if t < 0.01 { [100.0; 4] } else { [300.0; 4] },
+    );
     let tr = simulate(&model, &u, &Init::default(), SimOptions::default()).unwrap();
-    let i = tr.t.iter().position(|&t| (t - (0.01 + tau)).abs() < 1e-9).unwrap();
+    let i =
+        tr.t.iter()
+            .position(|&t| (t - (0.01 + tau)).abs() < 1e-9)
+            .unwrap();
     let frac = (tr.rotor[i][0] - 100.0) / 200.0;
     assert!((frac - (1.0 - (-1.0f64).exp())).abs() < 1e-9, "{frac}");
 }
@@ -171,11 +212,25 @@ fn ground_effect_lifts_by_a_third_at_half_radius() {
     let mut init = Init::default();
     init.set("z", rp / 2.0);
     let s = state_at(&model, &init, [wh; 4]);
-    let d = model.derivative::<false>(0.0, &s, &Command { w: [wh; 4], m: [0.0; 3] });
+    let d = model.derivative::<false>(
+        0.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
     assert!((d[ix::V + 2] - p.g / 3.0).abs() < 1e-12, "{}", d[ix::V + 2]);
     // On a rig the height is fixed: no ground effect.
     let rig = Model::new(&p, Rig::Gimbal);
-    let d = rig.derivative::<false>(0.0, &s, &Command { w: [wh; 4], m: [0.0; 3] });
+    let d = rig.derivative::<false>(
+        0.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
     assert_eq!(d[ix::V + 2], 0.0);
 }
 
@@ -186,7 +241,14 @@ fn battery_sag_scales_thrust_linearly_in_time() {
     let model = Model::new(&p, Rig::Free);
     let wh = p.hover_speed();
     let s = state_at(&model, &Init::default(), [wh; 4]);
-    let d = model.derivative::<false>(20.0, &s, &Command { w: [wh; 4], m: [0.0; 3] });
+    let d = model.derivative::<false>(
+        20.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
     assert!((d[ix::V + 2] - (-0.2 * p.g)).abs() < 1e-12);
 }
 
@@ -214,10 +276,13 @@ fn hinge_with_pendulum_offset_swings_with_the_compound_pendulum_period() {
     let d = 0.03;
     p.effects.pendulum_offset = Some(PendulumOffset { d });
     for (rig, angle, i) in [(Rig::HingeX, "roll", 0), (Rig::HingeY, "pitch", 1)] {
-        let expect = std::f64::consts::TAU
-            * ((p.inertia[i] + p.mass * d * d) / (p.mass * p.g * d)).sqrt();
+        let expect =
+            std::f64::consts::TAU * ((p.inertia[i] + p.mass * d * d) / (p.mass * p.g * d)).sqrt();
         let got = hinge_period(&p, rig, angle);
-        assert!((got - expect).abs() < 1e-3 * expect, "{rig:?}: {got} vs {expect}");
+        assert!(
+            (got - expect).abs() < 1e-3 * expect,
+            "{rig:?}: {got} vs {expect}"
+        );
     }
     // On the free rig the effect is ignored.
     let free = Model::new(&p, Rig::Free);
@@ -229,7 +294,9 @@ fn rigs_hold_what_they_hold() {
     let mut p = bare();
     p.effects.bearing_friction = Some(BearingFriction { c: 0.01 });
     let wh = p.hover_speed();
-    let u = inputs(2.0, 500.0, |t| [wh * 1.1, wh * (1.0 + 0.1 * t), wh * 0.9, wh]);
+    let u = inputs(2.0, 500.0, |t| {
+        [wh * 1.1, wh * (1.0 + 0.1 * t), wh * 0.9, wh]
+    });
     let mut init = Init::default();
     init.set("z", 0.5);
     for rig in [Rig::Gimbal, Rig::HingeX, Rig::HingeY] {
@@ -248,7 +315,13 @@ fn rigs_hold_what_they_hold() {
     let model = Model::new(&p, Rig::HingeX);
     let mut init = Init::default();
     init.set("p", 1.0);
-    let tr = simulate(&model, &inputs(1.0, 100.0, |_| [0.0; 4]), &init, SimOptions::default()).unwrap();
+    let tr = simulate(
+        &model,
+        &inputs(1.0, 100.0, |_| [0.0; 4]),
+        &init,
+        SimOptions::default(),
+    )
+    .unwrap();
     let expect = (-0.01 * 1.0 / p.inertia[0]).exp();
     assert!((tr.x.last().unwrap()[9] - expect).abs() < 1e-9);
 }
@@ -261,9 +334,7 @@ fn multisine(p: &Params, amp: f64) -> impl Fn(f64) -> [f64; 4] {
         for (i, wi) in w.iter_mut().enumerate() {
             let fi = i as f64;
             *wi *= 1.0
-                + amp
-                    * ((1.3 + 0.7 * fi) * t + fi).sin()
-                    * 0.5
+                + amp * ((1.3 + 0.7 * fi) * t + fi).sin() * 0.5
                 + amp * 0.5 * ((3.1 + 1.1 * fi) * t + 2.0 * fi).sin();
         }
         w
@@ -272,15 +343,26 @@ fn multisine(p: &Params, amp: f64) -> impl Fn(f64) -> [f64; 4] {
 
 fn all_effects(p: &mut Params) {
     let e = &mut p.effects;
-    e.linear_drag = Some(LinearDrag { a: [0.25, 0.2, 0.3] });
-    e.quadratic_drag = Some(QuadraticDrag { k: [0.02, 0.03, 0.05] });
-    e.rotational_drag = Some(RotationalDrag { k_eta: [1e-4, 1e-4, 2e-4] });
+    e.linear_drag = Some(LinearDrag {
+        a: [0.25, 0.2, 0.3],
+    });
+    e.quadratic_drag = Some(QuadraticDrag {
+        k: [0.02, 0.03, 0.05],
+    });
+    e.rotational_drag = Some(RotationalDrag {
+        k_eta: [1e-4, 1e-4, 2e-4],
+    });
     e.gyroscopic = Some(Gyroscopic { j_r: 3.357e-5 });
     e.motor_lag = Some(MotorLag { tau_m: 0.03 });
     e.ground_effect = Some(GroundEffect { r_p: 0.12 });
     e.battery_sag = Some(BatterySag { sigma: 0.005 });
-    e.wind = Some(Wind { f_w: [0.1, -0.2, 0.0] });
-    e.motor_imbalance = Some(MotorImbalance { motor: 3, delta: -0.05 });
+    e.wind = Some(Wind {
+        f_w: [0.1, -0.2, 0.0],
+    });
+    e.motor_imbalance = Some(MotorImbalance {
+        motor: 3,
+        delta: -0.05,
+    });
 }
 
 #[test]
@@ -292,7 +374,16 @@ fn euler_and_quaternion_forms_agree_away_from_the_singularity() {
     // A fine step, so that what remains is the difference of the two forms, not
     // RK4's truncation (which scales as dt⁴ and is ~1e-5 rad here at 1 ms).
     let dt = 2.5e-4;
-    let q = simulate(&model, &u, &Init::default(), SimOptions { dt, ..Default::default() }).unwrap();
+    let q = simulate(
+        &model,
+        &u,
+        &Init::default(),
+        SimOptions {
+            dt,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let e = simulate(
         &model,
         &u,
@@ -307,10 +398,18 @@ fn euler_and_quaternion_forms_agree_away_from_the_singularity() {
     for (a, b) in q.x.iter().zip(&e.x) {
         max_pitch = max_pitch.max(a[7].abs());
         for j in 0..12 {
-            assert!((a[j] - b[j]).abs() < 1e-6 * (1.0 + a[j].abs()), "state {j}: {} vs {}", a[j], b[j]);
+            assert!(
+                (a[j] - b[j]).abs() < 1e-6 * (1.0 + a[j].abs()),
+                "state {j}: {} vs {}",
+                a[j],
+                b[j]
+            );
         }
     }
-    assert!(max_pitch > 0.05, "the test must actually tilt the vehicle: {max_pitch}");
+    assert!(
+        max_pitch > 0.05,
+        "the test must actually tilt the vehicle: {max_pitch}"
+    );
 }
 
 #[test]
@@ -326,25 +425,52 @@ fn quaternions_pass_through_90_degrees_pitch() {
         // The rotation is about y by 2t: recover it from the reported angles.
         let r = quadlab_core::model::frames::rotation_from_euler(row[6], row[7], row[8]);
         let expect = glam::DMat3::from_rotation_y(2.0 * t);
-        let diff = (r - expect).to_cols_array().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let diff = (r - expect)
+            .to_cols_array()
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(diff < 1e-9, "t = {t}: {diff}");
     }
     // The Euler form, integrated through the same motion, breaks down there.
-    let e = simulate(&model, &u, &init, SimOptions { form: AttitudeForm::Euler, ..Default::default() });
+    let e = simulate(
+        &model,
+        &u,
+        &init,
+        SimOptions {
+            form: AttitudeForm::Euler,
+            ..Default::default()
+        },
+    );
     let broke = match e {
         Err(_) => true,
-        Ok(tr) => tr.x.iter().any(|r| (r[7] - tr.t[0]).is_nan() || r[7].abs() > 1.6),
+        Ok(tr) => {
+            tr.x.iter()
+                .any(|r| (r[7] - tr.t[0]).is_nan() || r[7].abs() > 1.6)
+        }
     };
     assert!(broke, "the Euler form should not survive θ = 90°");
 }
 
 fn max_position_error(model: &Model, u: &Inputs, init: &Init) -> f64 {
     let tr = simulate(model, u, init, SimOptions::default()).unwrap();
-    let mut s = quadlab_core::integrator::initial_state(model, init, &u.command(0), AttitudeForm::Quaternion).unwrap();
+    let mut s = quadlab_core::integrator::initial_state(
+        model,
+        init,
+        &u.command(0),
+        AttitudeForm::Quaternion,
+    )
+    .unwrap();
     let mut worst: f64 = 0.0;
     for i in 0..u.len() {
         if i > 0 {
-            reference::integrate::<false>(model, u.t[i - 1] - u.t[0], u.t[i] - u.t[0], &mut s, &u.command(i - 1), 1e-13);
+            reference::integrate::<false>(
+                model,
+                u.t[i - 1] - u.t[0],
+                u.t[i] - u.t[0],
+                &mut s,
+                &u.command(i - 1),
+                1e-13,
+            );
         }
         for j in 0..3 {
             worst = worst.max((s[ix::P + j] - tr.x[i][j]).abs());
@@ -414,7 +540,13 @@ fn linear_model_departs_from_the_nonlinear_one_as_the_manoeuvre_grows() {
     println!("roll-doublet amplitude | max position error (m) | relative to travel");
     for amp in [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.04] {
         let doublet = move |t: f64| -> [f64; 4] {
-            let d = if t < 0.3 { amp } else if t < 0.6 { -amp } else { 0.0 };
+            let d = if t < 0.3 {
+                amp
+            } else if t < 0.6 {
+                -amp
+            } else {
+                0.0
+            };
             [wh, wh * (1.0 + d), wh, wh * (1.0 - d)]
         };
         let u = inputs(2.0, 1000.0, doublet);
@@ -431,7 +563,10 @@ fn linear_model_departs_from_the_nonlinear_one_as_the_manoeuvre_grows() {
                 lm.step(&mut dx, &du, u.t[i] - u.t[i - 1]);
             }
             let row = &tr.x[i];
-            let e = ((row[0] - dx[0]).powi(2) + (row[1] - dx[1]).powi(2) + (row[2] - 1.0 - dx[2]).powi(2)).sqrt();
+            let e = ((row[0] - dx[0]).powi(2)
+                + (row[1] - dx[1]).powi(2)
+                + (row[2] - 1.0 - dx[2]).powi(2))
+            .sqrt();
             worst = worst.max(e);
             travel = travel.max((row[0].powi(2) + row[1].powi(2)).sqrt());
         }
@@ -440,7 +575,10 @@ fn linear_model_departs_from_the_nonlinear_one_as_the_manoeuvre_grows() {
     }
     assert!(rel_errors[0] < 0.01, "small manoeuvres: linear ≈ nonlinear");
     for w in rel_errors.windows(2) {
-        assert!(w[1] > w[0], "the departure grows with the manoeuvre: {rel_errors:?}");
+        assert!(
+            w[1] > w[0],
+            "the departure grows with the manoeuvre: {rel_errors:?}"
+        );
     }
     assert!(rel_errors[6] > 20.0 * rel_errors[0]);
 }
@@ -452,8 +590,25 @@ fn divergence_is_reported_with_time_and_state() {
     let model = Model::new(&p, Rig::Free);
     let u = inputs(1.0, 100.0, |_| [0.0, 5000.0, 0.0, 0.0]);
     let err = simulate(&model, &u, &Init::default(), SimOptions::default()).unwrap_err();
-    assert!(err.message.starts_with("simulation diverged at t = "), "{}", err.message);
-    assert!(err.message.contains("'p'") || err.message.contains("'r'") || err.message.contains("body rate"), "{}", err.message);
-    assert!(!err.partial.t.is_empty() && err.partial.x.iter().all(|r| r.iter().all(|v| v.is_finite())));
+    assert!(
+        err.message.starts_with("simulation diverged at t = "),
+        "{}",
+        err.message
+    );
+    assert!(
+        err.message.contains("'p'")
+            || err.message.contains("'r'")
+            || err.message.contains("body rate"),
+        "{}",
+        err.message
+    );
+    assert!(
+        !err.partial.t.is_empty()
+            && err
+                .partial
+                .x
+                .iter()
+                .all(|r| r.iter().all(|v| v.is_finite()))
+    );
     let _ = NX;
 }

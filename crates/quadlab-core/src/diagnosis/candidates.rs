@@ -99,12 +99,17 @@ fn scalar_spec(name: &'static str, scale: f64, lower: f64, upper: f64, starts: V
 
 fn varies(v: &[[f64; 4]]) -> bool {
     let Some(first) = v.first() else { return false };
-    v.iter().any(|w| (0..4).any(|i| (w[i] - first[i]).abs() > 1e-9 * (1.0 + first[i].abs())))
+    v.iter()
+        .any(|w| (0..4).any(|i| (w[i] - first[i]).abs() > 1e-9 * (1.0 + first[i].abs())))
 }
 
 /// The candidates for a log and a baseline, and the effects left out with
 /// the reason.
-pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>, Vec<(String, String)>) {
+pub fn candidates(
+    log: &Log,
+    series: &Series,
+    base: &Params,
+) -> (Vec<Candidate>, Vec<(String, String)>) {
     let rig = log.rig;
     let m = base.mass;
     let inertia = base.inertia;
@@ -123,9 +128,18 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
     } else {
         need(moves, "the log measures no position or velocity")
     };
-    specs.push((vector_spec(LinearDrag::NAME, &[0, 1, 2], 0.5 * m, true), translational.clone()));
-    specs.push((vector_spec(QuadraticDrag::NAME, &[0, 1, 2], 0.1 * m, true), translational.clone()));
-    specs.push((vector_spec(Wind::NAME, &[0, 1, 2], 0.05 * m * base.g, false), translational.clone()));
+    specs.push((
+        vector_spec(LinearDrag::NAME, &[0, 1, 2], 0.5 * m, true),
+        translational.clone(),
+    ));
+    specs.push((
+        vector_spec(QuadraticDrag::NAME, &[0, 1, 2], 0.1 * m, true),
+        translational.clone(),
+    ));
+    specs.push((
+        vector_spec(Wind::NAME, &[0, 1, 2], 0.05 * m * base.g, false),
+        translational.clone(),
+    ));
     specs.push((
         vector_spec(RotationalDrag::NAME, &free_axes, 0.01 * i_mean, true),
         need(turns, "the log measures no angle or rate"),
@@ -137,19 +151,33 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
     } else {
         need(turns, "the log measures no angle or rate")
     };
-    specs.push((scalar_spec(Gyroscopic::NAME, 0.005 * inertia[2], 0.0, f64::INFINITY, vec![0.0]), gyro_why));
+    specs.push((
+        scalar_spec(
+            Gyroscopic::NAME,
+            0.005 * inertia[2],
+            0.0,
+            f64::INFINITY,
+            vec![0.0],
+        ),
+        gyro_why,
+    ));
     let lag_why = if !rotors_on || !varies(&log.w) {
         Some("the rotor commands do not change".to_string())
     } else {
         None
     };
-    specs.push((scalar_spec(MotorLag::NAME, 0.02, 1e-3, 2.0, vec![0.01, 0.03, 0.1, 0.3]), lag_why));
+    specs.push((
+        scalar_spec(MotorLag::NAME, 0.02, 1e-3, 2.0, vec![0.01, 0.03, 0.1, 0.3]),
+        lag_why,
+    ));
     let ge_why = if !free_rig {
         Some(format!("rig {} holds the height", rig.name()))
     } else if let Some(z) = &log.meas[2] {
         let zmin = z.iter().cloned().fold(f64::INFINITY, f64::min);
         if zmin > 0.5 {
-            Some(format!("the log never comes near the ground (lowest z = {zmin:.2} m)"))
+            Some(format!(
+                "the log never comes near the ground (lowest z = {zmin:.2} m)"
+            ))
         } else {
             None
         }
@@ -158,7 +186,13 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
     };
     let a = base.arm;
     specs.push((
-        scalar_spec(GroundEffect::NAME, 0.2 * a, 1e-3, 2.0, vec![0.2 * a, 0.4 * a, 0.8 * a]),
+        scalar_spec(
+            GroundEffect::NAME,
+            0.2 * a,
+            1e-3,
+            2.0,
+            vec![0.2 * a, 0.4 * a, 0.8 * a],
+        ),
         ge_why,
     ));
     let sag_upper = if duration > 0.0 { 0.95 / duration } else { 1.0 };
@@ -171,9 +205,18 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
     } else {
         None
     };
-    specs.push((scalar_spec(PendulumOffset::NAME, 0.01, -1.0, 1.0, vec![0.0]), rig_only.clone()));
     specs.push((
-        scalar_spec(BearingFriction::NAME, 0.05 * i_mean, 0.0, f64::INFINITY, vec![0.0]),
+        scalar_spec(PendulumOffset::NAME, 0.01, -1.0, 1.0, vec![0.0]),
+        rig_only.clone(),
+    ));
+    specs.push((
+        scalar_spec(
+            BearingFriction::NAME,
+            0.05 * i_mean,
+            0.0,
+            f64::INFINITY,
+            vec![0.0],
+        ),
         rig_only,
     ));
 
@@ -182,7 +225,10 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
     let mut skipped = Vec::new();
     for (spec, why) in specs {
         if present.contains(&spec.name) {
-            skipped.push((spec.name.to_string(), "already in the baseline model".to_string()));
+            skipped.push((
+                spec.name.to_string(),
+                "already in the baseline model".to_string(),
+            ));
             continue;
         }
         if let Some(w) = why {
@@ -205,9 +251,15 @@ pub fn candidates(log: &Log, series: &Series, base: &Params) -> (Vec<Candidate>,
         });
     }
     if present.contains(&MotorImbalance::NAME) {
-        skipped.push((MotorImbalance::NAME.to_string(), "already in the baseline model".to_string()));
+        skipped.push((
+            MotorImbalance::NAME.to_string(),
+            "already in the baseline model".to_string(),
+        ));
     } else if !rotors_on {
-        skipped.push((MotorImbalance::NAME.to_string(), "the rotors are off".to_string()));
+        skipped.push((
+            MotorImbalance::NAME.to_string(),
+            "the rotors are off".to_string(),
+        ));
     } else {
         for motor in 1..=4 {
             out.push(Candidate {

@@ -150,13 +150,20 @@ impl<'a> Engine<'a> {
         let channels: Vec<usize> = log
             .measured()
             .into_iter()
-            .filter(|&c| if c < 6 { rig.translates() } else { rig.allows(CHANNELS[c]) })
+            .filter(|&c| {
+                if c < 6 {
+                    rig.translates()
+                } else {
+                    rig.allows(CHANNELS[c])
+                }
+            })
             .collect();
         let mut scale = [1.0; 12];
         for &c in &channels {
             let y = log.meas[c].as_deref().unwrap_or(&[]);
             let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-            let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
+            let sd =
+                (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
             scale[c] = series.sigma[c].max(1e-3 * sd).max(1e-9);
         }
         let t = &log.t;
@@ -212,7 +219,9 @@ impl<'a> Engine<'a> {
         }
         let free = rig.free_rates();
         for ax in 0..3 {
-            if free[ax] && (known[9 + ax] && (log.meas[9 + ax].is_some() || log.meas[6 + ax].is_some())) {
+            if free[ax]
+                && (known[9 + ax] && (log.meas[9 + ax].is_some() || log.meas[6 + ax].is_some()))
+            {
                 eq_channels.push(3 + ax);
             }
         }
@@ -237,7 +246,12 @@ impl<'a> Engine<'a> {
         let r = eng.eq_raw(base, None);
         let m = eng.eq_channels.len();
         for (k, &c) in eng.eq_channels.clone().iter().enumerate() {
-            let mut v: Vec<f64> = r.iter().skip(k).step_by(m.max(1)).map(|x| x.abs()).collect();
+            let mut v: Vec<f64> = r
+                .iter()
+                .skip(k)
+                .step_by(m.max(1))
+                .map(|x| x.abs())
+                .collect();
             if v.is_empty() {
                 continue;
             }
@@ -250,7 +264,11 @@ impl<'a> Engine<'a> {
 
     /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).
     pub fn rotors(&self, p: &Params) -> Vec<[f64; 4]> {
-        lagged_rotors(&self.log.t, &self.log.w, p.effects.motor_lag.as_ref().map(|m| m.tau_m))
+        lagged_rotors(
+            &self.log.t,
+            &self.log.w,
+            p.effects.motor_lag.as_ref().map(|m| m.tau_m),
+        )
     }
 
     /// The model state at sample `k` from the smoothed measurements, with
@@ -265,7 +283,11 @@ impl<'a> Engine<'a> {
     fn smoothed_state(&self, k: usize) -> State {
         let s = &self.series;
         let mut x = [0.0; NX];
-        let p = if self.log.rig.translates() { s.p[k] } else { s.p[0] * 0.0 };
+        let p = if self.log.rig.translates() {
+            s.p[k]
+        } else {
+            s.p[0] * 0.0
+        };
         x[ix::P..ix::P + 3].copy_from_slice(&p.to_array());
         x[ix::V..ix::V + 3].copy_from_slice(&s.v[k].to_array());
         let q = quat_from_euler(s.eta[k].x, s.eta[k].y, s.eta[k].z);
@@ -401,7 +423,9 @@ impl<'a> Engine<'a> {
         let model = Model::new(p, self.log.rig);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
-        let ws: Vec<usize> = (0..self.windows.len()).filter(|&w| self.in_part(w, part)).collect();
+        let ws: Vec<usize> = (0..self.windows.len())
+            .filter(|&w| self.in_part(w, part))
+            .collect();
         let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
         let nc = self.channels.len();
         let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
@@ -460,7 +484,11 @@ impl<'a> Engine<'a> {
         let mut out = Vec::new();
         for w in 0..self.windows.len() {
             self.simulate_window(&model, &rotors, w, |k, row| {
-                let r = self.channels.iter().map(|&c| self.residual(c, k, row)).collect();
+                let r = self
+                    .channels
+                    .iter()
+                    .map(|&c| self.residual(c, k, row))
+                    .collect();
                 out.push((self.log.t[k], r));
             });
         }

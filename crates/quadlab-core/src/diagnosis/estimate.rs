@@ -38,10 +38,8 @@ pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<
         }
         let (mut a, mut b) = (lo, hi);
         // Keep at least 5 points where the data allow it.
-        while b - a < 4 {
-            if a > 0 {
-                a -= 1;
-            }
+        while b < a + 4 {
+            a = a.saturating_sub(1);
             if b + 1 < n {
                 b += 1;
             }
@@ -153,8 +151,10 @@ impl Series {
         }
         let mut known = [false; 12];
         let fits: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half)).collect();
-        let fits_d: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half_d)).collect();
-        let get = |f: &Option<Vec<[f64; 3]>>, i: usize, k: usize| f.as_ref().map_or(0.0, |v| v[i][k]);
+        let fits_d: Vec<Option<Vec<[f64; 3]>>> =
+            (0..12).map(|c| channel_fit(log, c, half_d)).collect();
+        let get =
+            |f: &Option<Vec<[f64; 3]>>, i: usize, k: usize| f.as_ref().map_or(0.0, |v| v[i][k]);
         let mut p = vec![DVec3::ZERO; n];
         let mut v = vec![DVec3::ZERO; n];
         let mut acc = vec![DVec3::ZERO; n];
@@ -275,7 +275,9 @@ mod tests {
 
     #[test]
     fn quadratics_are_recovered_exactly_on_uneven_samples() {
-        let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.01 + 0.003 * ((i * 7) % 3) as f64).collect();
+        let t: Vec<f64> = (0..60)
+            .map(|i| i as f64 * 0.01 + 0.003 * ((i * 7) % 3) as f64)
+            .collect();
         let y: Vec<f64> = t.iter().map(|&t| 1.0 + 2.0 * t - 3.0 * t * t).collect();
         let f = local_quadratic(&t, &y, 0.05, 2);
         for (i, &ti) in t.iter().enumerate() {
@@ -302,7 +304,9 @@ mod tests {
     #[test]
     fn lag_filter_matches_the_first_order_step() {
         let t: Vec<f64> = (0..101).map(|i| i as f64 * 0.001).collect();
-        let cmd: Vec<[f64; 4]> = (0..101).map(|i| if i == 0 { [0.0; 4] } else { [1.0; 4] }).collect();
+        let cmd: Vec<[f64; 4]> = (0..101)
+            .map(|i| if i == 0 { [0.0; 4] } else { [1.0; 4] })
+            .collect();
         let w = lagged_rotors(&t, &cmd, Some(0.05));
         // The step starts after the first interval (zero-order hold of row 0).
         let expect = 1.0 - (-(0.1 - 0.001) / 0.05f64).exp();

@@ -56,7 +56,12 @@ pub fn minimize(
             let rp = f(&xp);
             evals += 1;
             if rp.len() != m {
-                return LmResult { theta: x, cost: c, evals, sensitivity: sens };
+                return LmResult {
+                    theta: x,
+                    cost: c,
+                    evals,
+                    sensitivity: sens,
+                };
             }
             cols.push(rp.iter().zip(&r).map(|(a, b)| (a - b) / h).collect());
         }
@@ -96,7 +101,12 @@ pub fn minimize(
                 lambda = (lambda * 0.3).max(1e-9);
                 improved = true;
                 if rel < 1e-9 {
-                    return LmResult { theta: x, cost: c, evals, sensitivity: sens };
+                    return LmResult {
+                        theta: x,
+                        cost: c,
+                        evals,
+                        sensitivity: sens,
+                    };
                 }
                 break;
             }
@@ -106,7 +116,12 @@ pub fn minimize(
             break;
         }
     }
-    LmResult { theta: x, cost: c, evals, sensitivity: sens }
+    LmResult {
+        theta: x,
+        cost: c,
+        evals,
+        sensitivity: sens,
+    }
 }
 
 #[cfg(test)]
@@ -120,10 +135,24 @@ mod tests {
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
         let y: Vec<f64> = t.iter().map(|&t| 2.0 * (-t / 0.3f64).exp()).collect();
         let f = |th: &[f64]| -> Vec<f64> {
-            t.iter().zip(&y).map(|(&t, &y)| th[0] * (-t / th[1]).exp() - y).collect()
+            t.iter()
+                .zip(&y)
+                .map(|(&t, &y)| th[0] * (-t / th[1]).exp() - y)
+                .collect()
         };
-        let r = minimize(f, &[1.0, 0.1], &[1.0, 0.1], &[0.0, 1e-3], &[10.0, 10.0], 100);
-        assert!((r.theta[0] - 2.0).abs() < 1e-6 && (r.theta[1] - 0.3).abs() < 1e-6, "{:?}", r.theta);
+        let r = minimize(
+            f,
+            &[1.0, 0.1],
+            &[1.0, 0.1],
+            &[0.0, 1e-3],
+            &[10.0, 10.0],
+            100,
+        );
+        assert!(
+            (r.theta[0] - 2.0).abs() < 1e-6 && (r.theta[1] - 0.3).abs() < 1e-6,
+            "{:?}",
+            r.theta
+        );
         let r = minimize(f, &[1.0, 0.1], &[1.0, 0.1], &[0.0, 1e-3], &[1.5, 10.0], 100);
         assert!(r.theta[0] <= 1.5);
     }

@@ -67,9 +67,8 @@ impl Log {
             Some(r) => r,
             None => match table.meta("rig") {
                 None => Rig::Free,
-                Some(s) => Rig::parse(s).map_err(|e| {
-                    Error::in_file(&source, format!("metadata '# rig: {s}': {e}"))
-                })?,
+                Some(s) => Rig::parse(s)
+                    .map_err(|e| Error::in_file(&source, format!("metadata '# rig: {s}': {e}")))?,
             },
         };
         table.require_rows(10)?;
@@ -164,7 +163,9 @@ impl Log {
     fn check_rig(&self) -> Result<()> {
         let rig = self.rig;
         let moved: Vec<usize> = (0..12)
-            .filter(|&c| self.meas[c].is_some() && rig.allows(CHANNELS[c]) && (rig.translates() || c >= 6))
+            .filter(|&c| {
+                self.meas[c].is_some() && rig.allows(CHANNELS[c]) && (rig.translates() || c >= 6)
+            })
             .collect();
         if moved.is_empty() {
             return Err(Error::in_file(
@@ -177,13 +178,25 @@ impl Log {
         }
         for c in 0..12 {
             let Some(v) = &self.meas[c] else { continue };
-            let held = if c < 3 { !rig.translates() } else { !rig.allows(CHANNELS[c]) };
+            let held = if c < 3 {
+                !rig.translates()
+            } else {
+                !rig.allows(CHANNELS[c])
+            };
             if !held {
                 continue;
             }
             let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
             let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let limit = if c < 3 { 0.05 } else if c < 6 { 0.2 } else if c < 9 { 0.1 } else { 0.5 };
+            let limit = if c < 3 {
+                0.05
+            } else if c < 6 {
+                0.2
+            } else if c < 9 {
+                0.1
+            } else {
+                0.5
+            };
             if hi - lo > limit {
                 return Err(Error::in_file(
                     &self.source,
@@ -245,7 +258,8 @@ mod tests {
     fn wrapped_angles_are_unwrapped() {
         let text = rows("t,mx,roll", 20, |i| {
             let a = 0.5 * i as f64;
-            let wrapped = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            let wrapped =
+                (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
             format!("{},0,{wrapped}", i as f64 * 0.01)
         });
         let log = Log::read(&format!("# rig: hinge-x\n{text}"), "l.csv", None).unwrap();
@@ -259,16 +273,29 @@ mod tests {
     #[test]
     fn bad_logs_are_explained() {
         let no_inputs = rows("t,roll", 20, |i| format!("{},0", i as f64 * 0.01));
-        let e = Log::read(&no_inputs, "l.csv", None).unwrap_err().to_string();
+        let e = Log::read(&no_inputs, "l.csv", None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no inputs"), "{e}");
-        let no_meas = rows("t,w1,w2,w3,w4,vbat", 20, |i| format!("{},1,1,1,1,4", i as f64 * 0.01));
+        let no_meas = rows("t,w1,w2,w3,w4,vbat", 20, |i| {
+            format!("{},1,1,1,1,4", i as f64 * 0.01)
+        });
         let e = Log::read(&no_meas, "l.csv", None).unwrap_err().to_string();
-        assert!(e.contains("no measured column") && e.contains("vbat"), "{e}");
+        assert!(
+            e.contains("no measured column") && e.contains("vbat"),
+            "{e}"
+        );
         let wrong_rig = rows("t,mx,pitch", 20, |i| format!("{},0,0", i as f64 * 0.01));
-        let e = Log::read(&wrong_rig, "l.csv", Some(Rig::HingeX)).unwrap_err().to_string();
+        let e = Log::read(&wrong_rig, "l.csv", Some(Rig::HingeX))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("rig hinge-x"), "{e}");
-        let moving = rows("t,mx,roll,pitch", 20, |i| format!("{},0,0,{}", i as f64 * 0.01, i as f64 * 0.1));
-        let e = Log::read(&moving, "l.csv", Some(Rig::HingeX)).unwrap_err().to_string();
+        let moving = rows("t,mx,roll,pitch", 20, |i| {
+            format!("{},0,0,{}", i as f64 * 0.01, i as f64 * 0.1)
+        });
+        let e = Log::read(&moving, "l.csv", Some(Rig::HingeX))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("holds 'pitch' fixed"), "{e}");
     }
 }

@@ -113,6 +113,9 @@ pub struct WorstWindow {
     pub channel: &'static str,
 }
 
+/// A channel's prediction residuals: (name, baseline, extended).
+pub type ResidualSeries = (&'static str, Vec<f64>, Vec<f64>);
+
 /// The diagnosis.
 #[derive(Clone, Debug)]
 pub struct Report {
@@ -129,7 +132,7 @@ pub struct Report {
     /// Decimated residual series: times, then per channel (name, baseline,
     /// extended) in the channel's unit.
     pub residual_t: Vec<f64>,
-    pub residuals: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
+    pub residuals: Vec<ResidualSeries>,
     pub skipped: Vec<(String, String)>,
     pub extended_params: Params,
     pub rig: String,
@@ -261,7 +264,10 @@ impl<'a> Job<'a> {
             ));
         }
         if eng.channels.is_empty() {
-            return Err(crate::Error::in_file(&log.source, "no measured channel that the rig moves"));
+            return Err(crate::Error::in_file(
+                &log.source,
+                "no measured channel that the rig moves",
+            ));
         }
         let (cands, skipped) = candidates::candidates(log, &eng.series, base);
         let eq_base = eng.eq_residuals(base, None);
@@ -303,7 +309,9 @@ impl<'a> Job<'a> {
                 "candidate {} of {}: {}",
                 (self.next_cand + 1).min(self.cands.len()),
                 self.cands.len(),
-                self.cands.get(self.next_cand).map_or(String::new(), |c| c.label())
+                self.cands
+                    .get(self.next_cand)
+                    .map_or(String::new(), |c| c.label())
             ),
             Stage::Refine => "refining the best candidates".to_string(),
             Stage::Next => "looking for a further effect".to_string(),
@@ -462,7 +470,8 @@ impl<'a> Job<'a> {
                 }
             }
             Stage::Refine => {
-                self.round.sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
+                self.round
+                    .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
                 // One motor_imbalance entry: the best rotor.
                 let mut seen_imb = false;
                 self.round.retain(|r| {
@@ -482,7 +491,9 @@ impl<'a> Job<'a> {
                 let opts = self.opts.clone();
                 let sig = |r: &CandidateResult| significant(&opts, r);
                 self.round.sort_by(|a, b| {
-                    sig(b).cmp(&sig(a)).then(a.heldout_error.total_cmp(&b.heldout_error))
+                    sig(b)
+                        .cmp(&sig(a))
+                        .then(a.heldout_error.total_cmp(&b.heldout_error))
                 });
                 self.stage = Stage::Next;
             }
@@ -534,7 +545,11 @@ impl<'a> Job<'a> {
         let eng = &self.eng;
         let base_e = self.baseline_cv.total();
         let ext_cv = &self.current_cv;
-        let ext_e = if self.chosen.is_empty() { base_e } else { ext_cv.total() };
+        let ext_e = if self.chosen.is_empty() {
+            base_e
+        } else {
+            ext_cv.total()
+        };
         let gain = if self.chosen.is_empty() || base_e <= 0.0 {
             0.0
         } else {
@@ -556,7 +571,10 @@ impl<'a> Job<'a> {
                 effects.push(r.clone());
             }
         }
-        let verdict = self.chosen.first().map_or("none".to_string(), |c| c.name.clone());
+        let verdict = self
+            .chosen
+            .first()
+            .map_or("none".to_string(), |c| c.name.clone());
         let channels: Vec<ChannelError> = eng
             .channels
             .iter()
@@ -564,7 +582,11 @@ impl<'a> Job<'a> {
                 name: CHANNELS[c],
                 unit: UNITS[c],
                 baseline_rmse: self.baseline_cv.rmse(c),
-                extended_rmse: if self.chosen.is_empty() { self.baseline_cv.rmse(c) } else { ext_cv.rmse(c) },
+                extended_rmse: if self.chosen.is_empty() {
+                    self.baseline_cv.rmse(c)
+                } else {
+                    ext_cv.rmse(c)
+                },
             })
             .collect();
         // Where the baseline is worst: its worst windows, and in each the
@@ -585,7 +607,12 @@ impl<'a> Job<'a> {
                         per[c] += d * d;
                     }
                 });
-                let ch = eng.channels.iter().copied().max_by(|&x, &y| per[x].total_cmp(&per[y])).unwrap_or(0);
+                let ch = eng
+                    .channels
+                    .iter()
+                    .copied()
+                    .max_by(|&x, &y| per[x].total_cmp(&per[y]))
+                    .unwrap_or(0);
                 let per_sample = (b - a).max(1) * eng.channels.len().max(1);
                 WorstWindow {
                     t0: eng.log.t[a],
@@ -601,7 +628,11 @@ impl<'a> Job<'a> {
             if !self.chosen.is_empty() {
                 extended.name = Some(format!(
                     "{n}+{}",
-                    self.chosen.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("+")
+                    self.chosen
+                        .iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join("+")
                 ));
             }
         }
@@ -631,7 +662,7 @@ impl<'a> Job<'a> {
         }
     }
 
-    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<(&'static str, Vec<f64>, Vec<f64>)>) {
+    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<ResidualSeries>) {
         let eng = &self.eng;
         let b = eng.residual_series(&self.base);
         let e = eng.residual_series(extended);
@@ -755,12 +786,25 @@ impl Report {
                 m.insert("name".into(), Value::String(e.name.clone()));
                 m.insert("params".into(), Value::Object(e.params.clone()));
                 m.insert("gain".into(), num(e.gain));
-                m.insert("score".into(), num(if e.score.is_finite() { e.score } else { 1e9 }));
+                m.insert(
+                    "score".into(),
+                    num(if e.score.is_finite() { e.score } else { 1e9 }),
+                );
                 m.insert("robust_score".into(), num(e.robust_score));
-                m.insert("consistency".into(), num(if e.consistency.is_finite() { e.consistency } else { 1e9 }));
+                m.insert(
+                    "consistency".into(),
+                    num(if e.consistency.is_finite() {
+                        e.consistency
+                    } else {
+                        1e9
+                    }),
+                );
                 m.insert("heldout_error".into(), num(e.heldout_error));
                 if let Some((ch, corr)) = &e.evidence {
-                    m.insert("evidence".into(), json!({"channel": ch, "correlation": num(*corr)}));
+                    m.insert(
+                        "evidence".into(),
+                        json!({"channel": ch, "correlation": num(*corr)}),
+                    );
                 }
                 Value::Object(m)
             })
@@ -810,7 +854,10 @@ impl Report {
         ));
         s.push_str(&format!("\n{}\n", self.explanation));
         s.push_str("\nwhere the model is wrong (held-out RMS error per channel):\n");
-        s.push_str(&format!("  {:<6} {:>12} {:>12}  unit\n", "chan", "baseline", "extended"));
+        s.push_str(&format!(
+            "  {:<6} {:>12} {:>12}  unit\n",
+            "chan", "baseline", "extended"
+        ));
         for c in &self.channels {
             s.push_str(&format!(
                 "  {:<6} {:>12.4e} {:>12.4e}  {}\n",
@@ -820,11 +867,17 @@ impl Report {
         if !self.worst.is_empty() {
             s.push_str("worst held-out windows of the baseline:\n");
             for w in &self.worst {
-                s.push_str(&format!("  t = {:.2} .. {:.2} s  (error {:.2} noise units)\n", w.t0, w.t1, w.error));
+                s.push_str(&format!(
+                    "  t = {:.2} .. {:.2} s  (error {:.2} noise units)\n",
+                    w.t0, w.t1, w.error
+                ));
             }
         }
         s.push_str("\ncandidates, best first:\n");
-        s.push_str(&format!("  {:<26} {:>8} {:>9}  params\n", "effect", "gain", "score"));
+        s.push_str(&format!(
+            "  {:<26} {:>8} {:>9}  params\n",
+            "effect", "gain", "score"
+        ));
         for e in &self.effects {
             s.push_str(&format!(
                 "  {:<26} {:>8.3} {:>9.1}  {}\n",

@@ -27,13 +27,28 @@ pub struct Noise {
 
 impl Noise {
     /// Typical of a motion-capture flight log.
-    pub const TYPICAL: Noise = Noise { pos: 0.002, vel: 0.01, ang: 0.004, rate: 0.02 };
+    pub const TYPICAL: Noise = Noise {
+        pos: 0.002,
+        vel: 0.01,
+        ang: 0.004,
+        rate: 0.02,
+    };
     /// No noise.
-    pub const NONE: Noise = Noise { pos: 0.0, vel: 0.0, ang: 0.0, rate: 0.0 };
+    pub const NONE: Noise = Noise {
+        pos: 0.0,
+        vel: 0.0,
+        ang: 0.0,
+        rate: 0.0,
+    };
 
     /// This noise scaled by `f`.
     pub fn scaled(self, f: f64) -> Noise {
-        Noise { pos: self.pos * f, vel: self.vel * f, ang: self.ang * f, rate: self.rate * f }
+        Noise {
+            pos: self.pos * f,
+            vel: self.vel * f,
+            ang: self.ang * f,
+            rate: self.rate * f,
+        }
     }
 
     fn of(&self, c: usize) -> f64 {
@@ -79,7 +94,11 @@ fn sample_times(o: &SynthOptions, rng: &mut impl Rng) -> Vec<f64> {
     let n = (o.duration * o.rate_hz).round() as usize + 1;
     (0..n)
         .map(|i| {
-            let j = if o.uneven && i > 0 && i + 1 < n { rng.gen_range(-0.3..0.3) * dt } else { 0.0 };
+            let j = if o.uneven && i > 0 && i + 1 < n {
+                rng.gen_range(-0.3..0.3) * dt
+            } else {
+                0.0
+            };
             // Round to the microsecond, as a logger's clock would.
             ((i as f64 * dt + j) * 1e6).round() / 1e6
         })
@@ -105,7 +124,10 @@ pub fn make_log(
     let mut rng = rand::rngs::StdRng::seed_from_u64(o.seed);
     let times = sample_times(o, &mut rng);
     let model = Model::new(plant, rig);
-    let first = law(&Sample { t: 0.0, x: &[0.0; 12] });
+    let first = law(&Sample {
+        t: 0.0,
+        x: &[0.0; 12],
+    });
     let s0 = initial_state(&model, init, &first, AttitudeForm::Quaternion).unwrap_or([0.0; 17]);
     let mut sim = Simulator::new(model, s0, SimOptions::default());
     let mut rows: Vec<[f64; 12]> = Vec::with_capacity(times.len());
@@ -144,7 +166,11 @@ pub fn make_log(
     let pi = std::f64::consts::PI;
     for i in 0..n {
         let u = &cmds[i];
-        let _ = write!(s, "{},{},{},{},{}", times[i], u.w[0], u.w[1], u.w[2], u.w[3]);
+        let _ = write!(
+            s,
+            "{},{},{},{},{}",
+            times[i], u.w[0], u.w[1], u.w[2], u.w[3]
+        );
         if has_m {
             let _ = write!(s, ",{},{},{}", u.m[0], u.m[1], u.m[2]);
         }
@@ -203,13 +229,22 @@ pub fn bench_log(plant: &Params, nominal: &Params, rig: Rig, o: &SynthOptions) -
                 // Yaw: the rotors' drag moments are weak, so the bench turns
                 // the vehicle with a known external moment (mz) tracking a
                 // slower square wave; the rotors only damp.
-                let reference = 0.4 * if (t * 0.3 + 0.25).fract() < 0.5 { 1.0 } else { -1.0 };
+                let reference = 0.4
+                    * if (t * 0.3 + 0.25).fract() < 0.5 {
+                        1.0
+                    } else {
+                        -1.0
+                    };
                 m[2] = i * (25.0 * (reference - s.x[8]) - 6.0 * s.x[11]);
                 tau[2] = -i * 0.5 * s.x[11];
                 continue;
             }
-            let reference = 0.25 * if ((t + phase) * 0.4).fract() < 0.5 { 1.0 } else { -1.0 }
-                + 0.1 * (1.7 * t + phase).sin();
+            let reference =
+                0.25 * if ((t + phase) * 0.4).fract() < 0.5 {
+                    1.0
+                } else {
+                    -1.0
+                } + 0.1 * (1.7 * t + phase).sin();
             tau[ax] = i * (wn * wn * (reference - s.x[6 + ax]) - 2.0 * zeta * wn * s.x[9 + ax]);
             // Known moment pulses (a mass hung on the bench).
             if ax < 2 && ((t + 0.3 * ax as f64) * 0.25).fract() < 0.15 {
@@ -217,30 +252,11 @@ pub fn bench_log(plant: &Params, nominal: &Params, rig: Rig, o: &SynthOptions) -
             }
         }
         let collective = hover_t * (0.8 + 0.3 * (0.3 * t).sin());
-        Command { w: mix(nominal, collective, tau), m }
+        Command {
+            w: mix(nominal, collective, tau),
+            m,
+        }
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::diagnosis::log::Log;
-    #[cfg(target_arch = "wasm32")]
-    use wasm_bindgen_test::wasm_bindgen_test as test;
-
-    #[test]
-    fn a_bench_log_reads_back_with_its_rig_and_noise_level() {
-        let p = Params::preset("testbench-1200").unwrap();
-        let o = SynthOptions::new(200.0, 5.0, Noise::TYPICAL, 3);
-        let text = bench_log(&p, &p, Rig::HingeX, &o);
-        let log = Log::read(&text, "synth.csv", None).unwrap();
-        assert_eq!(log.rig, Rig::HingeX);
-        assert_eq!(log.len(), 1001);
-        let roll = log.meas[6].as_ref().unwrap();
-        let sigma = crate::diagnosis::estimate::noise_sigma(&log.t, roll);
-        assert!((sigma - 0.004).abs() < 0.001, "{sigma}");
-        assert!(roll.iter().any(|&r| r > 0.15) && roll.iter().any(|&r| r < -0.15), "the law tracks its square wave");
-    }
 }
 
 /// The excitation path of a synthetic free flight (position target and
@@ -268,14 +284,25 @@ pub fn flight_path(t: f64, duration: f64) -> ([f64; 3], f64) {
     let z_end = 0.1;
     let up = smooth(t / climb);
     let down = smooth((t - land) / 1.5);
-    let z = if t < climb { z_start + (1.0 - z_start) * up } else { lz * (1.0 - down) + z_end * down };
-    ([lx * (1.0 - down), ly * (1.0 - down), z], yaw * (1.0 - down))
+    let z = if t < climb {
+        z_start + (1.0 - z_start) * up
+    } else {
+        lz * (1.0 - down) + z_end * down
+    };
+    (
+        [lx * (1.0 - down), ly * (1.0 - down), z],
+        yaw * (1.0 - down),
+    )
 }
 
 /// A free flight along [`flight_path`] flown by quadlab's own controller
 /// (position cascade, default gains for `nominal`, updated at the log's
 /// rate): the plant may hold effects the controller's model does not know.
-pub fn controlled_flight_log(plant: &Params, nominal: &Params, o: &SynthOptions) -> crate::Result<String> {
+pub fn controlled_flight_log(
+    plant: &Params,
+    nominal: &Params,
+    o: &SynthOptions,
+) -> crate::Result<String> {
     use crate::control::controller::{Controller, ControllerConfig, Setpoint};
     let mut cfg = ControllerConfig::for_params(nominal)?;
     cfg.rate_hz = o.rate_hz;
@@ -284,7 +311,10 @@ pub fn controlled_flight_log(plant: &Params, nominal: &Params, o: &SynthOptions)
     Ok(flight_log(plant, o, move |s| {
         let (pos, yaw) = flight_path(s.t, d);
         let out = ctl.update(&Setpoint::Position { pos, yaw }, s.x);
-        Command { w: out.w(), m: [0.0; 3] }
+        Command {
+            w: out.w(),
+            m: [0.0; 3],
+        }
     }))
 }
 
@@ -294,4 +324,29 @@ pub fn flight_log(plant: &Params, o: &SynthOptions, law: impl FnMut(&Sample) -> 
     let mut init = Init::default();
     init.set("z", flight_path(0.0, o.duration).0[2]);
     make_log(plant, Rig::Free, &init, o, law)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnosis::log::Log;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn a_bench_log_reads_back_with_its_rig_and_noise_level() {
+        let p = Params::preset("testbench-1200").unwrap();
+        let o = SynthOptions::new(200.0, 5.0, Noise::TYPICAL, 3);
+        let text = bench_log(&p, &p, Rig::HingeX, &o);
+        let log = Log::read(&text, "synth.csv", None).unwrap();
+        assert_eq!(log.rig, Rig::HingeX);
+        assert_eq!(log.len(), 1001);
+        let roll = log.meas[6].as_ref().unwrap();
+        let sigma = crate::diagnosis::estimate::noise_sigma(&log.t, roll);
+        assert!((sigma - 0.004).abs() < 0.001, "{sigma}");
+        assert!(
+            roll.iter().any(|&r| r > 0.15) && roll.iter().any(|&r| r < -0.15),
+            "the law tracks its square wave"
+        );
+    }
 }

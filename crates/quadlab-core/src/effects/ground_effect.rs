@@ -58,7 +58,10 @@ mod tests {
     fn four_thirds_at_half_radius_and_fades_with_height() {
         let g = GroundEffect { r_p: 0.12 };
         assert!((g.factor(0.06) - 4.0 / 3.0).abs() < 1e-15);
-        assert!((g.factor(-1.0) - 4.0 / 3.0).abs() < 1e-15, "clamped below R_p/2");
+        assert!(
+            (g.factor(-1.0) - 4.0 / 3.0).abs() < 1e-15,
+            "clamped below R_p/2"
+        );
         let mut prev = g.factor(0.06);
         for i in 1..100 {
             let f = g.factor(0.06 + i as f64 * 0.05);

@@ -60,7 +60,10 @@ mod tests {
         let g = Gyroscopic { j_r: 3.357e-5 };
         let nu = DVec3::new(0.3, -0.7, 1.1);
         let tau = g.torque(nu, 120.0);
-        assert!(tau.dot(nu).abs() < 1e-15, "a gyroscopic moment does no work");
+        assert!(
+            tau.dot(nu).abs() < 1e-15,
+            "a gyroscopic moment does no work"
+        );
         assert_eq!(tau.z, 0.0);
         let expect = -g.j_r * nu.cross(DVec3::new(0.0, 0.0, 120.0));
         assert!((tau - expect).length() < 1e-15);

@@ -6,8 +6,8 @@
 //! vehicle.
 
 use super::EffectParams;
-use crate::io::json::{nums, Obj};
 use crate::error::Result;
+use crate::io::json::{nums, Obj};
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -43,7 +43,9 @@ impl EffectParams for LinearDrag {
         self.a.to_vec()
     }
     fn from_vec(v: &[f64]) -> Self {
-        LinearDrag { a: [v[0], v[1], v[2]] }
+        LinearDrag {
+            a: [v[0], v[1], v[2]],
+        }
     }
 }
 
@@ -55,7 +57,9 @@ mod tests {
 
     #[test]
     fn opposes_velocity_and_is_odd() {
-        let d = LinearDrag { a: [0.25, 0.3, 0.1] };
+        let d = LinearDrag {
+            a: [0.25, 0.3, 0.1],
+        };
         for v in [DVec3::new(1.0, -2.0, 0.5), DVec3::new(-3.0, 0.1, 4.0)] {
             let f = d.force(v);
             assert!(f.dot(v) < 0.0, "drag must do negative work");

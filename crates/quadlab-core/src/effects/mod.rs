@@ -245,13 +245,25 @@ mod tests {
     #[test]
     fn unknown_names_and_keys_are_errors() {
         let v: Value = serde_json::from_str(r#"{"drag": {}}"#).unwrap();
-        let e = Effects::read(&v, "p.json", "effects").unwrap_err().to_string();
-        assert!(e.starts_with("p.json: key 'effects.drag': unknown key"), "{e}");
+        let e = Effects::read(&v, "p.json", "effects")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("p.json: key 'effects.drag': unknown key"),
+            "{e}"
+        );
         let v: Value = serde_json::from_str(r#"{"motor_lag": {"tau": 0.1}}"#).unwrap();
-        let e = Effects::read(&v, "p.json", "effects").unwrap_err().to_string();
+        let e = Effects::read(&v, "p.json", "effects")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("'effects.motor_lag.tau'"), "{e}");
         let v: Value = serde_json::from_str(r#"{"motor_lag": {"tau_m": -1}}"#).unwrap();
-        let e = Effects::read(&v, "p.json", "effects").unwrap_err().to_string();
-        assert!(e.contains("'effects.motor_lag.tau_m'") && e.contains("> 0"), "{e}");
+        let e = Effects::read(&v, "p.json", "effects")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'effects.motor_lag.tau_m'") && e.contains("> 0"),
+            "{e}"
+        );
     }
 }

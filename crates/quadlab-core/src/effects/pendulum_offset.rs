@@ -73,8 +73,14 @@ mod tests {
         let t = p.torque(&rolled, 1.2, 9.81);
         assert!((t.x - (-1.2 * 9.81 * 0.02 * 0.1f64.sin())).abs() < 1e-14);
         let pitched = DMat3::from_rotation_y(0.1);
-        assert!(p.torque(&pitched, 1.2, 9.81).y < 0.0, "restoring in pitch too");
+        assert!(
+            p.torque(&pitched, 1.2, 9.81).y < 0.0,
+            "restoring in pitch too"
+        );
         let above = PendulumOffset { d: -0.02 };
-        assert!(above.torque(&rolled, 1.2, 9.81).x > 0.0, "above the pivot it tips over");
+        assert!(
+            above.torque(&rolled, 1.2, 9.81).x > 0.0,
+            "above the pivot it tips over"
+        );
     }
 }

@@ -43,7 +43,9 @@ impl EffectParams for QuadraticDrag {
         self.k.to_vec()
     }
     fn from_vec(v: &[f64]) -> Self {
-        QuadraticDrag { k: [v[0], v[1], v[2]] }
+        QuadraticDrag {
+            k: [v[0], v[1], v[2]],
+        }
     }
 }
 

@@ -41,7 +41,9 @@ impl EffectParams for RotationalDrag {
         self.k_eta.to_vec()
     }
     fn from_vec(v: &[f64]) -> Self {
-        RotationalDrag { k_eta: [v[0], v[1], v[2]] }
+        RotationalDrag {
+            k_eta: [v[0], v[1], v[2]],
+        }
     }
 }
 
@@ -53,7 +55,9 @@ mod tests {
 
     #[test]
     fn dissipates_and_is_odd() {
-        let d = RotationalDrag { k_eta: [1e-4, 2e-4, 3e-4] };
+        let d = RotationalDrag {
+            k_eta: [1e-4, 2e-4, 3e-4],
+        };
         let w = DVec3::new(2.0, -1.0, 3.0);
         assert!(d.torque(w).dot(w) < 0.0);
         assert_eq!(d.torque(-w), -d.torque(w));

@@ -41,6 +41,8 @@ impl EffectParams for Wind {
         self.f_w.to_vec()
     }
     fn from_vec(v: &[f64]) -> Self {
-        Wind { f_w: [v[0], v[1], v[2]] }
+        Wind {
+            f_w: [v[0], v[1], v[2]],
+        }
     }
 }

@@ -90,7 +90,10 @@ impl Init {
     }
     /// Get a key.
     pub fn get(&self, key: &str) -> Option<f64> {
-        INIT_KEYS.iter().position(|k| *k == key).and_then(|i| self.0[i])
+        INIT_KEYS
+            .iter()
+            .position(|k| *k == key)
+            .and_then(|i| self.0[i])
     }
 
     /// Read `{"x": .., "roll": .., ...}`; unknown keys and non-numbers are
@@ -127,7 +130,12 @@ impl Init {
 }
 
 /// The initial state vector; errors if a state the rig holds is set non-zero.
-pub fn initial_state(model: &Model, init: &Init, first: &Command, form: AttitudeForm) -> Result<State> {
+pub fn initial_state(
+    model: &Model,
+    init: &Init,
+    first: &Command,
+    form: AttitudeForm,
+) -> Result<State> {
     let rig = model.rig;
     for (i, key) in INIT_KEYS.iter().enumerate().take(12) {
         if let Some(v) = init.0[i] {
@@ -170,7 +178,12 @@ pub fn initial_state(model: &Model, init: &Init, first: &Command, form: Attitude
 /// On a hinge the one angle is read straight from the quaternion (a rotation
 /// about one axis by α has q = (cos α/2, sin α/2·axis)), so it stays
 /// continuous beyond ±90° as the Euler equations of a hinge (θ̇ = q) give it.
-pub fn state_to_row(s: &State, form: AttitudeForm, rig: Rig, prev: Option<&[f64; 12]>) -> [f64; 12] {
+pub fn state_to_row(
+    s: &State,
+    form: AttitudeForm,
+    rig: Rig,
+    prev: Option<&[f64; 12]>,
+) -> [f64; 12] {
     let [mut roll, mut pitch, mut yaw] = match form {
         AttitudeForm::Euler => [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]],
         AttitudeForm::Quaternion => match rig {
@@ -308,8 +321,12 @@ impl Simulator {
         for i in 0..n {
             let t = self.t + i as f64 * h;
             match self.opts.form {
-                AttitudeForm::Quaternion => rk4::step_kinks::<false>(&self.model, t, &mut self.state, u, h),
-                AttitudeForm::Euler => rk4::step_kinks::<true>(&self.model, t, &mut self.state, u, h),
+                AttitudeForm::Quaternion => {
+                    rk4::step_kinks::<false>(&self.model, t, &mut self.state, u, h)
+                }
+                AttitudeForm::Euler => {
+                    rk4::step_kinks::<true>(&self.model, t, &mut self.state, u, h)
+                }
             }
         }
         self.t += duration;

@@ -42,7 +42,9 @@ pub fn inputs_from_table(table: &Table, params: Option<&Params>) -> Result<Input
             }
         }
     } else {
-        let p = params.ok_or_else(|| Error::in_file(&table.source, "pwm1..pwm4 inputs need a parameters file"))?;
+        let p = params.ok_or_else(|| {
+            Error::in_file(&table.source, "pwm1..pwm4 inputs need a parameters file")
+        })?;
         let line = p.pwm.ok_or_else(|| {
             Error::in_file(
                 &table.source,
@@ -79,16 +81,25 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert_eq!(e, "u.csv:3:3: column 'w2': negative rotor speed command -2");
-        let e = read_inputs("t,w1,w2,w3\n0,1,1,1\n", "u.csv", None).unwrap_err().to_string();
+        let e = read_inputs("t,w1,w2,w3\n0,1,1,1\n", "u.csv", None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("missing column 'w4'"), "{e}");
-        let e = read_inputs("t,w1,w2,w3,w4\n", "u.csv", None).unwrap_err().to_string();
+        let e = read_inputs("t,w1,w2,w3,w4\n", "u.csv", None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("0 data rows"), "{e}");
     }
 
     #[test]
     fn pwm_inputs_through_the_papers_line() {
         let p = Params::preset("testbench-1200").unwrap();
-        let u = read_inputs("t,pwm1,pwm2,pwm3,pwm4,my\n0,1500,1500,1500,1000,0.125\n", "u", Some(&p)).unwrap();
+        let u = read_inputs(
+            "t,pwm1,pwm2,pwm3,pwm4,my\n0,1500,1500,1500,1000,0.125\n",
+            "u",
+            Some(&p),
+        )
+        .unwrap();
         let f = 0.0099 * 1500.0 - 10.8766;
         assert!((p.k * u.w[0][0] * u.w[0][0] - f).abs() < 1e-12);
         assert_eq!(u.w[0][3], 0.0, "below the line's zero the rotor stands");

@@ -10,7 +10,12 @@ pub fn parse_text(text: &str, source: &str) -> Result<Value> {
         let msg = e.to_string();
         // serde_json appends " at line L column C"; keep only the reason.
         let reason = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-        Error::at(source, e.line().max(1), e.column().max(1), format!("invalid JSON: {reason}"))
+        Error::at(
+            source,
+            e.line().max(1),
+            e.column().max(1),
+            format!("invalid JSON: {reason}"),
+        )
     })
 }
 
@@ -103,10 +108,9 @@ impl<'a> Obj<'a> {
             match x.as_f64() {
                 Some(f) if f.is_finite() && ok(f) => out[i] = f,
                 _ => {
-                    return Err(self.err(
-                        &format!("{key}[{i}]"),
-                        format!("must be {what}, found {x}"),
-                    ))
+                    return Err(
+                        self.err(&format!("{key}[{i}]"), format!("must be {what}, found {x}"))
+                    )
                 }
             }
         }

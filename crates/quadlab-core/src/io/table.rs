@@ -45,7 +45,8 @@ fn detect_sep(header: &str) -> Sep {
 }
 
 /// Parse one cell: `Ok(None)` for empty, `Err(())` for anything that is not a
-/// finite number.
+/// finite number (the caller names the line and column).
+#[allow(clippy::result_unit_err)]
 pub fn parse_cell(s: &str) -> std::result::Result<Option<f64>, ()> {
     let s = s.trim();
     if s.is_empty() {
@@ -140,12 +141,19 @@ impl Table {
                 break;
             }
             n = j + 1;
-            let v = match std::str::from_utf8(cell).map_err(|_| ()).and_then(parse_cell) {
+            let v = match std::str::from_utf8(cell)
+                .map_err(|_| ())
+                .and_then(parse_cell)
+            {
                 Ok(Some(v)) => v,
                 Ok(None) => f64::NAN,
                 Err(()) => {
                     if self.bad[j].is_none() {
-                        let shown = String::from_utf8_lossy(cell).trim().chars().take(40).collect();
+                        let shown = String::from_utf8_lossy(cell)
+                            .trim()
+                            .chars()
+                            .take(40)
+                            .collect();
                         self.bad[j] = Some((line, shown));
                     }
                     f64::NAN
@@ -180,7 +188,11 @@ impl Table {
                 match rdr.read_byte_record(&mut rec) {
                     Ok(_) => self.push_row(line, rec.iter()),
                     Err(e) => {
-                        return Err(Error::at_line(&self.source, line, format!("unreadable CSV: {e}")))
+                        return Err(Error::at_line(
+                            &self.source,
+                            line,
+                            format!("unreadable CSV: {e}"),
+                        ))
                     }
                 }
             } else {
@@ -340,7 +352,12 @@ mod tests {
 
     #[test]
     fn separators() {
-        for text in ["a;b\n1;2\n", "a\tb\n1\t2\n", "a  b\n 1   2\n", "a,b,\n1,2,\n"] {
+        for text in [
+            "a;b\n1;2\n",
+            "a\tb\n1\t2\n",
+            "a  b\n 1   2\n",
+            "a,b,\n1,2,\n",
+        ] {
             let t = Table::parse(text, "s").unwrap();
             assert_eq!(t.header, vec!["a", "b"], "{text:?}");
             assert_eq!(t.column("b").unwrap(), &[2.0]);
@@ -354,6 +371,9 @@ mod tests {
         assert!(t.time("t").unwrap_err().to_string().starts_with("g:4:1:"));
         assert!(Table::parse("# only\n\n", "e").is_err());
         let m = t.column("y").unwrap_err().to_string();
-        assert!(m.contains("missing column 'y'") && m.contains("t, x"), "{m}");
+        assert!(
+            m.contains("missing column 'y'") && m.contains("t, x"),
+            "{m}"
+        );
     }
 }

@@ -101,7 +101,11 @@ impl Model {
     pub fn new(params: &Params, rig: Rig) -> Model {
         let e = &params.effects;
         let on_rig = rig != Rig::Free;
-        let pendulum_offset = if on_rig { e.pendulum_offset.clone() } else { None };
+        let pendulum_offset = if on_rig {
+            e.pendulum_offset.clone()
+        } else {
+            None
+        };
         let inertia0 = DVec3::from_array(params.inertia);
         let inertia = pendulum_offset
             .as_ref()
@@ -124,11 +128,19 @@ impl Model {
             rotational_drag: e.rotational_drag.clone(),
             gyroscopic: e.gyroscopic.clone(),
             motor_lag: e.motor_lag.clone(),
-            ground_effect: if on_rig { None } else { e.ground_effect.clone() },
+            ground_effect: if on_rig {
+                None
+            } else {
+                e.ground_effect.clone()
+            },
             battery_sag: e.battery_sag.clone(),
             wind: e.wind.clone(),
             pendulum_offset,
-            bearing_friction: if on_rig { e.bearing_friction.clone() } else { None },
+            bearing_friction: if on_rig {
+                e.bearing_friction.clone()
+            } else {
+                None
+            },
         }
     }
 
@@ -159,7 +171,12 @@ impl Model {
     #[inline(always)]
     pub fn rotor_speeds(&self, s: &State, u: &Command) -> [f64; 4] {
         if self.motor_lag.is_some() {
-            [s[ix::ROTOR], s[ix::ROTOR + 1], s[ix::ROTOR + 2], s[ix::ROTOR + 3]]
+            [
+                s[ix::ROTOR],
+                s[ix::ROTOR + 1],
+                s[ix::ROTOR + 2],
+                s[ix::ROTOR + 3],
+            ]
         } else {
             u.w
         }
@@ -180,7 +197,10 @@ impl Model {
     pub fn wrench(&self, t: f64, s: &State, u: &Command, r: &DMat3) -> Wrench {
         let w = self.rotor_speeds(s, u);
         let sag = self.battery_sag.as_ref().map_or(1.0, |b| b.factor(t));
-        let ge = self.ground_effect.as_ref().map_or(1.0, |g| g.factor(s[ix::P + 2]));
+        let ge = self
+            .ground_effect
+            .as_ref()
+            .map_or(1.0, |g| g.factor(s[ix::P + 2]));
         let kf = sag * ge;
         let mut thrust = 0.0;
         let mut tau = DVec3::ZERO;
@@ -237,8 +257,8 @@ impl Model {
         let wr = self.wrench(t, s, u, &r);
         let mut d = [0.0; NX];
         if self.rig.translates() {
-            let acc = DVec3::new(0.0, 0.0, -self.g)
-                + (r.z_axis * wr.thrust + wr.f_effects) / self.mass;
+            let acc =
+                DVec3::new(0.0, 0.0, -self.g) + (r.z_axis * wr.thrust + wr.f_effects) / self.mass;
             d[ix::P] = s[ix::V];
             d[ix::P + 1] = s[ix::V + 1];
             d[ix::P + 2] = s[ix::V + 2];
@@ -247,8 +267,8 @@ impl Model {
             d[ix::V + 2] = acc.z;
         }
         let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
-        let tau = wr.tau_rotor + wr.tau_effects + DVec3::from_array(u.m)
-            - nu.cross(self.inertia * nu);
+        let tau =
+            wr.tau_rotor + wr.tau_effects + DVec3::from_array(u.m) - nu.cross(self.inertia * nu);
         let nu_dot = tau * self.inv_inertia * self.rate_mask;
         d[ix::NU] = nu_dot.x;
         d[ix::NU + 1] = nu_dot.y;

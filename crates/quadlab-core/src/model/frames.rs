@@ -76,11 +76,17 @@ mod tests {
             let r = rotation_from_euler(f, t, p);
             let q = quat_from_euler(f, t, p);
             let rq = rotation_from_quat([q.w, q.x, q.y, q.z]);
-            assert!((r - rq).abs_diff_eq(DMat3::ZERO, 1e-14) || (r - rq).to_cols_array().iter().all(|x| x.abs() < 1e-14));
+            assert!(
+                (r - rq).abs_diff_eq(DMat3::ZERO, 1e-14)
+                    || (r - rq).to_cols_array().iter().all(|x| x.abs() < 1e-14)
+            );
             let [f2, t2, p2] = euler_from_rotation(&r);
             assert!((f2 - f).abs() < 1e-12 && (t2 - t).abs() < 1e-12 && (p2 - p).abs() < 1e-12);
             // R is a rotation: orthogonal with determinant 1.
-            assert!(((r * r.transpose()) - DMat3::IDENTITY).to_cols_array().iter().all(|x| x.abs() < 1e-14));
+            assert!(((r * r.transpose()) - DMat3::IDENTITY)
+                .to_cols_array()
+                .iter()
+                .all(|x| x.abs() < 1e-14));
             assert!((r.determinant() - 1.0).abs() < 1e-14);
         }
     }

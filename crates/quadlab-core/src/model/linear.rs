@@ -174,7 +174,10 @@ mod tests {
         assert!(close(lm.a[3][7], p.g), "x'' = g·θ: {}", lm.a[3][7]);
         assert!(close(lm.a[4][6], -p.g), "y'' = −g·φ: {}", lm.a[4][6]);
         assert!(close(lm.a[3][3], -0.25 / p.mass), "linear drag");
-        assert!(lm.a[5][6].abs() < 1e-6, "no first-order height change with roll");
+        assert!(
+            lm.a[5][6].abs() < 1e-6,
+            "no first-order height change with roll"
+        );
         // Inputs.
         let dt = 2.0 * p.k * wh;
         for i in 0..4 {

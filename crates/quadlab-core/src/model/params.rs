@@ -104,7 +104,12 @@ impl Params {
         let layout = match o.opt_str("layout")? {
             None | Some("plus") => Layout::Plus,
             Some("x") => Layout::X,
-            Some(s) => return Err(o.err("layout", format!("must be \"plus\" or \"x\", found \"{s}\""))),
+            Some(s) => {
+                return Err(o.err(
+                    "layout",
+                    format!("must be \"plus\" or \"x\", found \"{s}\""),
+                ))
+            }
         };
         let effects = match o.map.get("effects") {
             None => Effects::default(),
@@ -238,19 +243,47 @@ mod tests {
     #[test]
     fn errors_name_the_key() {
         let cases = [
-            (r#"{"arm":1,"k":1,"b":1,"inertia":[1,1,1]}"#, "key 'mass': missing"),
-            (r#"{"mass":-1,"arm":1,"k":1,"b":1,"inertia":[1,1,1]}"#, "key 'mass': must be finite and > 0"),
-            (r#"{"mass":1,"arm":0,"k":1,"b":1,"inertia":[1,1,1]}"#, "key 'arm'"),
-            (r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,0,1]}"#, "key 'inertia[1]'"),
-            (r#"{"mass":1,"arm":1,"k":1,"b":-1,"inertia":[1,1,1]}"#, "key 'b'"),
-            (r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,1,1],"layout":"h"}"#, "key 'layout'"),
-            (r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,1,1],"effects":{"fog":{}}}"#, "key 'effects.fog'"),
+            (
+                r#"{"arm":1,"k":1,"b":1,"inertia":[1,1,1]}"#,
+                "key 'mass': missing",
+            ),
+            (
+                r#"{"mass":-1,"arm":1,"k":1,"b":1,"inertia":[1,1,1]}"#,
+                "key 'mass': must be finite and > 0",
+            ),
+            (
+                r#"{"mass":1,"arm":0,"k":1,"b":1,"inertia":[1,1,1]}"#,
+                "key 'arm'",
+            ),
+            (
+                r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,0,1]}"#,
+                "key 'inertia[1]'",
+            ),
+            (
+                r#"{"mass":1,"arm":1,"k":1,"b":-1,"inertia":[1,1,1]}"#,
+                "key 'b'",
+            ),
+            (
+                r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,1,1],"layout":"h"}"#,
+                "key 'layout'",
+            ),
+            (
+                r#"{"mass":1,"arm":1,"k":1,"b":1,"inertia":[1,1,1],"effects":{"fog":{}}}"#,
+                "key 'effects.fog'",
+            ),
         ];
         for (text, want) in cases {
-            let e = Params::from_json_str(text, "p.json").unwrap_err().to_string();
-            assert!(e.starts_with("p.json: ") && e.contains(want), "{e} / {want}");
+            let e = Params::from_json_str(text, "p.json")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("p.json: ") && e.contains(want),
+                "{e} / {want}"
+            );
         }
-        let e = Params::from_json_str("{\n \"mass\": ,}", "p.json").unwrap_err().to_string();
+        let e = Params::from_json_str("{\n \"mass\": ,}", "p.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("p.json:2:"), "{e}");
     }
 }

@@ -6,9 +6,18 @@ use crate::error::{Error, Result};
 
 /// (name, JSON text) of every built-in preset.
 pub const PRESETS: [(&str, &str); 3] = [
-    ("luukkonen-450", include_str!("../../presets/luukkonen-450.json")),
-    ("luukkonen-450-nodrag", include_str!("../../presets/luukkonen-450-nodrag.json")),
-    ("testbench-1200", include_str!("../../presets/testbench-1200.json")),
+    (
+        "luukkonen-450",
+        include_str!("../../presets/luukkonen-450.json"),
+    ),
+    (
+        "luukkonen-450-nodrag",
+        include_str!("../../presets/luukkonen-450-nodrag.json"),
+    ),
+    (
+        "testbench-1200",
+        include_str!("../../presets/testbench-1200.json"),
+    ),
 ];
 
 /// Names of the built-in presets.
@@ -18,10 +27,12 @@ pub fn names() -> Vec<&'static str> {
 
 /// A built-in preset by name.
 pub fn get(name: &str) -> Result<Params> {
-    let (_, text) = PRESETS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .ok_or_else(|| Error::msg(format!("no preset named '{name}' (presets: {})", names().join(", "))))?;
+    let (_, text) = PRESETS.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+        Error::msg(format!(
+            "no preset named '{name}' (presets: {})",
+            names().join(", ")
+        ))
+    })?;
     Params::from_json_str(text, &format!("preset {name}"))
 }
 
@@ -37,7 +48,10 @@ mod tests {
             let p = get(n).unwrap();
             assert_eq!(p.name.as_deref(), Some(n));
         }
-        assert!(get("nope").unwrap_err().to_string().contains("luukkonen-450"));
+        assert!(get("nope")
+            .unwrap_err()
+            .to_string()
+            .contains("luukkonen-450"));
         let tb = get("testbench-1200").unwrap();
         let line = tb.pwm.unwrap();
         // The paper's line at hover: 4 rotors lift m·g.

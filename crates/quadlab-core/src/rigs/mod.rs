@@ -88,6 +88,9 @@ mod tests {
         for r in Rig::ALL {
             assert_eq!(Rig::parse(r.name()).unwrap(), r);
         }
-        assert!(Rig::parse("hinge-z").unwrap_err().to_string().contains("hinge-x"));
+        assert!(Rig::parse("hinge-z")
+            .unwrap_err()
+            .to_string()
+            .contains("hinge-x"));
     }
 }
