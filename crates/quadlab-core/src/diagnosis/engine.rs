@@ -406,6 +406,15 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// How many windows hold about `samples` samples (at least 6): the budget
+    /// of a fit by prediction error, so that a 1 kHz log costs no more to fit
+    /// than a 250 Hz one.
+    pub fn windows_for(&self, samples: usize) -> usize {
+        let total: usize = self.windows.iter().map(|(a, b)| b - a).sum();
+        let per = total / self.windows.len().max(1);
+        (samples / per.max(1)).max(6)
+    }
+
     /// A residual divided by its channel's noise.
     pub fn normalised_residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
         self.residual(c, k, row) / self.scale[c]

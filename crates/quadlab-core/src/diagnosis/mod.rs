@@ -398,7 +398,8 @@ impl<'a> Job<'a> {
         let mut thetas = Vec::with_capacity(eng.folds);
         for f in 0..eng.folds {
             let base = &self.current[f];
-            let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), 40);
+            let budget = eng.windows_for(6000);
+            let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
             let start = &r.thetas[f];
             let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 10);
             thetas.push(res.theta);
@@ -411,7 +412,8 @@ impl<'a> Job<'a> {
     fn fit_all(&self, r: &CandidateResult, base: &Params) -> Vec<f64> {
         let eng = &self.eng;
         let cand = &r.cand;
-        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, 60);
+        let budget = eng.windows_for(12000);
+        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, budget);
         lm::minimize(fun, &r.theta, &cand.scale, &cand.lower, &cand.upper, 20).theta
     }
 
