@@ -16,11 +16,19 @@ quadlab: a quadcopter lab (see README.md)
 
 usage:
   quadlab simulate --params P.json|PRESET --inputs U.csv --out X.csv [--rig free] [--dt 0.001] [--init S.json]
-  quadlab fit FILE.csv --kind KIND [--json] [--out-params P.json] [--diagnose]
+      integrate the model under held rotor-speed (w1..w4, or pwm1..pwm4) and moment (mx,my,mz) inputs
   quadlab fly --params P.json --scenario NAME|S.json [--controller C.json] [--wind Fx,Fy,Fz] --out X.csv
-  quadlab diagnose LOG.csv --params P.json [--rig R] [--json] [--out-params EXT.json]
-  quadlab inertia PARTS.json [--json]
+      [--rate HZ] [--duration S] [--continue] [--save-controller C.json]
+      closed-loop flight; scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual
+  quadlab fit FILE.csv... --kind KIND [--json] [--out-params P.json] [--params BASE] [--diagnose]
+      [--moment N*m] [--axis x|y|z] [--eta 0.75] [--rotors N] [--usable F] ...
+      KIND: thrust-pwm thrust-pwm2 thrust-speed torque-thrust torque-speed inertia-step motor-step
+            drag-power motor-constants power
+  quadlab diagnose LOG.csv --params P.json [--rig R] [--json] [--out-params EXT.json] [--horizon 1] [--folds 3]
+      what the model gets wrong in a log, the cause, the extended model and its held-out gain
+  quadlab inertia PARTS.json [--json]   inertia from parts (parallel-axis theorem)
   quadlab presets                       list the built-in parameter presets
+  quadlab app                           the page as a desktop window (built with --features desktop)
 
 Parameters may name a built-in preset instead of a file.";
 
