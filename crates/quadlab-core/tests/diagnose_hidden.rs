@@ -195,9 +195,11 @@ fn cases() -> Vec<Case> {
     for (vi, &(seed, mag, noise, rate, uneven, vel)) in variants.iter().enumerate() {
         for (ei, &truth) in FREE.iter().enumerate() {
             let vehicle = vehicles[(vi + ei) % 2];
-            let nominal = Params::preset(vehicle).unwrap();
-            // Some baselines already hold an effect of their own (that the
-            // plant shares): drag on the 450.
+            let mut nominal = Params::preset(vehicle).unwrap();
+            // The third variant flies the x layout.
+            if vi == 2 {
+                nominal.layout = quadlab_core::model::Layout::X;
+            }
             let baseline = if vehicle == "luukkonen-450-nodrag" && vi == 1 && truth != "linear_drag"
             {
                 Params::preset("luukkonen-450").unwrap()
@@ -298,10 +300,11 @@ fn hidden_effects_are_found_and_none_is_none() {
             .unwrap_or(labels.len());
         confusion[row][col] += 1;
         let what = format!(
-            "{} on {} ({}, {} Hz{}{}, noise x{:.1}, seed {})",
+            "{} on {} ({}{}, {} Hz{}{}, noise x{:.1}, seed {})",
             c.truth,
             c.rig.name(),
             c.vehicle,
+            if c.baseline.layout == quadlab_core::model::Layout::X { " x layout" } else { "" },
             c.opts.rate_hz,
             if c.opts.uneven { ", uneven" } else { "" },
             if c.opts.channels.len() < 12 && c.rig == Rig::Free {
