@@ -67,7 +67,8 @@ fn main() {
                 web_options,
                 Box::new(move |cc| {
                     let app = app::App::new(cc, lab, fragment);
-                    app::hook::install(hook_lab, cc.egui_ctx.clone());
+                    app::hook::install(hook_lab.clone(), cc.egui_ctx.clone());
+                    app::hook::on_hash_change(hook_lab, cc.egui_ctx.clone());
                     Ok(Box::new(app))
                 }),
             )

@@ -5,6 +5,7 @@ use super::lab::Lab;
 use super::ui::Shared;
 use eframe::egui;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 fn err(msg: impl AsRef<str>) -> JsValue {
     js_sys::Error::new(msg.as_ref()).into()
@@ -207,4 +208,19 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     if let Some(w) = web_sys::window() {
         let _ = js_sys::Reflect::set(&w, &JsValue::from_str("quadlab"), &obj);
     }
+}
+
+/// Restore a shared link pasted into the open page (only its fragment
+/// changes, so the page is not reloaded).
+pub fn on_hash_change(lab: Shared, ctx: egui::Context) {
+    let Some(w) = web_sys::window() else { return };
+    let cb = Closure::<dyn Fn()>::new(move || {
+        let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
+        if let Ok(mut l) = lab.try_borrow_mut() {
+            l.pending_fragment = Some(hash);
+        }
+        ctx.request_repaint();
+    });
+    let _ = w.add_event_listener_with_callback("hashchange", cb.as_ref().unchecked_ref());
+    cb.forget();
 }

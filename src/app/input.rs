@@ -66,7 +66,12 @@ fn gamepad(inp: &mut Input) {
     let Some(nav) = web_sys::window().map(|w| w.navigator()) else { return };
     let Ok(pads) = nav.get_gamepads() else { return };
     for p in pads.iter() {
-        let Ok(pad) = p.dyn_into::<web_sys::Gamepad>() else { continue };
+        if p.is_null() || p.is_undefined() {
+            continue;
+        }
+        // Read structurally (not by class), so any object with the Gamepad
+        // fields works (and tests can stand one in).
+        let pad = p.unchecked_into::<web_sys::Gamepad>();
         if !pad.connected() {
             continue;
         }
@@ -87,11 +92,8 @@ fn gamepad(inp: &mut Input) {
         }
         let buttons = pad.buttons();
         let pressed = |i: u32| {
-            buttons
-                .get(i)
-                .dyn_into::<web_sys::GamepadButton>()
-                .map(|b| b.pressed())
-                .unwrap_or(false)
+            let b = buttons.get(i);
+            !b.is_null() && !b.is_undefined() && b.unchecked_into::<web_sys::GamepadButton>().pressed()
         };
         let now = [pressed(9), pressed(8), pressed(5), pressed(4)];
         let prev = PREV.with(|c| c.replace(now));

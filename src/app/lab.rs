@@ -130,6 +130,11 @@ pub struct Lab {
     pub view3d: Option<[f32; 4]>,
     /// A tab the page should show (asked by `window.quadlab.show`).
     pub show_request: Option<String>,
+    /// A URL fragment the page was navigated to (a shared link pasted into
+    /// the open page: `hashchange`), to restore at the next frame.
+    pub pending_fragment: Option<String>,
+    /// The fragment Share last wrote (its own `hashchange` is ignored).
+    pub last_share: Option<String>,
 }
 
 impl Default for Lab {
@@ -155,6 +160,28 @@ impl Lab {
             first_frame_ms: None,
             view3d: None,
             show_request: None,
+            pending_fragment: None,
+            last_share: None,
+        }
+    }
+
+    /// Restore a shared link's fragment (the defaults and a message when it
+    /// is broken); the page's own Share fragment is left alone.
+    pub fn restore_fragment(&mut self, fragment: &str) {
+        let f = fragment.strip_prefix('#').unwrap_or(fragment);
+        if self.last_share.as_deref() == Some(f) {
+            return;
+        }
+        match super::share::decode(f) {
+            Ok(super::share::Restore::Setup(s)) => {
+                self.apply_setup(*s);
+                self.info("restored the shared model, controller and scenario");
+            }
+            Ok(super::share::Restore::Nothing) => {}
+            Err(e) => {
+                self.apply_setup(Setup::default());
+                self.error(format!("{e}; the defaults are loaded instead"));
+            }
         }
     }
 
@@ -373,6 +400,27 @@ mod tests {
         // A stored state that does not validate gives the defaults.
         let back: Setup = serde_json::from_str(r#"{"params": {"mass": 0}}"#).unwrap();
         assert_eq!(back, Setup::default());
+    }
+
+    #[test]
+    fn fragments_restore_or_fall_back_with_a_message() {
+        let mut lab = Lab::default();
+        let mut s = Setup::default();
+        s.params.mass = 0.7;
+        s.scenario = "step-xy".into();
+        let f = super::super::share::encode(&s);
+        lab.restore_fragment(&format!("#{f}"));
+        assert_eq!(lab.setup, s);
+        assert!(!lab.notice.as_ref().unwrap().error);
+        // Its own Share fragment is not applied again (the flight goes on).
+        lab.last_share = Some(f.clone());
+        lab.frame(0.1);
+        let t = lab.flight.t();
+        lab.restore_fragment(&f);
+        assert_eq!(lab.flight.t(), t);
+        lab.restore_fragment("#s=@@@");
+        assert_eq!(lab.setup, Setup::default());
+        assert!(lab.notice.as_ref().unwrap().error);
     }
 
     #[test]

@@ -107,17 +107,7 @@ impl App {
             l.flight.set_fly_through(saved.fly_through);
             l.time_scale = if saved.time_scale.is_finite() { saved.time_scale.clamp(0.05, 10.0) } else { 1.0 };
             if let Some(f) = fragment {
-                match super::share::decode(&f) {
-                    Ok(super::share::Restore::Setup(s)) => {
-                        l.apply_setup(*s);
-                        l.info("restored the shared model, controller and scenario");
-                    }
-                    Ok(super::share::Restore::Nothing) => {}
-                    Err(e) => {
-                        l.apply_setup(Setup::default());
-                        l.error(format!("{e}; the defaults are loaded instead"));
-                    }
-                }
+                l.restore_fragment(&f);
             }
         }
         App {
@@ -175,9 +165,9 @@ impl App {
         }
     }
 
-    fn saved(&self) -> Saved {
-        let l = self.lab.borrow();
-        Saved {
+    fn saved(&self) -> Option<Saved> {
+        let l = self.lab.try_borrow().ok()?;
+        Some(Saved {
             setup: l.setup.clone(),
             time_scale: l.time_scale,
             camera: self.camera,
@@ -189,7 +179,7 @@ impl App {
             tab: self.tab,
             plots: self.plot_prefs.clone(),
             fly_through: l.flight.fly_through,
-        }
+        })
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
@@ -244,6 +234,7 @@ impl App {
         #[cfg(target_arch = "wasm32")]
         {
             let url = super::share::url(&super::hook::page_base(), &lab.setup);
+            lab.last_share = Some(frag.clone());
             if let Some(w) = web_sys::window() {
                 let _ = w.location().set_hash(&frag);
             }
@@ -400,6 +391,9 @@ impl eframe::App for App {
                 .and_then(|w| w.performance())
                 .map(|p| (p.now() * 10.0).round() / 10.0);
         }
+        if let Some(f) = lab.pending_fragment.take() {
+            lab.restore_fragment(&f);
+        }
         if let Some(t) = lab.show_request.take() {
             self.tab = match t.as_str() {
                 "flight" => Tab::Flight,
@@ -471,7 +465,9 @@ impl eframe::App for App {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, eframe::APP_KEY, &self.saved());
+        if let Some(s) = self.saved() {
+            eframe::set_value(storage, eframe::APP_KEY, &s);
+        }
     }
 
     fn auto_save_interval(&self) -> std::time::Duration {

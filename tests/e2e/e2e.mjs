@@ -117,6 +117,7 @@ async function pixelStats(png, rect) {
   return out;
 }
 
+let diagMs = null;
 try {
   // 1. The page loads, the UI and the 3D view render.
   console.log('page renders');
@@ -131,7 +132,6 @@ try {
   check(Array.isArray(st.view3d) && st.view3d[2] > 200 && st.view3d[3] > 150, `the 3D view has a size (${st.view3d})`);
   await page.waitForTimeout(500);
   const shot = await page.screenshot();
-  if (SHOT) writeFileSync(SHOT, shot);
   const v = await pixelStats(shot, st.view3d);
   check(v.notBgFrac > 0.3 && v.colors > 30, `3D view drew the scene (${(v.notBgFrac * 100).toFixed(0)} % not background, ${v.colors} colours)`);
   check(v.warm > 20, `3D view shows the vehicle's warm colours (${v.warm} px)`);
@@ -226,6 +226,38 @@ try {
     check(s.notice && /manual flight/.test(s.notice.text), 'the sticks took over (manual flight)');
   }
 
+  // 7b. A gamepad (the Gamepad API, stood in by a script): right stick
+  // forward pitches forward.
+  console.log('gamepad');
+  {
+    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    await ctx.addInitScript(() => {
+      const pad = {
+        id: 'test pad', index: 0, connected: true, mapping: 'standard', timestamp: 0,
+        axes: [0, 0, 0, -0.8],
+        buttons: Array.from({ length: 17 }, () => ({ pressed: false, touched: false, value: 0 })),
+      };
+      navigator.getGamepads = () => [pad, null, null, null];
+    });
+    const { page: pg } = await newPage('gamepad', ctx);
+    await pg.goto(BASE + '#preset=luukkonen-450', { waitUntil: 'load' });
+    await ready(pg);
+    await pg.waitForFunction(() => JSON.parse(window.quadlab.status()).state[7] > 0.05, null, { timeout: 20000, polling: 100 }).catch(() => {});
+    const s = await status(pg);
+    check(s.state[7] > 0.05 && s.notice && /manual flight/.test(s.notice.text), `the gamepad's right stick pitches the vehicle (pitch ${s.state[7].toFixed(3)} rad)`);
+    await ctx.close();
+  }
+
+  // 7c. A shared link pasted into the open page (only the fragment changes).
+  console.log('hashchange');
+  {
+    const before = await params(page);
+    await page.evaluate(() => { location.hash = 'preset=testbench-1200'; });
+    await page.waitForFunction(() => JSON.parse(window.quadlab.params()).name === 'testbench-1200', null, { timeout: 10000, polling: 100 }).catch(() => {});
+    const p = await params(page);
+    check(p.name === 'testbench-1200', `the new fragment is restored without a reload (${before.name} → ${p.name})`);
+  }
+
   // 8. Bench fits through the hook: a file with a known least-squares
   // answer (computed here), and a real RCbenchmark export.
   console.log('fit');
@@ -269,6 +301,7 @@ try {
     }, log);
     const d = JSON.parse(out.r);
     const took = Date.now() - t0;
+    diagMs = took;
     notes.push(`diagnosis of the gimbal example: ${took} ms`);
     check(d.verdict === 'motor_lag' && d.gain > 0.2, `diagnose() names the hidden motor_lag (verdict ${d.verdict}, gain ${d.gain.toFixed(3)})`);
     const drawn = out.frames.length ? out.frames[out.frames.length - 1] - f0 : 0;
@@ -277,15 +310,33 @@ try {
     check(bad && bad.length > 0, `a bad log rejects the Promise (${bad})`);
   }
 
-  // 10. Frame time while flying.
+  // 10. Measurements while flying the room tour (and the README's picture).
   console.log('measurements');
   {
-    await page.evaluate(() => window.quadlab.set_scenario('room-tour'));
-    await page.waitForTimeout(4000);
-    const s = await status(page);
-    notes.push(`while flying: ${s.fps} fps, frame interval ${s.frame_ms} ms, app CPU per frame ${s.cpu_ms} ms`);
-    check(s.running && s.fps >= 1, `the flight keeps running (${s.fps} fps)`);
-    if (MEASURE) writeFileSync(MEASURE, JSON.stringify({ first_frame_ms: firstFrame, fps: s.fps, frame_ms: s.frame_ms, cpu_ms: s.cpu_ms }, null, 2));
+    await page.evaluate(() => { window.quadlab.set_scenario('room-tour'); window.quadlab.show('flight'); });
+    await page.waitForTimeout(1000);
+    const a = await status(page);
+    const ta = Date.now();
+    await page.waitForTimeout(12000);
+    const b = await status(page);
+    const tb = Date.now();
+    const interval = (tb - ta) / Math.max(1, b.frames - a.frames);
+    const simRate = (b.t - a.t) / ((tb - ta) / 1000);
+    notes.push(`flying room-tour: ${(1000 / interval).toFixed(1)} fps, mean frame interval ${interval.toFixed(1)} ms, app CPU per frame ${b.cpu_ms} ms, ${simRate.toFixed(2)} simulated s per s`);
+    check(b.running && b.t > a.t, `the room tour flies (t ${a.t.toFixed(2)} → ${b.t.toFixed(2)} s)`);
+    if (SHOT) writeFileSync(SHOT, await page.screenshot());
+    if (MEASURE) {
+      writeFileSync(MEASURE, JSON.stringify({
+        first_frame_ms: firstFrame,
+        frame_interval_ms: +interval.toFixed(1),
+        fps: +(1000 / interval).toFixed(1),
+        app_cpu_ms_per_frame: b.cpu_ms,
+        sim_seconds_per_second: +simRate.toFixed(2),
+        diagnosis_gimbal_ms: diagMs,
+        viewport: [1280, 800],
+        renderer: 'wgpu GL backend on WebGL2 (ANGLE/SwiftShader, headless Chromium)',
+      }, null, 2) + '\n');
+    }
   }
   await ctx1.close();
 } catch (e) {
