@@ -150,8 +150,28 @@ pub fn load_params(arg: &str) -> Result<Params> {
     }
 }
 
+/// A reader that closes the pipe early (`quadlab help | head`) ends the
+/// output, not the program with a panic: print! panics on a broken pipe, so
+/// that one panic exits quietly; every other keeps the default report.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 /// Run the CLI; returns the exit code.
 pub fn run(args: &[String]) -> i32 {
+    quiet_broken_pipe();
     let cmd = args.first().map(String::as_str).unwrap_or("");
     let result = match cmd {
         "simulate" => simulate::run(args),
