@@ -135,6 +135,13 @@ pub struct Lab {
     pub pending_fragment: Option<String>,
     /// The fragment Share last wrote (its own `hashchange` is ignored).
     pub last_share: Option<String>,
+    /// The setup the page's URL fragment stands for, while it still does
+    /// (once the setup changes the fragment is dropped from the URL, so a
+    /// reload keeps the working state rather than the old link).
+    pub url_setup: Option<Setup>,
+    /// Smoothed ms per frame spent in: simulation, side panel, plots, 3D
+    /// scene (building it; the GPU work is not counted).
+    pub timings: [f64; 4],
 }
 
 impl Default for Lab {
@@ -162,6 +169,8 @@ impl Lab {
             show_request: None,
             pending_fragment: None,
             last_share: None,
+            url_setup: None,
+            timings: [0.0; 4],
         }
     }
 
@@ -175,13 +184,34 @@ impl Lab {
         match super::share::decode(f) {
             Ok(super::share::Restore::Setup(s)) => {
                 self.apply_setup(*s);
+                self.url_setup = Some(self.setup.clone());
                 self.info("restored the shared model, controller and scenario");
             }
             Ok(super::share::Restore::Nothing) => {}
             Err(e) => {
                 self.apply_setup(Setup::default());
+                self.url_setup = None;
                 self.error(format!("{e}; the defaults are loaded instead"));
             }
+        }
+    }
+
+    /// Whether the URL's fragment no longer matches the setup (and should be
+    /// dropped from the URL); forgets it when so.
+    pub fn url_outdated(&mut self) -> bool {
+        match &self.url_setup {
+            Some(s) if *s != self.setup => {
+                self.url_setup = None;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Add a measured section time (ms) to the smoothed timings.
+    pub fn time(&mut self, section: usize, ms: f64) {
+        if let Some(t) = self.timings.get_mut(section) {
+            *t += 0.05 * (ms - *t);
         }
     }
 
@@ -348,6 +378,12 @@ impl Lab {
             "fps": (self.fps * 10.0).round() / 10.0,
             "frame_ms": (self.frame_ms * 100.0).round() / 100.0,
             "cpu_ms": (self.cpu_ms * 100.0).round() / 100.0,
+            "timings_ms": {
+                "simulation": (self.timings[0] * 100.0).round() / 100.0,
+                "side_panel": (self.timings[1] * 100.0).round() / 100.0,
+                "plots": (self.timings[2] * 100.0).round() / 100.0,
+                "scene": (self.timings[3] * 100.0).round() / 100.0,
+            },
             "frames": self.frames,
             "first_frame_ms": self.first_frame_ms,
             "view3d": self.view3d,
@@ -418,6 +454,10 @@ mod tests {
         let t = lab.flight.t();
         lab.restore_fragment(&f);
         assert_eq!(lab.flight.t(), t);
+        assert!(!lab.url_outdated());
+        lab.setup.params.mass = 0.8;
+        assert!(lab.url_outdated(), "an edit makes the link stale");
+        assert!(!lab.url_outdated());
         lab.restore_fragment("#s=@@@");
         assert_eq!(lab.setup, Setup::default());
         assert!(lab.notice.as_ref().unwrap().error);

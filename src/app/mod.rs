@@ -7,8 +7,9 @@
 //! [`App`] here, the panels, [`view3d`] (wgpu paint callback), [`plots`] and,
 //! in the page only, [`hook`] (`window.quadlab`).
 
-// Natively (tests) the UI that calls these is not compiled.
-#![cfg_attr(not(any(target_arch = "wasm32", feature = "desktop")), allow(dead_code))]
+// Natively (tests, the desktop window) some of this is used by the page's
+// hook only.
+#![cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 
 pub mod catalog;
 pub mod diag_job;

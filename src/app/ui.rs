@@ -235,6 +235,7 @@ impl App {
         {
             let url = super::share::url(&super::hook::page_base(), &lab.setup);
             lab.last_share = Some(frag.clone());
+            lab.url_setup = Some(lab.setup.clone());
             if let Some(w) = web_sys::window() {
                 let _ = w.location().set_hash(&frag);
             }
@@ -394,6 +395,14 @@ impl eframe::App for App {
         if let Some(f) = lab.pending_fragment.take() {
             lab.restore_fragment(&f);
         }
+        if lab.url_outdated() {
+            // The link in the address bar is not the working state any more:
+            // drop it (no reload, no hashchange) so a reload keeps the work.
+            #[cfg(target_arch = "wasm32")]
+            if let Some(h) = web_sys::window().and_then(|w| w.history().ok()) {
+                let _ = h.replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&super::hook::page_base()));
+            }
+        }
         if let Some(t) = lab.show_request.take() {
             self.tab = match t.as_str() {
                 "flight" => Tab::Flight,
@@ -425,8 +434,12 @@ impl eframe::App for App {
         if lab.flight.manual {
             lab.flight.sticks = inp.sticks;
         }
+        let now = super::panels::diagnosis::now_ms;
         let dt = ui.input(|i| i.stable_dt) as f64;
+        let t0 = now();
         lab.frame(dt);
+        let t1 = now();
+        lab.time(0, t1 - t0);
         // A diagnosis runs a few milliseconds a frame: the page stays live.
         let diagnosing = self.diag_panel.tick(10.0);
         if let Some(cpu) = frame.info().cpu_usage {
@@ -437,13 +450,25 @@ impl eframe::App for App {
             .resizable(true)
             .default_size(370.0)
             .size_range(260.0..=560.0)
-            .show(ui, |ui| self.side_panel(ui, &mut lab));
+            .show(ui, |ui| {
+                let t0 = now();
+                self.side_panel(ui, &mut lab);
+                lab.time(1, now() - t0);
+            });
         egui::Panel::bottom("plots")
             .resizable(true)
             .default_size(260.0)
             .size_range(160.0..=600.0)
-            .show(ui, |ui| plots::ui(ui, &lab.flight, &mut self.plot_prefs));
-        egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui, &mut lab));
+            .show(ui, |ui| {
+                let t0 = now();
+                plots::ui(ui, &lab.flight, &mut self.plot_prefs);
+                lab.time(2, now() - t0);
+            });
+        egui::CentralPanel::default().show(ui, |ui| {
+            let t0 = now();
+            self.view_3d(ui, &mut lab);
+            lab.time(3, now() - t0);
+        });
         if files::hovering(ui.ctx()) {
             let rect = ui.ctx().content_rect();
             let painter = ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("drop")));

@@ -212,6 +212,25 @@ try {
     check(JSON.stringify(p) === JSON.stringify(q), `the model survives a reload (mass ${q.mass})`);
   }
 
+  // 6b. After an edit, a reload keeps the working state, not the old link.
+  console.log('reload after a shared link');
+  {
+    const { ctx, page: p5 } = await newPage('relink');
+    await p5.goto(BASE + '#preset=testbench-1200', { waitUntil: 'load' });
+    await ready(p5);
+    const p = await params(p5);
+    p.mass = 1.4;
+    await p5.evaluate((t) => window.quadlab.set_params(t), JSON.stringify(p));
+    await p5.waitForFunction(() => location.hash === '', null, { timeout: 10000, polling: 100 }).catch(() => {});
+    check((await p5.evaluate(() => location.hash)) === '', 'an edit drops the stale link from the address bar');
+    await p5.waitForTimeout(1500);
+    await p5.reload({ waitUntil: 'load' });
+    await ready(p5);
+    const q = await params(p5);
+    check(q.mass === 1.4 && q.name === 'testbench-1200', `the edited model survives the reload (mass ${q.mass})`);
+    await ctx.close();
+  }
+
   // 7. Manual flight from the keyboard, through the attitude controller.
   console.log('manual flight');
   {

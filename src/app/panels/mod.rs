@@ -79,4 +79,10 @@ pub fn help(ui: &mut egui::Ui) {
     ui.add_space(6.0);
     ui.label(egui::RichText::new("Cameras").strong());
     ui.label("orbit (drag to turn, scroll to zoom), the four room corners, and three fixed to the body: behind rotor 3, and perspectives from the rotor 1–2 and rotor 3–4 sides (the VRML paper's viewpoints).");
+    ui.add_space(6.0);
+    ui.label(egui::RichText::new("Links and files").strong());
+    ui.label("Share puts the model, the controller and the scenario into the page's URL; opening it restores them. #preset=NAME opens a built-in preset. The working state is kept in the browser's storage across reloads. Files are read in the page: drop a bench CSV, a log or a parameters JSON anywhere.");
+    ui.add_space(6.0);
+    ui.label(egui::RichText::new("Scripting").strong());
+    ui.label("The browser console has window.quadlab: params(), set_params(json), share(), fit(csv, kind), diagnose(csv, params_json) (a Promise), status(); and set_scenario(name), run(bool), show(tab), example_log(rig).");
 }

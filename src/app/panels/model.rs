@@ -32,7 +32,12 @@ impl ModelPanel {
     pub fn ui(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
         ui.horizontal(|ui| {
             ui.label("Preset");
-            let current = lab.setup.params.name.clone().unwrap_or_else(|| "(custom)".into());
+            let p = &lab.setup.params;
+            let current = match &p.name {
+                Some(n) if Params::preset(n).is_ok_and(|q| q == *p) => n.clone(),
+                Some(n) => format!("{n} (edited)"),
+                None => "(custom)".into(),
+            };
             let mut pick: Option<&str> = None;
             egui::ComboBox::from_id_salt("preset")
                 .selected_text(current)
