@@ -14,7 +14,10 @@ pub fn run(args: &[String]) -> Result<()> {
         ));
     };
     let params = load_params(a.req("params")?)?;
-    let rig = a.get("rig").map(Rig::parse).transpose()?;
+    let rig = a
+        .get("rig")
+        .map(|r| Rig::parse(r).map_err(|e| Error::msg(format!("option --rig: {e}"))))
+        .transpose()?;
     let json = a.flag("json");
     let out_params = a.get("out-params");
     let mut opts = Options::default();

@@ -31,14 +31,18 @@ fn positive(a: &Args, key: &str) -> Result<Option<f64>> {
 
 pub fn run(args: &[String]) -> Result<()> {
     let a = Args::parse(args, &["json", "diagnose"])?;
-    let kind = Kind::parse(a.req("kind")?)?;
+    let kind =
+        Kind::parse(a.req("kind")?).map_err(|e| Error::msg(format!("option --kind: {e}")))?;
     let json = a.flag("json");
     let diagnose = a.flag("diagnose");
     let out_params = a.get("out-params").map(str::to_string);
     let base = a.get("params").map(str::to_string);
     let mut opts = FitOptions {
         moment: a.f64_opt("moment")?,
-        axis: a.get("axis").map(Axis::parse).transpose()?,
+        axis: a
+            .get("axis")
+            .map(|x| Axis::parse(x).map_err(|e| Error::msg(format!("option --axis: {e}"))))
+            .transpose()?,
         dt: positive(&a, "dt")?,
         ..Default::default()
     };

@@ -35,7 +35,7 @@ fn load_scenario(arg: &str) -> Result<Scenario> {
         return Scenario::builtin(arg);
     }
     Err(Error::msg(format!(
-        "unknown scenario '{arg}' (built-in scenarios: {}; or give a scenario file)",
+        "option --scenario: unknown scenario '{arg}' (built-in scenarios: {}; or give a scenario file)",
         quadlab_core::control::scenario::names().join(", ")
     )))
 }

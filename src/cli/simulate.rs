@@ -2,7 +2,7 @@
 //! [--dt 0.001] [--init S.json]` (CONTRACT §5).
 
 use super::{load_params, read_file, write_file, Args};
-use quadlab_core::integrator::{simulate, Init, SimOptions};
+use quadlab_core::integrator::{initial_state, simulate, Init, SimOptions};
 use quadlab_core::io::inputs::read_inputs;
 use quadlab_core::io::trajectory::write_trajectory;
 use quadlab_core::{Error, Model, Result, Rig};
@@ -12,14 +12,16 @@ pub fn run(args: &[String]) -> Result<()> {
     let params = load_params(a.req("params")?)?;
     let inputs_path = a.req("inputs")?;
     let out = a.req("out")?;
-    let rig = Rig::parse(a.get("rig").unwrap_or("free"))?;
+    let rig = Rig::parse(a.get("rig").unwrap_or("free"))
+        .map_err(|e| Error::msg(format!("option --rig: {e}")))?;
     let dt = a.f64_opt("dt")?.unwrap_or(1e-3);
     if !(dt > 0.0 && dt <= 1.0) {
         return Err(Error::msg(format!(
             "option --dt: must be in (0, 1] s, found {dt}"
         )));
     }
-    let init = match a.get("init") {
+    let init_path = a.get("init");
+    let init = match init_path {
         Some(p) => Init::from_json_str(&read_file(p)?, p)?,
         None => Init::default(),
     };
@@ -36,6 +38,12 @@ pub fn run(args: &[String]) -> Result<()> {
         dt,
         ..Default::default()
     };
+    // An initial state the rig cannot take is the init file's fault, found
+    // before anything is written.
+    if let (Some(p), false) = (init_path, inputs.is_empty()) {
+        initial_state(&model, &init, &inputs.command(0), opts.form)
+            .map_err(|e| Error::msg(format!("{p}: {e}")))?;
+    }
     match simulate(&model, &inputs, &init, opts) {
         Ok(tr) => write_file(out, &write_trajectory(&tr, &[])),
         Err(d) => {

@@ -328,6 +328,14 @@ impl Simulator {
                     rk4::step_kinks::<true>(&self.model, t, &mut self.state, u, h)
                 }
             }
+            // Checked at every step, so that the time named is when the
+            // state left physics, not the end of a long input interval.
+            if i + 1 < n {
+                if let Some(m) = check_state(&self.state, self.t0 + t + h) {
+                    self.t = t + h;
+                    return Err(m);
+                }
+            }
         }
         self.t += duration;
         match check_state(&self.state, self.t0 + self.t) {
@@ -389,4 +397,34 @@ pub fn simulate(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn divergence_names_the_step_it_happened_at() {
+        // A 1 mg vehicle under full thrust leaves the bounds within
+        // microseconds: inside the first 1 s input interval, not at its end.
+        let p = Params {
+            mass: 1e-6,
+            ..Params::default()
+        };
+        let w = 2000.0;
+        let inputs = Inputs {
+            t: vec![0.0, 1.0, 2.0],
+            w: vec![[w; 4]; 3],
+            m: vec![[0.0; 3]; 3],
+        };
+        let model = Model::new(&p, Rig::Free);
+        let d = simulate(&model, &inputs, &Init::default(), SimOptions::default()).unwrap_err();
+        assert!(d.t > 0.0 && d.t <= 0.002, "{}", d.t);
+        let want = format!("simulation diverged at t = {:.6} s: velocity 'vz' = ", d.t);
+        assert!(d.message.starts_with(&want), "{}", d.message);
+        assert_eq!(d.partial.t, vec![0.0]);
+    }
 }

@@ -137,3 +137,20 @@ pub fn num(x: f64) -> Value {
 pub fn nums(xs: &[f64]) -> Value {
     Value::Array(xs.iter().map(|&x| num(x)).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn numbers_read_back_exactly_as_written() {
+        // Found by tests/properties.rs: without serde_json's float_roundtrip
+        // this shortest form of an f64 read back one ulp off.
+        let x = 1.6911568343942847e-7_f64;
+        let text = serde_json::to_string(&num(x)).unwrap();
+        assert_eq!(text, "1.6911568343942847e-7");
+        assert_eq!(parse_text(&text, "n.json").unwrap().as_f64(), Some(x));
+    }
+}

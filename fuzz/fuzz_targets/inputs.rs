@@ -1,0 +1,20 @@
+//! The inputs file (CONTRACT §3.1), with and without a parameters file that
+//! has the `pwm` line (so `pwm1..pwm4` inputs are read too).
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use quadlab_core::io::inputs::read_inputs;
+use quadlab_core::Params;
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data);
+    let p = Params::preset("testbench-1200").unwrap();
+    for params in [None, Some(&p)] {
+        if let Ok(u) = read_inputs(&text, "u.csv", params) {
+            assert!(!u.is_empty() && u.w.len() == u.len() && u.m.len() == u.len());
+            assert!(u.t.windows(2).all(|w| w[1] > w[0]));
+            for w in &u.w {
+                assert!(w.iter().all(|x| x.is_finite() && *x >= 0.0), "{w:?}");
+            }
+        }
+    }
+});

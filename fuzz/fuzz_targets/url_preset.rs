@@ -1,0 +1,34 @@
+//! The page's URL fragment (`#s=<base64url JSON>`, `#preset=NAME`): the
+//! page's own decoder, src/app/share.rs, with the plain-Rust modules it
+//! uses (lab, flight, ring), compiled here as they are (no eframe).
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+// At the crate root, as siblings: they name each other as `super::...`.
+#[allow(dead_code, unused_imports, clippy::all)]
+#[path = "../../src/app/flight.rs"]
+mod flight;
+#[allow(dead_code, unused_imports, clippy::all)]
+#[path = "../../src/app/lab.rs"]
+mod lab;
+#[allow(dead_code, unused_imports, clippy::all)]
+#[path = "../../src/app/ring.rs"]
+mod ring;
+#[allow(dead_code, unused_imports, clippy::all)]
+#[path = "../../src/app/share.rs"]
+mod share;
+
+use share::{decode, encode, Restore};
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data);
+    match decode(&text) {
+        Ok(Restore::Setup(s)) => {
+            // What was restored is shared again unchanged.
+            let again = decode(&encode(&s)).expect("a restored setup encodes to a link that decodes");
+            assert_eq!(again, Restore::Setup(s));
+        }
+        Ok(Restore::Nothing) => {}
+        Err(e) => assert!(e.starts_with("shared link"), "{e}"),
+    }
+});
