@@ -772,6 +772,11 @@ fn inertia_answers_bad_input_with_the_place() {
     write(&d, "none.json", r#"{"parts": []}"#);
     write(
         &d,
+        "overflow.json",
+        r#"{"parts": [{"type": "point", "mass": 1e308, "at": [1, 0, 0]}, {"type": "point", "mass": 1e308, "at": [0, 1, 0]}]}"#,
+    );
+    write(
+        &d,
         "point.json",
         r#"{"parts": [{"type": "point", "mass": 1}]}"#,
     );
@@ -793,6 +798,7 @@ fn inertia_answers_bad_input_with_the_place() {
         ),
         ("key.json", "key.json: key '[0].colour': unknown key"),
         ("none.json", "none.json: key 'parts': no parts"),
+        ("overflow.json", "overflow.json: key 'parts': the total mass (inf kg), centre of mass or inertia is beyond floating point"),
         (
             "point.json",
             "point.json: key 'parts[0].at': missing required key",

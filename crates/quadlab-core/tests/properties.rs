@@ -55,10 +55,20 @@ fn read_all(text: &str) {
         "c.json",
     );
     named(Init::from_json_str(text, "i.json").map(drop), "i.json");
-    named(
-        inertia_parts::from_json_str(text, "parts.json").map(drop),
-        "parts.json",
-    );
+    let parts = inertia_parts::from_json_str(text, "parts.json");
+    if let Ok(c) = &parts {
+        // No silent inf or NaN: what is accepted is finite.
+        let all = c
+            .com
+            .iter()
+            .chain(c.tensor.iter().flatten())
+            .chain(&c.principal);
+        assert!(
+            c.mass.is_finite() && all.copied().all(f64::is_finite),
+            "{c:?}"
+        );
+    }
+    named(parts.map(drop), "parts.json");
 }
 
 const RCB: &str = include_str!("../../../tests/data/bench/rcbenchmark-strawson2018/a1_7.csv");

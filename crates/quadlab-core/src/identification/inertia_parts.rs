@@ -235,12 +235,32 @@ pub fn compute(v: &Value, source: &str) -> Result<Composite> {
         let own = Matrix3::from_fn(|i, j| p.own[i][j]);
         tensor += own + (Matrix3::identity() * r.dot(&r) - r * r.transpose()) * p.mass;
     }
+    // Parts too heavy, large or far for f64 (1e200 m, 1e308 kg) would give
+    // inf or NaN moments: an error, not a silent NaN (found by fuzzing).
+    let overflow = || {
+        Error::key(
+            source,
+            if base.is_empty() { "[]" } else { "parts" },
+            format!(
+                "the total mass ({mass:e} kg), centre of mass or inertia is beyond floating point: are the units right?"
+            ),
+        )
+    };
+    if !(mass.is_finite()
+        && com.iter().all(|x| x.is_finite())
+        && tensor.iter().all(|x| x.is_finite()))
+    {
+        return Err(overflow());
+    }
     let mut principal: Vec<f64> = nalgebra::SymmetricEigen::new(tensor)
         .eigenvalues
         .iter()
         .copied()
         .collect();
     principal.sort_by(f64::total_cmp);
+    if !principal.iter().all(|x| x.is_finite()) {
+        return Err(overflow());
+    }
     Ok(Composite {
         mass,
         com: [com.x, com.y, com.z],
@@ -353,6 +373,21 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn values_beyond_floating_point_are_errors_not_nan() {
+        for text in [
+            r#"{"parts": [{"type": "point", "mass": 1e308, "at": [1, 0, 0]}, {"type": "point", "mass": 1e308, "at": [0, 1, 0]}]}"#,
+            r#"{"parts": [{"type": "rod", "mass": 1, "from": [-1e200, 0, 0], "to": [1e200, 0, 0]}]}"#,
+            r#"[{"type": "sphere", "mass": 1e300, "radius": 1e300}]"#,
+        ] {
+            let e = from_json_str(text, "p.json").unwrap_err().to_string();
+            assert!(
+                e.starts_with("p.json: key '") && e.contains("beyond floating point"),
+                "{e}"
+            );
+        }
+    }
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * b.abs().max(1e-12)
