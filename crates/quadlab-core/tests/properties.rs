@@ -421,8 +421,8 @@ proptest! {
 
 #[test]
 fn divergence_is_reported_not_silent() {
-    // A vehicle of 1 mg with rotors at full speed: it leaves physics within
-    // the second; the run stops naming the time and the state.
+    // A vehicle of 1 mg with rotors at full speed: it leaves physics at
+    // once; the run stops naming the time and the state.
     let p = Params {
         mass: 1e-6,
         inertia: [1e-12; 3],
@@ -441,12 +441,11 @@ fn divergence_is_reported_not_silent() {
         SimOptions::default(),
     )
     .unwrap_err();
-    assert!(
-        d.message
-            .starts_with("simulation diverged at t = 0.500000 s:"),
-        "{}",
-        d.message
-    );
+    // Checked at every step: the time is the step's, within the first
+    // 0.5 s interval, not the interval's end.
+    assert!(d.t > 0.0 && d.t <= 0.002, "{}", d.t);
+    let want = format!("simulation diverged at t = {:.6} s:", d.t);
+    assert!(d.message.starts_with(&want), "{}", d.message);
     let states = [
         "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "p", "q", "r", "w1", "w2", "w3",
         "w4",
