@@ -118,6 +118,11 @@ fn simulate_answers_bad_input_with_the_place() {
     write(&d, "init_key.json", r#"{"height": 1}"#);
     write(&d, "init_neg.json", r#"{"w1": -3}"#);
     write(&d, "init_rig.json", r#"{"pitch": 1}"#);
+    write(
+        &d,
+        "long.csv",
+        "t,w1,w2,w3,w4\n0,620,620,620,620\n1e9,620,620,620,620\n",
+    );
     let sim = |params: &str, inputs: &str| -> Vec<String> {
         [
             "simulate", "--params", params, "--inputs", inputs, "--out", "x.csv",
@@ -186,6 +191,10 @@ fn simulate_answers_bad_input_with_the_place() {
             "nomass.json: key 'mass': missing required key",
         ),
         (
+            sim("p.json", "long.csv"),
+            "long.csv: 1e9 s of inputs at --dt 1e-3 s would take 1.0e12 steps",
+        ),
+        (
             sim("huge.json", "u.csv"),
             "huge.json:1:14: invalid JSON: number out of range",
         ),
@@ -220,6 +229,8 @@ fn simulate_answers_bad_input_with_the_place() {
             "option --dt: 'abc' is not a finite number",
         ),
         (vec!["--dt", "0"], "option --dt: must be in (0, 1] s"),
+        // Runs that would take hours are refused at once, not left to hang.
+        (vec!["--dt", "1e-300"], "u.csv: 1e-1 s of inputs at --dt 1e-300 s would take 1.0e299 steps (at most 1e8)"),
         (
             vec!["--rig", "hinge-z"],
             "option --rig: unknown rig 'hinge-z'",

@@ -7,6 +7,9 @@ use quadlab_core::io::inputs::read_inputs;
 use quadlab_core::io::trajectory::write_trajectory;
 use quadlab_core::{Error, Model, Result, Rig};
 
+/// The most RK4 steps a run may take (a day of flight at the default step).
+const MAX_STEPS: f64 = 1e8;
+
 pub fn run(args: &[String]) -> Result<()> {
     let a = Args::parse(args, &[])?;
     let params = load_params(a.req("params")?)?;
@@ -33,6 +36,16 @@ pub fn run(args: &[String]) -> Result<()> {
         )));
     }
     let inputs = read_inputs(&read_file(inputs_path)?, inputs_path, Some(&params))?;
+    // A run that would take hours (a time column in ms read as s, a tiny
+    // --dt) is refused up front rather than left to hang.
+    let span = inputs.t[inputs.len() - 1] - inputs.t[0];
+    if span / dt > MAX_STEPS {
+        return Err(Error::msg(format!(
+            "{inputs_path}: {span:e} s of inputs at --dt {dt:e} s would take {:.1e} steps (at most {MAX_STEPS:e}): \
+             is the time column in seconds?",
+            span / dt
+        )));
+    }
     let model = Model::new(&params, rig);
     let opts = SimOptions {
         dt,
