@@ -544,7 +544,7 @@ impl Flight {
                 None => false,
             };
             self.ticks += 1;
-            if self.ticks % self.every == 0 || !going {
+            if self.ticks.is_multiple_of(self.every) || !going {
                 self.record();
             }
             if !going {
@@ -619,7 +619,7 @@ impl Flight {
         };
         self.recent.push(s);
         self.run_record.push(s);
-        if self.ticks % (2 * self.every) == 0 {
+        if self.ticks.is_multiple_of(2 * self.every) {
             self.trail.push([s.x[0], s.x[1], s.x[2]]);
         }
     }

@@ -10,6 +10,14 @@
 // Natively (tests, the desktop window) some of this is used by the page's
 // hook only.
 #![cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+// `!(x > eps)` is meant to catch NaN too; tests set fields of a default
+// setup one by one for readability; the fit panel's apply closures are
+// spelled out where they are made.
+#![allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::field_reassign_with_default,
+    clippy::type_complexity
+)]
 
 pub mod catalog;
 pub mod diag_job;

@@ -169,7 +169,7 @@ impl Pose {
             rot,
         }
     }
-    fn to_world(&self, b: Vec3) -> Vec3 {
+    fn world_point(&self, b: Vec3) -> Vec3 {
         self.pos + self.rot * b
     }
 }
@@ -228,19 +228,19 @@ pub fn camera(mode: CameraMode, orbit: &Orbit, pose: &Pose, arm: f32, room: &Roo
             }
         }
         CameraMode::BehindRotor3 => Eye {
-            eye: pose.to_world(Vec3::new(-arm * 3.5, 0.0, arm * 1.2)),
-            target: pose.to_world(Vec3::new(arm * 2.0, 0.0, 0.0)),
+            eye: pose.world_point(Vec3::new(-arm * 3.5, 0.0, arm * 1.2)),
+            target: pose.world_point(Vec3::new(arm * 2.0, 0.0, 0.0)),
             up: pose.rot * Vec3::Z,
             fov: 1.1,
         },
         CameraMode::Side12 => Eye {
-            eye: pose.to_world(Vec3::new(arm * 3.0, arm * 3.0, arm * 1.8)),
+            eye: pose.world_point(Vec3::new(arm * 3.0, arm * 3.0, arm * 1.8)),
             target: pose.pos,
             up: pose.rot * Vec3::Z,
             fov: 1.0,
         },
         CameraMode::Side34 => Eye {
-            eye: pose.to_world(Vec3::new(-arm * 3.0, -arm * 3.0, arm * 1.8)),
+            eye: pose.world_point(Vec3::new(-arm * 3.0, -arm * 3.0, arm * 1.8)),
             target: pose.pos,
             up: pose.rot * Vec3::Z,
             fov: 1.0,
@@ -426,9 +426,9 @@ pub fn vehicle(mesh: &mut Mesh, pose: &Pose, look: &VehicleLook) {
         let len = tip.length().max(1e-4);
         let dir = r * (tip / len);
         let side = bz.cross(dir);
-        mesh.cuboid(pose.to_world(tip / 2.0), [dir * len / 2.0, side * w, bz * w], arm_colors[i]);
+        mesh.cuboid(pose.world_point(tip / 2.0), [dir * len / 2.0, side * w, bz * w], arm_colors[i]);
         // Motor, blades and the disk.
-        let hub = pose.to_world(tip + Vec3::Z * w * 1.5);
+        let hub = pose.world_point(tip + Vec3::Z * w * 1.5);
         mesh.cuboid(hub, [bx * w * 1.2, by * w * 1.2, bz * w * 1.5], [0.15, 0.15, 0.15, 1.0]);
         let rr = arm * 0.45;
         let a = look.blade[i];
