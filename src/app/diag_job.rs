@@ -19,6 +19,8 @@ pub struct DiagRun {
     report: Option<Report>,
     pub source: String,
     pub steps: usize,
+    /// The longest single stage (ms): how long the page may hold a frame.
+    pub longest_ms: f64,
 }
 
 impl DiagRun {
@@ -37,6 +39,7 @@ impl DiagRun {
                 report: None,
                 source: source.to_string(),
                 steps: 0,
+                longest_ms: 0.0,
             }),
             Err(e) => {
                 // SAFETY: no job was made; nothing borrows the log.
@@ -65,7 +68,10 @@ impl DiagRun {
     pub fn step_for(&mut self, budget_ms: f64, now_ms: &dyn Fn() -> f64) -> bool {
         let t0 = now_ms();
         loop {
-            if self.step() {
+            let ts = now_ms();
+            let done = self.step();
+            self.longest_ms = self.longest_ms.max(now_ms() - ts);
+            if done {
                 return true;
             }
             if now_ms() - t0 >= budget_ms {

@@ -49,11 +49,16 @@ async fn yield_now() {
 }
 
 /// `quadlab diagnose --json` on CSV text, a few milliseconds at a time.
-async fn diagnose(csv: String, params_json: String) -> Result<String, String> {
+async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<String, String> {
     let p = quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
     let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
-    while !run.step_for(10.0, &super::panels::diagnosis::now_ms) {
+    let now = super::panels::diagnosis::now_ms;
+    let t0 = now();
+    while !run.step_for(10.0, &now) {
         yield_now().await;
+    }
+    if let Ok(mut l) = lab.try_borrow_mut() {
+        l.diag_stats = Some((run.steps, run.longest_ms, now() - t0));
     }
     run.report()
         .map(super::diag_job::report_json)
@@ -111,14 +116,16 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     set_fn(&obj, "fit", fit.as_ref());
     fit.forget();
 
+    let l = lab.clone();
     let diagnose = Closure::<dyn Fn(JsValue, JsValue) -> js_sys::Promise>::new(
         move |csv: JsValue, params: JsValue| {
+            let l = l.clone();
             wasm_bindgen_futures::future_to_promise(async move {
                 let csv = csv.as_string().ok_or_else(|| err("diagnose: expected CSV text"))?;
                 let params = params
                     .as_string()
                     .ok_or_else(|| err("diagnose: expected parameters JSON text"))?;
-                diagnose(csv, params).await.map(JsValue::from).map_err(err)
+                diagnose(l, csv, params).await.map(JsValue::from).map_err(err)
             })
         },
     );

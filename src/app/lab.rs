@@ -142,6 +142,9 @@ pub struct Lab {
     /// Smoothed ms per frame spent in: simulation, side panel, plots, 3D
     /// scene (building it; the GPU work is not counted).
     pub timings: [f64; 4],
+    /// The last diagnosis run through the hook: stages, longest stage (ms),
+    /// total (ms).
+    pub diag_stats: Option<(usize, f64, f64)>,
 }
 
 impl Default for Lab {
@@ -171,6 +174,7 @@ impl Lab {
             last_share: None,
             url_setup: None,
             timings: [0.0; 4],
+            diag_stats: None,
         }
     }
 
@@ -312,6 +316,8 @@ impl Lab {
 
     /// Start the flight again from the scenario's initial state.
     pub fn restart(&mut self) {
+        // What was said about the previous run no longer applies.
+        self.notice = None;
         let fly_through = self.flight.fly_through;
         self.flight = Flight::new(&self.setup);
         self.flight.set_fly_through(fly_through);
@@ -347,7 +353,7 @@ impl Lab {
 
     /// Advance by one frame of `frame_dt` real seconds.
     pub fn frame(&mut self, frame_dt: f64) {
-        let dt = frame_dt.clamp(0.0, 0.25);
+        let dt = frame_dt.clamp(0.0, 0.5);
         if dt > 0.0 {
             let a = 0.05;
             let fps = 1.0 / frame_dt.max(1e-3);
@@ -378,6 +384,7 @@ impl Lab {
             "fps": (self.fps * 10.0).round() / 10.0,
             "frame_ms": (self.frame_ms * 100.0).round() / 100.0,
             "cpu_ms": (self.cpu_ms * 100.0).round() / 100.0,
+            "last_diagnosis": self.diag_stats.map(|(n, longest, total)| json!({"stages": n, "longest_stage_ms": longest.round(), "total_ms": total.round()})),
             "timings_ms": {
                 "simulation": (self.timings[0] * 100.0).round() / 100.0,
                 "side_panel": (self.timings[1] * 100.0).round() / 100.0,
