@@ -35,9 +35,11 @@ pub fn run_desktop() -> Result<(), String> {
 /// Without the `desktop` feature, `quadlab app` says how to get it.
 #[cfg(all(not(target_arch = "wasm32"), not(feature = "desktop")))]
 pub fn run_desktop() -> Result<(), String> {
-    Err("app: this quadlab was built without the desktop window; build it with \
+    Err(
+        "app: this quadlab was built without the desktop window; build it with \
          `cargo run --release --features desktop -- app`, or open the page (scripts/serve.sh)"
-        .into())
+            .into(),
+    )
 }
 
 #[cfg(target_arch = "wasm32")]

@@ -21,12 +21,44 @@ pub struct Knob {
     pub integer: bool,
 }
 
-const fn knob(key: &'static str, label: &'static str, unit: &'static str, min: f64, max: f64, log: bool) -> Knob {
-    Knob { key, label, unit, min, max, log, vec3: false, integer: false }
+const fn knob(
+    key: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    min: f64,
+    max: f64,
+    log: bool,
+) -> Knob {
+    Knob {
+        key,
+        label,
+        unit,
+        min,
+        max,
+        log,
+        vec3: false,
+        integer: false,
+    }
 }
 
-const fn knob3(key: &'static str, label: &'static str, unit: &'static str, min: f64, max: f64, log: bool) -> Knob {
-    Knob { key, label, unit, min, max, log, vec3: true, integer: false }
+const fn knob3(
+    key: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    min: f64,
+    max: f64,
+    log: bool,
+) -> Knob {
+    Knob {
+        key,
+        label,
+        unit,
+        min,
+        max,
+        log,
+        vec3: true,
+        integer: false,
+    }
 }
 
 /// A base parameter of CONTRACT §2.
@@ -183,7 +215,7 @@ pub fn default_effect(name: &str, mass: f64, arm: f64) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadlab_core::effects::{Effects, NAMES, RIG_ONLY, FREE_ONLY};
+    use quadlab_core::effects::{Effects, FREE_ONLY, NAMES, RIG_ONLY};
 
     #[test]
     fn every_contract_effect_is_listed_with_its_keys() {
@@ -192,7 +224,8 @@ mod tests {
         for e in &EFFECTS {
             let mut fx = Effects::default();
             let d = default_effect(e.name, 0.468, 0.225);
-            fx.set_json(e.name, &d).unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            fx.set_json(e.name, &d)
+                .unwrap_or_else(|err| panic!("{}: {err}", e.name));
             let back = fx.get_json(e.name).unwrap();
             let keys: Vec<&str> = e.knobs.iter().map(|k| k.key).collect();
             let mut got: Vec<&str> = back.keys().map(|s| s.as_str()).collect();
@@ -203,7 +236,12 @@ mod tests {
             assert_eq!(e.rig_only, RIG_ONLY.contains(&e.name), "{}", e.name);
             assert_eq!(e.free_only, FREE_ONLY.contains(&e.name), "{}", e.name);
             for k in e.knobs {
-                assert!(k.min < k.max && (!k.log || k.min > 0.0), "{}.{}", e.name, k.key);
+                assert!(
+                    k.min < k.max && (!k.log || k.min > 0.0),
+                    "{}.{}",
+                    e.name,
+                    k.key
+                );
             }
         }
     }

@@ -24,7 +24,12 @@ pub struct DiagRun {
 impl DiagRun {
     /// Read `csv` (a log, CONTRACT §3.3) and prepare its diagnosis against
     /// `params`; `rig` overrides the file's `# rig:`.
-    pub fn new(csv: &str, source: &str, params: &Params, rig: Option<Rig>) -> Result<DiagRun, String> {
+    pub fn new(
+        csv: &str,
+        source: &str,
+        params: &Params,
+        rig: Option<Rig>,
+    ) -> Result<DiagRun, String> {
         let log = Log::read(csv, source, rig).map_err(|e| e.to_string())?;
         let ptr = Box::into_raw(Box::new(log));
         // SAFETY: `ptr` stays valid until `drop`, which drops the job (the
@@ -51,7 +56,9 @@ impl DiagRun {
         if self.report.is_some() {
             return true;
         }
-        let Some(job) = &mut self.job else { return true };
+        let Some(job) = &mut self.job else {
+            return true;
+        };
         self.steps += 1;
         if job.step() {
             self.report = job.report().cloned();
@@ -120,7 +127,10 @@ pub fn example_log(nominal: &Params, rig: Rig) -> Result<(String, String), Strin
     let mut base = nominal.clone();
     base.effects.remove(effect);
     let mut plant = base.clone();
-    plant.effects.set_json(effect, &value).map_err(|e| e.to_string())?;
+    plant
+        .effects
+        .set_json(effect, &value)
+        .map_err(|e| e.to_string())?;
     let name = format!("example-{}-{effect}.csv", rig.name());
     let text = match rig {
         Rig::Free => {
@@ -132,7 +142,10 @@ pub fn example_log(nominal: &Params, rig: Rig) -> Result<(String, String), Strin
             synth::flight_log(&plant, &o, move |s| {
                 let (pos, yaw) = synth::flight_path(s.t, duration);
                 let out = ctrl.update(&Setpoint::Position { pos, yaw }, s.x);
-                Command { w: out.mix.w, m: [0.0; 3] }
+                Command {
+                    w: out.mix.w,
+                    m: [0.0; 3],
+                }
             })
         }
         _ => {
@@ -150,7 +163,9 @@ mod tests {
     #[test]
     fn a_bad_log_is_a_message() {
         let p = Params::default();
-        let e = DiagRun::new("t,roll\n0,0\n", "log.csv", &p, None).err().unwrap();
+        let e = DiagRun::new("t,roll\n0,0\n", "log.csv", &p, None)
+            .err()
+            .unwrap();
         assert!(e.starts_with("log.csv"), "{e}");
         assert!(DiagRun::new("", "log.csv", &p, None).is_err());
         assert!(DiagRun::new("t,x\n0,nan\n", "log.csv", &p, None).is_err());

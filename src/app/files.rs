@@ -25,7 +25,10 @@ pub type Inbox = Rc<RefCell<Vec<Received>>>;
 
 fn text_of(name: &str, bytes: &[u8]) -> Result<String, String> {
     if bytes.len() > MAX_BYTES {
-        return Err(format!("{name}: {} bytes is too large (at most {MAX_BYTES} are read)", bytes.len()));
+        return Err(format!(
+            "{name}: {} bytes is too large (at most {MAX_BYTES} are read)",
+            bytes.len()
+        ));
     }
     Ok(String::from_utf8_lossy(bytes).into_owned())
 }
@@ -41,20 +44,31 @@ pub fn take_dropped(ctx: &egui::Context, purpose: Purpose, inbox: &Inbox) {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "dropped file".into());
-        let p = if name.to_ascii_lowercase().ends_with(".json") { Purpose::Params } else { purpose };
+        let p = if name.to_ascii_lowercase().ends_with(".json") {
+            Purpose::Params
+        } else {
+            purpose
+        };
         #[cfg(target_arch = "wasm32")]
         {
             let inbox = inbox.clone();
             let ctx = ctx.clone();
             wasm_bindgen_futures::spawn_local(async move {
-                let text = f.bytes_async().await.map_err(|e| format!("{name}: {e}")).and_then(|b| text_of(&name, &b));
+                let text = f
+                    .bytes_async()
+                    .await
+                    .map_err(|e| format!("{name}: {e}"))
+                    .and_then(|b| text_of(&name, &b));
                 inbox.borrow_mut().push((p, name, text));
                 ctx.request_repaint();
             });
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let text = f.bytes().map_err(|e| format!("{name}: {e}")).and_then(|b| text_of(&name, &b));
+            let text = f
+                .bytes()
+                .map_err(|e| format!("{name}: {e}"))
+                .and_then(|b| text_of(&name, &b));
             inbox.borrow_mut().push((p, name, text));
         }
     }
@@ -70,23 +84,33 @@ pub fn hovering(ctx: &egui::Context) -> bool {
 pub fn pick(purpose: Purpose, accept: &str, inbox: &Inbox, ctx: &egui::Context) {
     use wasm_bindgen::prelude::*;
     use wasm_bindgen::JsCast;
-    let Some(doc) = web_sys::window().and_then(|w| w.document()) else { return };
-    let Ok(el) = doc.create_element("input") else { return };
-    let Ok(input) = el.dyn_into::<web_sys::HtmlInputElement>() else { return };
+    let Some(doc) = web_sys::window().and_then(|w| w.document()) else {
+        return;
+    };
+    let Ok(el) = doc.create_element("input") else {
+        return;
+    };
+    let Ok(input) = el.dyn_into::<web_sys::HtmlInputElement>() else {
+        return;
+    };
     input.set_type("file");
     input.set_accept(accept);
     let inbox = inbox.clone();
     let ctx = ctx.clone();
     let inp = input.clone();
     let on_change = Closure::<dyn FnMut()>::new(move || {
-        let Some(file) = inp.files().and_then(|l| l.get(0)) else { return };
+        let Some(file) = inp.files().and_then(|l| l.get(0)) else {
+            return;
+        };
         let name = file.name();
         let size = file.size() as usize;
         let inbox = inbox.clone();
         let ctx = ctx.clone();
         wasm_bindgen_futures::spawn_local(async move {
             let text = if size > MAX_BYTES {
-                Err(format!("{name}: {size} bytes is too large (at most {MAX_BYTES} are read)"))
+                Err(format!(
+                    "{name}: {size} bytes is too large (at most {MAX_BYTES} are read)"
+                ))
             } else {
                 match wasm_bindgen_futures::JsFuture::from(file.text()).await {
                     Ok(v) => v.as_string().ok_or_else(|| format!("{name}: not text")),

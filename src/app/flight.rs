@@ -9,10 +9,12 @@
 
 use super::lab::Setup;
 use super::ring::{Decimated, Ring};
-use quadlab_core::control::room::Room;
 use quadlab_core::control::metrics::{step_metrics, StepMetrics, StepSpec};
+use quadlab_core::control::room::Room;
 use quadlab_core::control::scenario::{Plan, Progress, Target};
-use quadlab_core::control::{self, Controller, ControllerConfig, ControlOutput, FlyOptions, Scenario, Setpoint, StopReason};
+use quadlab_core::control::{
+    self, ControlOutput, Controller, ControllerConfig, FlyOptions, Scenario, Setpoint, StopReason,
+};
 use quadlab_core::integrator::simulate::{initial_state, SimOptions, Simulator};
 use quadlab_core::integrator::Init;
 use quadlab_core::model::{Command, Model};
@@ -69,9 +71,13 @@ pub fn scenario(name: &str) -> Result<Scenario, String> {
 /// (roll, pitch, yaw of `attitude` entries).
 pub fn step_specs(sc: &Scenario) -> Vec<StepSpec> {
     let mut out = sc.steps();
-    let Plan::Schedule(entries) = &sc.plan else { return out };
+    let Plan::Schedule(entries) = &sc.plan else {
+        return out;
+    };
     let att = |t: &Target| match t {
-        Target::Fixed(Setpoint::Attitude { roll, pitch, yaw, .. }) => Some([*roll, *pitch, *yaw]),
+        Target::Fixed(Setpoint::Attitude {
+            roll, pitch, yaw, ..
+        }) => Some([*roll, *pitch, *yaw]),
         _ => None,
     };
     for (j, ch) in ["roll", "pitch", "yaw"].iter().enumerate() {
@@ -83,7 +89,13 @@ pub fn step_specs(sc: &Scenario) -> Vec<StepSpec> {
                     if let Some(i) = open.take() {
                         out[i].t_end = *t1;
                     }
-                    out.push(StepSpec { channel: (*ch).into(), t_step: *t1, from: va[j], to: vb[j], t_end: sc.duration });
+                    out.push(StepSpec {
+                        channel: (*ch).into(),
+                        t_step: *t1,
+                        from: va[j],
+                        to: vb[j],
+                        t_end: sc.duration,
+                    });
                     open = Some(out.len() - 1);
                 }
             }
@@ -94,7 +106,11 @@ pub fn step_specs(sc: &Scenario) -> Vec<StepSpec> {
 
 /// Index of a trajectory channel in a sample's state.
 fn channel_index(name: &str) -> Option<usize> {
-    ["x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r"].iter().position(|c| *c == name)
+    [
+        "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
+    ]
+    .iter()
+    .position(|c| *c == name)
 }
 
 /// The controller settings of a setup: the vehicle's defaults with the
@@ -104,7 +120,12 @@ pub fn controller_config(setup: &Setup) -> Result<ControllerConfig, String> {
     if setup.controller.is_empty() {
         return Ok(base);
     }
-    ControllerConfig::from_value(&Value::Object(setup.controller.clone()), "controller", &base).map_err(|e| e.to_string())
+    ControllerConfig::from_value(
+        &Value::Object(setup.controller.clone()),
+        "controller",
+        &base,
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// Check a controller object (the form of `quadlab fly --controller C.json`).
@@ -154,7 +175,13 @@ impl Sticks {
     /// The manual setpoint: tilts up to `max_tilt`, yaw rate up to 1.5 rad/s,
     /// climb up to 1 m/s.
     pub fn setpoint(&self, max_tilt: f64) -> Setpoint {
-        let c = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
+        let c = |x: f64| {
+            if x.is_finite() {
+                x.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            }
+        };
         Setpoint::Manual {
             roll: c(self.roll) * max_tilt,
             pitch: c(self.pitch) * max_tilt,
@@ -182,16 +209,25 @@ struct RigRun {
 }
 
 impl RigRun {
-    fn new(setup: &Setup, gains: &ControllerConfig, sc: &Scenario, duration: f64) -> Result<RigRun, String> {
+    fn new(
+        setup: &Setup,
+        gains: &ControllerConfig,
+        sc: &Scenario,
+        duration: f64,
+    ) -> Result<RigRun, String> {
         let ctrl = Controller::new(&setup.params, gains).map_err(|e| e.to_string())?;
         let model = Model::new(&setup.params, setup.rig);
         let hover = ctrl.hover_speeds();
-        let first = Command { w: hover, m: [0.0; 3] };
+        let first = Command {
+            w: hover,
+            m: [0.0; 3],
+        };
         // On a bench the pivot stands at (0, 0, 1): nothing moves but the
         // free angles.
         let mut init = Init::default();
         init.set("z", 1.0);
-        let s0 = initial_state(&model, &init, &first, SimOptions::default().form).map_err(|e| e.to_string())?;
+        let s0 = initial_state(&model, &init, &first, SimOptions::default().form)
+            .map_err(|e| e.to_string())?;
         let sim = Simulator::new(model, s0, SimOptions::default());
         let row = sim.row(None);
         let dt = ctrl.dt();
@@ -200,7 +236,12 @@ impl RigRun {
             ctrl,
             plan: Some(sc.plan.clone()),
             progress: Progress::new(),
-            setpoint: Setpoint::Attitude { roll: 0.0, pitch: 0.0, yaw: 0.0, z: 1.0 },
+            setpoint: Setpoint::Attitude {
+                roll: 0.0,
+                pitch: 0.0,
+                yaw: 0.0,
+                z: 1.0,
+            },
             hover,
             k: 0,
             dt,
@@ -215,9 +256,31 @@ impl RigRun {
     /// What a free-flight setpoint means on the bench.
     fn on_bench(sp: Setpoint, z: f64) -> Setpoint {
         match sp {
-            Setpoint::Position { yaw, .. } => Setpoint::Attitude { roll: 0.0, pitch: 0.0, yaw, z },
-            Setpoint::Attitude { roll, pitch, yaw, .. } => Setpoint::Attitude { roll, pitch, yaw, z },
-            Setpoint::Manual { roll, pitch, yaw_rate, .. } => Setpoint::Manual { roll, pitch, yaw_rate, climb_rate: 0.0 },
+            Setpoint::Position { yaw, .. } => Setpoint::Attitude {
+                roll: 0.0,
+                pitch: 0.0,
+                yaw,
+                z,
+            },
+            Setpoint::Attitude {
+                roll, pitch, yaw, ..
+            } => Setpoint::Attitude {
+                roll,
+                pitch,
+                yaw,
+                z,
+            },
+            Setpoint::Manual {
+                roll,
+                pitch,
+                yaw_rate,
+                ..
+            } => Setpoint::Manual {
+                roll,
+                pitch,
+                yaw_rate,
+                climb_rate: 0.0,
+            },
             other => other,
         }
     }
@@ -232,7 +295,10 @@ impl RigRun {
         }
         let sp = RigRun::on_bench(self.setpoint, self.row[2]);
         self.out = self.ctrl.update(&sp, &self.row);
-        self.cmd = Command { w: self.out.mix.w, m: [0.0; 3] };
+        self.cmd = Command {
+            w: self.out.mix.w,
+            m: [0.0; 3],
+        };
         if t >= self.duration - 1e-9 {
             self.stop = Some("duration reached".into());
             return false;
@@ -310,29 +376,55 @@ impl Flight {
 
     /// Build the core flight; `from` continues from a state (row, rotor
     /// speeds) with the setpoint given.
-    fn start(&mut self, setup: &Setup, from: Option<([f64; 12], [f64; 4], Setpoint)>) -> Result<(), String> {
+    fn start(
+        &mut self,
+        setup: &Setup,
+        from: Option<([f64; 12], [f64; 4], Setpoint)>,
+    ) -> Result<(), String> {
         let mut sc = scenario(&setup.scenario)?;
         let gains = controller_config(setup)?;
         self.max_tilt = gains.max_tilt;
-        let duration = if setup.scenario == "manual" { f64::INFINITY } else { sc.duration };
+        let duration = if setup.scenario == "manual" {
+            f64::INFINITY
+        } else {
+            sc.duration
+        };
         if let Some((row, w, _)) = &from {
             sc.init = Init::from_row(row, Some(*w));
         }
-        self.room = if setup.rig == Rig::Free { sc.room.clone() } else { None };
+        self.room = if setup.rig == Rig::Free {
+            sc.room.clone()
+        } else {
+            None
+        };
         let run = if setup.rig == Rig::Free {
             let opts = FlyOptions {
-                duration: Some(if from.is_some() { f64::INFINITY } else { duration }),
+                duration: Some(if from.is_some() {
+                    f64::INFINITY
+                } else {
+                    duration
+                }),
                 continue_on_collision: Some(self.fly_through),
                 ..Default::default()
             };
-            let mut fl = control::Flight::new(&setup.params, &setup.params, &gains, &sc, &opts).map_err(|e| e.to_string())?;
+            let mut fl = control::Flight::new(&setup.params, &setup.params, &gains, &sc, &opts)
+                .map_err(|e| e.to_string())?;
             if let Some((_, _, sp)) = from {
                 fl.set_setpoint(sp);
             }
             self.every = ((PERIOD / fl.dt()).round() as u64).max(1);
             Run::Free(Box::new(fl))
         } else {
-            let mut rr = RigRun::new(setup, &gains, &sc, if from.is_some() { f64::INFINITY } else { duration })?;
+            let mut rr = RigRun::new(
+                setup,
+                &gains,
+                &sc,
+                if from.is_some() {
+                    f64::INFINITY
+                } else {
+                    duration
+                },
+            )?;
             if let Some((row, _, sp)) = from {
                 // Keep the free angles and rates where they were.
                 let keep = Init::from_row(&row, None);
@@ -345,7 +437,10 @@ impl Flight {
                     }
                 }
                 init.set("z", 1.0);
-                let first = Command { w: rr.hover, m: [0.0; 3] };
+                let first = Command {
+                    w: rr.hover,
+                    m: [0.0; 3],
+                };
                 if let Ok(s0) = initial_state(&rr.sim.model, &init, &first, rr.sim.opts.form) {
                     rr.sim.state = s0;
                     rr.row = rr.sim.row(None);
@@ -527,7 +622,11 @@ impl Flight {
             let sp = self.sticks.setpoint(self.max_tilt);
             self.apply_setpoint(sp);
         }
-        let dt = if dt.is_finite() { dt.clamp(0.0, MAX_FRAME_SIM) } else { 0.0 };
+        let dt = if dt.is_finite() {
+            dt.clamp(0.0, MAX_FRAME_SIM)
+        } else {
+            0.0
+        };
         self.target += dt;
         loop {
             let (t_local, step) = match &self.run {
@@ -561,7 +660,9 @@ impl Flight {
     /// that have begun (the window ends now while it is still open). Empty
     /// once the plan is left (the steps are no longer the scenario's).
     pub fn step_metrics(&self) -> Vec<(StepSpec, Result<StepMetrics, String>)> {
-        let Some(sc) = &self.scenario else { return vec![] };
+        let Some(sc) = &self.scenario else {
+            return vec![];
+        };
         if self.t_offset > 0.0 || (!self.follows_plan() && self.stopped().is_none()) {
             return vec![];
         }
@@ -572,11 +673,20 @@ impl Flight {
                 continue;
             }
             spec.t_end = spec.t_end.min(now);
-            let Some(j) = channel_index(&spec.channel) else { continue };
+            let Some(j) = channel_index(&spec.channel) else {
+                continue;
+            };
             // The recent window at full rate if it holds the step, else the
             // whole (decimated) run.
-            let full = self.recent.iter().next().is_some_and(|s| s.t <= spec.t_step);
-            let pick = |s: &Sample| (s.t >= spec.t_step - 1e-9 && s.t <= spec.t_end + 1e-9).then_some((s.t, s.x[j] as f64));
+            let full = self
+                .recent
+                .iter()
+                .next()
+                .is_some_and(|s| s.t <= spec.t_step);
+            let pick = |s: &Sample| {
+                (s.t >= spec.t_step - 1e-9 && s.t <= spec.t_end + 1e-9)
+                    .then_some((s.t, s.x[j] as f64))
+            };
             let pts: Vec<(f64, f64)> = if full {
                 self.recent.iter().filter_map(pick).collect()
             } else {
@@ -663,7 +773,10 @@ mod tests {
             frames += 1;
         }
         assert!(f.t() >= 599.0, "t = {}", f.t());
-        assert!(f.run_record.stride() > 1, "the whole-run record was decimated");
+        assert!(
+            f.run_record.stride() > 1,
+            "the whole-run record was decimated"
+        );
         let row = f.row();
         assert!((row[2] - 1.0).abs() < 0.05, "z = {}", row[2]);
         assert!(f.recent.len() <= f.recent.capacity());
@@ -682,7 +795,11 @@ mod tests {
             }
         }
         assert!(!going);
-        assert!(f.stopped().unwrap().contains("finished"), "{:?}", f.stopped());
+        assert!(
+            f.stopped().unwrap().contains("finished"),
+            "{:?}",
+            f.stopped()
+        );
         assert!((f.row()[2] - 2.0).abs() < 0.05, "z = {}", f.row()[2]);
     }
 
@@ -692,15 +809,27 @@ mod tests {
             let mut f = Flight::new(&setup(name, Rig::Free));
             while f.advance(0.05) {}
             let m = f.step_metrics();
-            let (spec, r) = m.iter().find(|(s, _)| s.channel == ch).unwrap_or_else(|| panic!("{name}: {m:?}"));
+            let (spec, r) = m
+                .iter()
+                .find(|(s, _)| s.channel == ch)
+                .unwrap_or_else(|| panic!("{name}: {m:?}"));
             let r = r.as_ref().unwrap();
-            assert!(r.rise_time.is_some_and(|t| t > 0.0 && t < 3.0), "{name}: {spec:?} {r:?}");
-            assert!(r.steady_state_error.abs() < 0.05 * (spec.to - spec.from).abs(), "{name}: {r:?}");
+            assert!(
+                r.rise_time.is_some_and(|t| t > 0.0 && t < 3.0),
+                "{name}: {spec:?} {r:?}"
+            );
+            assert!(
+                r.steady_state_error.abs() < 0.05 * (spec.to - spec.from).abs(),
+                "{name}: {r:?}"
+            );
         }
         // On the gimbal bench too.
         let mut f = Flight::new(&setup("step-pitch", Rig::Gimbal));
         while f.advance(0.05) {}
-        assert!(f.step_metrics().iter().any(|(s, r)| s.channel == "pitch" && r.is_ok()));
+        assert!(f
+            .step_metrics()
+            .iter()
+            .any(|(s, r)| s.channel == "pitch" && r.is_ok()));
     }
 
     #[test]
@@ -720,7 +849,11 @@ mod tests {
         for _ in 0..600 {
             f.advance(1.0 / 60.0);
         }
-        assert!((f.row()[2] - 1.0).abs() < 0.1, "the heavier vehicle still holds 1 m: {}", f.row()[2]);
+        assert!(
+            (f.row()[2] - 1.0).abs() < 0.1,
+            "the heavier vehicle still holds 1 m: {}",
+            f.row()[2]
+        );
     }
 
     #[test]
@@ -732,7 +865,11 @@ mod tests {
         }
         let row = f.row();
         assert!(row[7] > 0.05, "pitch {}", row[7]);
-        assert!(row[3] > 0.05, "a positive pitch flies towards +x: vx = {}", row[3]);
+        assert!(
+            row[3] > 0.05,
+            "a positive pitch flies towards +x: vx = {}",
+            row[3]
+        );
     }
 
     #[test]

@@ -36,7 +36,9 @@ pub fn read(ctx: &egui::Context) -> Input {
     let mut inp = Input::default();
     if !ctx.text_edit_focused() {
         ctx.input(|i| {
-            let axis = |pos: egui::Key, neg: egui::Key| (i.key_down(pos) as i32 - i.key_down(neg) as i32) as f64;
+            let axis = |pos: egui::Key, neg: egui::Key| {
+                (i.key_down(pos) as i32 - i.key_down(neg) as i32) as f64
+            };
             inp.sticks.pitch = axis(egui::Key::W, egui::Key::S);
             inp.sticks.roll = axis(egui::Key::D, egui::Key::A);
             inp.sticks.yaw = axis(egui::Key::Q, egui::Key::E);
@@ -63,7 +65,9 @@ fn gamepad(inp: &mut Input) {
     thread_local! {
         static PREV: Cell<[bool; 4]> = const { Cell::new([false; 4]) };
     }
-    let Some(nav) = web_sys::window().map(|w| w.navigator()) else { return };
+    let Some(nav) = web_sys::window().map(|w| w.navigator()) else {
+        return;
+    };
     let Ok(pads) = nav.get_gamepads() else { return };
     for p in pads.iter() {
         if p.is_null() || p.is_undefined() {
@@ -75,7 +79,11 @@ fn gamepad(inp: &mut Input) {
         if !pad.connected() {
             continue;
         }
-        let axes: Vec<f64> = pad.axes().iter().map(|a| a.as_f64().unwrap_or(0.0)).collect();
+        let axes: Vec<f64> = pad
+            .axes()
+            .iter()
+            .map(|a| a.as_f64().unwrap_or(0.0))
+            .collect();
         let ax = |i: usize| dead(axes.get(i).copied().unwrap_or(0.0));
         let s = &mut inp.sticks;
         if s.yaw == 0.0 {
@@ -93,7 +101,9 @@ fn gamepad(inp: &mut Input) {
         let buttons = pad.buttons();
         let pressed = |i: u32| {
             let b = buttons.get(i);
-            !b.is_null() && !b.is_undefined() && b.unchecked_into::<web_sys::GamepadButton>().pressed()
+            !b.is_null()
+                && !b.is_undefined()
+                && b.unchecked_into::<web_sys::GamepadButton>().pressed()
         };
         let now = [pressed(9), pressed(8), pressed(5), pressed(4)];
         let prev = PREV.with(|c| c.replace(now));

@@ -55,10 +55,15 @@ impl Setup {
         match o.get("v") {
             None => {}
             Some(x) if x.as_f64() == Some(1.0) => {}
-            Some(x) => return Err(format!("{source}: key 'v': version {x} is not known (expected 1)")),
+            Some(x) => {
+                return Err(format!(
+                    "{source}: key 'v': version {x} is not known (expected 1)"
+                ))
+            }
         }
         if let Some(p) = o.get("params") {
-            s.params = Params::from_value(p, &format!("{source} params")).map_err(|e| e.to_string())?;
+            s.params =
+                Params::from_value(p, &format!("{source} params")).map_err(|e| e.to_string())?;
         }
         if let Some(r) = o.get("rig") {
             let name = r
@@ -67,7 +72,8 @@ impl Setup {
             s.rig = Rig::parse(name).map_err(|e| format!("{source}: key 'rig': {e}"))?;
         }
         if let Some(c) = o.get("controller") {
-            s.controller = super::flight::validate_controller(c).map_err(|e| format!("{source}: key 'controller': {e}"))?;
+            s.controller = super::flight::validate_controller(c)
+                .map_err(|e| format!("{source}: key 'controller': {e}"))?;
         }
         if let Some(sc) = o.get("scenario") {
             let name = sc
@@ -274,7 +280,11 @@ impl Lab {
     pub fn take_over_manual(&mut self) {
         self.flight.manual = true;
         if self.flight.stopped().is_some() {
-            if self.flight.stopped().is_some_and(|s| s.contains("collision")) {
+            if self
+                .flight
+                .stopped()
+                .is_some_and(|s| s.contains("collision"))
+            {
                 self.flight.resume();
             } else {
                 self.flight.set_model(&self.setup);
@@ -289,7 +299,12 @@ impl Lab {
         if self.running {
             self.running = false;
         } else if self.flight.stopped().is_some() {
-            if self.flight.collision().is_some() && self.flight.stopped().is_some_and(|s| s.contains("collision")) {
+            if self.flight.collision().is_some()
+                && self
+                    .flight
+                    .stopped()
+                    .is_some_and(|s| s.contains("collision"))
+            {
                 self.flight.resume();
                 self.running = true;
             } else {
@@ -324,7 +339,10 @@ impl Lab {
 
     /// New controller settings (validated; kept in the setup and applied in
     /// flight).
-    pub fn set_controller(&mut self, c: &quadlab_core::control::ControllerConfig) -> Result<(), String> {
+    pub fn set_controller(
+        &mut self,
+        c: &quadlab_core::control::ControllerConfig,
+    ) -> Result<(), String> {
         self.flight.set_gains(c)?;
         if let Value::Object(m) = c.to_value() {
             self.setup.controller = m;
@@ -351,7 +369,11 @@ impl Lab {
         if dt > 0.0 {
             let a = 0.05;
             let fps = 1.0 / frame_dt.max(1e-3);
-            self.fps = if self.frames == 0 { fps } else { self.fps + a * (fps - self.fps) };
+            self.fps = if self.frames == 0 {
+                fps
+            } else {
+                self.fps + a * (fps - self.fps)
+            };
             self.frame_ms = 1000.0 / self.fps;
         }
         self.frames += 1;
@@ -406,11 +428,19 @@ mod tests {
     fn bad_params_keep_the_model_and_give_the_cli_message() {
         let mut lab = Lab::default();
         let before = lab.params_json();
-        let e = lab.set_params_json(r#"{"mass": -1, "arm": 1, "k": 1, "b": 1, "inertia": [1,1,1]}"#, "params").unwrap_err();
+        let e = lab
+            .set_params_json(
+                r#"{"mass": -1, "arm": 1, "k": 1, "b": 1, "inertia": [1,1,1]}"#,
+                "params",
+            )
+            .unwrap_err();
         assert_eq!(e, "params: key 'mass': must be finite and > 0, found -1");
         assert_eq!(lab.params_json(), before);
         let e = lab.set_params_json("{", "params").unwrap_err();
-        assert!(lab.fit_json("pwm,thrust\n1100,1\n1200,2\n1300,3.1\n", "thrust-pwm").unwrap().contains("kHa"));
+        assert!(lab
+            .fit_json("pwm,thrust\n1100,1\n1200,2\n1300,3.1\n", "thrust-pwm")
+            .unwrap()
+            .contains("kHa"));
         assert!(lab.fit_json("pwm\n1100\n", "thrust-pwm").is_err());
         assert!(e.starts_with("params:1:"), "{e}");
         assert_eq!(lab.params_json(), before);
@@ -465,8 +495,12 @@ mod tests {
 
     #[test]
     fn unknown_scenario_and_rig_are_errors() {
-        assert!(Setup::from_json_str(r#"{"scenario": "x"}"#, "s").unwrap_err().contains("unknown scenario 'x'"));
-        assert!(Setup::from_json_str(r#"{"rig": 3}"#, "s").unwrap_err().contains("key 'rig'"));
+        assert!(Setup::from_json_str(r#"{"scenario": "x"}"#, "s")
+            .unwrap_err()
+            .contains("unknown scenario 'x'"));
+        assert!(Setup::from_json_str(r#"{"rig": 3}"#, "s")
+            .unwrap_err()
+            .contains("key 'rig'"));
         let mut lab = Lab::default();
         assert!(lab.set_scenario("moon").is_err());
         assert_eq!(lab.setup.scenario, "hover");

@@ -29,6 +29,8 @@ pub mod share;
 
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod files;
+#[cfg(target_arch = "wasm32")]
+pub mod hook;
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod input;
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
@@ -39,8 +41,6 @@ pub mod plots;
 mod ui;
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub mod view3d;
-#[cfg(target_arch = "wasm32")]
-pub mod hook;
 
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub use ui::App;

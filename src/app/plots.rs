@@ -18,7 +18,13 @@ pub enum Group {
 }
 
 impl Group {
-    pub const ALL: [Group; 5] = [Group::Position, Group::Velocity, Group::Attitude, Group::Rates, Group::Rotors];
+    pub const ALL: [Group; 5] = [
+        Group::Position,
+        Group::Velocity,
+        Group::Attitude,
+        Group::Rates,
+        Group::Rotors,
+    ];
     pub fn label(self) -> &'static str {
         match self {
             Group::Position => "position [m]",
@@ -77,13 +83,21 @@ fn signals(g: Group) -> Vec<Signal> {
             ("y", |s| s.x[1], Some(|s| s.sp[1])),
             ("z", |s| s.x[2], Some(|s| s.sp[2])),
         ],
-        Group::Velocity => vec![("vx", |s| s.x[3], None), ("vy", |s| s.x[4], None), ("vz", |s| s.x[5], None)],
+        Group::Velocity => vec![
+            ("vx", |s| s.x[3], None),
+            ("vy", |s| s.x[4], None),
+            ("vz", |s| s.x[5], None),
+        ],
         Group::Attitude => vec![
             ("roll", |s| s.x[6], Some(|s| s.att_sp[0])),
             ("pitch", |s| s.x[7], Some(|s| s.att_sp[1])),
             ("yaw", |s| s.x[8], Some(|s| s.att_sp[2])),
         ],
-        Group::Rates => vec![("p", |s| s.x[9], None), ("q", |s| s.x[10], None), ("r", |s| s.x[11], None)],
+        Group::Rates => vec![
+            ("p", |s| s.x[9], None),
+            ("q", |s| s.x[10], None),
+            ("r", |s| s.x[11], None),
+        ],
         Group::Rotors => vec![
             ("ω1", |s| s.w[0], Some(|s| s.wc[0])),
             ("ω2", |s| s.w[1], Some(|s| s.wc[1])),
@@ -96,7 +110,10 @@ fn signals(g: Group) -> Vec<Signal> {
 /// Points drawn per line at most (min/max decimated beyond).
 const MAX_POINTS: usize = 700;
 
-fn series<'a>(samples: impl Iterator<Item = &'a Sample>, f: fn(&Sample) -> f32) -> PlotPoints<'static> {
+fn series<'a>(
+    samples: impl Iterator<Item = &'a Sample>,
+    f: fn(&Sample) -> f32,
+) -> PlotPoints<'static> {
     let pts: Vec<[f64; 2]> = samples
         .filter_map(|s| {
             let y = f(s);
@@ -112,15 +129,24 @@ fn plot(ui: &mut egui::Ui, id: &str, g: Group, flight: &Flight, prefs: &PlotPref
     let link = egui::Id::unique("quadlab-plots");
     Plot::new(id)
         .height(height)
-        .legend(Legend::default().position(egui_plot::Corner::LeftTop).background_alpha(0.6))
+        .legend(
+            Legend::default()
+                .position(egui_plot::Corner::LeftTop)
+                .background_alpha(0.6),
+        )
         .link_cursor(link, [true, false])
         .x_axis_label("t [s]")
         .y_axis_label(g.label())
         .allow_scroll(false)
         .label_formatter(move |hover| match hover {
-            egui_plot::HoverPosition::NearDataPoint { plot_name, position, .. } => {
-                Some(format!("{plot_name}\nt = {:.3} s\n{:.4} {unit}", position.x, position.y))
-            }
+            egui_plot::HoverPosition::NearDataPoint {
+                plot_name,
+                position,
+                ..
+            } => Some(format!(
+                "{plot_name}\nt = {:.3} s\n{:.4} {unit}",
+                position.x, position.y
+            )),
             egui_plot::HoverPosition::Elsewhere { position } => {
                 Some(format!("t = {:.3} s\n{:.4} {unit}", position.x, position.y))
             }

@@ -172,7 +172,18 @@ mod tests {
     #[test]
     fn min_max_decimation_keeps_peaks_and_order() {
         let pts: Vec<[f64; 2]> = (0..10_000)
-            .map(|i| [i as f64, if i == 4321 { 100.0 } else if i == 777 { -50.0 } else { (i as f64 * 0.01).sin() }])
+            .map(|i| {
+                [
+                    i as f64,
+                    if i == 4321 {
+                        100.0
+                    } else if i == 777 {
+                        -50.0
+                    } else {
+                        (i as f64 * 0.01).sin()
+                    },
+                ]
+            })
             .collect();
         let d = min_max_decimate(&pts, 800);
         assert!(d.len() <= 802, "{}", d.len());
@@ -205,7 +216,11 @@ mod tests {
         let s = d.as_slice();
         assert_eq!(s[0], 0, "the start is kept");
         let last = *s.last().unwrap();
-        assert!(last >= 3_600_000 - 2 * d.stride() as u64, "{last}, stride {}", d.stride());
+        assert!(
+            last >= 3_600_000 - 2 * d.stride() as u64,
+            "{last}, stride {}",
+            d.stride()
+        );
         // Evenly spaced by the stride.
         for w in s.windows(2) {
             assert_eq!(w[1] - w[0], d.stride() as u64);

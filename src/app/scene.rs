@@ -57,7 +57,14 @@ impl Room {
             Some(r) => Room {
                 min: f(r.bounds.min),
                 max: f(r.bounds.max),
-                obstacles: r.obstacles.iter().map(|o| Aabb { min: f(o.bounds.min), max: f(o.bounds.max) }).collect(),
+                obstacles: r
+                    .obstacles
+                    .iter()
+                    .map(|o| Aabb {
+                        min: f(o.bounds.min),
+                        max: f(o.bounds.max),
+                    })
+                    .collect(),
                 walls: true,
             },
             None => Room {
@@ -163,7 +170,8 @@ impl Pose {
     /// From a trajectory row (x, y, z, .., roll, pitch, yaw, ..).
     pub fn from_row(row: &[f64; 12]) -> Pose {
         let (roll, pitch, yaw) = (row[6] as f32, row[7] as f32, row[8] as f32);
-        let rot = Mat3::from_rotation_z(yaw) * Mat3::from_rotation_y(pitch) * Mat3::from_rotation_x(roll);
+        let rot =
+            Mat3::from_rotation_z(yaw) * Mat3::from_rotation_y(pitch) * Mat3::from_rotation_x(roll);
         Pose {
             pos: Vec3::new(row[0] as f32, row[1] as f32, row[2] as f32),
             rot,
@@ -268,21 +276,34 @@ impl Mesh {
         let n = (b - a).cross(c - a);
         let col = shade(color, n);
         for p in [a, b, c] {
-            out.push(Vertex { pos: p.to_array(), color: col });
+            out.push(Vertex {
+                pos: p.to_array(),
+                color: col,
+            });
         }
     }
 
     /// A quad (a, b, c, d in order).
     pub fn quad(&mut self, q: [Vec3; 4], color: [f32; 4], glass: bool) {
-        let out = if glass { &mut self.glass } else { &mut self.tris };
+        let out = if glass {
+            &mut self.glass
+        } else {
+            &mut self.tris
+        };
         Mesh::tri_into(out, q[0], q[1], q[2], color);
         Mesh::tri_into(out, q[0], q[2], q[3], color);
     }
 
     /// A line.
     pub fn line(&mut self, a: Vec3, b: Vec3, color: [f32; 4]) {
-        self.lines.push(Vertex { pos: a.to_array(), color });
-        self.lines.push(Vertex { pos: b.to_array(), color });
+        self.lines.push(Vertex {
+            pos: a.to_array(),
+            color,
+        });
+        self.lines.push(Vertex {
+            pos: b.to_array(),
+            color,
+        });
     }
 
     /// A box given by a centre, three half-axes (world) and a colour.
@@ -290,12 +311,42 @@ impl Mesh {
         let [u, v, w] = ax;
         let corner = |i: i32, j: i32, k: i32| c + u * i as f32 + v * j as f32 + w * k as f32;
         let faces = [
-            [corner(1, -1, -1), corner(1, 1, -1), corner(1, 1, 1), corner(1, -1, 1)],
-            [corner(-1, 1, -1), corner(-1, -1, -1), corner(-1, -1, 1), corner(-1, 1, 1)],
-            [corner(1, 1, -1), corner(-1, 1, -1), corner(-1, 1, 1), corner(1, 1, 1)],
-            [corner(-1, -1, -1), corner(1, -1, -1), corner(1, -1, 1), corner(-1, -1, 1)],
-            [corner(-1, -1, 1), corner(1, -1, 1), corner(1, 1, 1), corner(-1, 1, 1)],
-            [corner(-1, 1, -1), corner(1, 1, -1), corner(1, -1, -1), corner(-1, -1, -1)],
+            [
+                corner(1, -1, -1),
+                corner(1, 1, -1),
+                corner(1, 1, 1),
+                corner(1, -1, 1),
+            ],
+            [
+                corner(-1, 1, -1),
+                corner(-1, -1, -1),
+                corner(-1, -1, 1),
+                corner(-1, 1, 1),
+            ],
+            [
+                corner(1, 1, -1),
+                corner(-1, 1, -1),
+                corner(-1, 1, 1),
+                corner(1, 1, 1),
+            ],
+            [
+                corner(-1, -1, -1),
+                corner(1, -1, -1),
+                corner(1, -1, 1),
+                corner(-1, -1, 1),
+            ],
+            [
+                corner(-1, -1, 1),
+                corner(1, -1, 1),
+                corner(1, 1, 1),
+                corner(-1, 1, 1),
+            ],
+            [
+                corner(-1, 1, -1),
+                corner(1, 1, -1),
+                corner(1, -1, -1),
+                corner(-1, -1, -1),
+            ],
         ];
         for f in faces {
             self.quad(f, color, false);
@@ -305,7 +356,11 @@ impl Mesh {
     /// A disk of radius `r` about `c`, normal `n`, `seg` segments.
     pub fn disk(&mut self, c: Vec3, n: Vec3, r: f32, seg: usize, color: [f32; 4], glass: bool) {
         let (u, v) = n.normalize().any_orthonormal_pair();
-        let out = if glass { &mut self.glass } else { &mut self.tris };
+        let out = if glass {
+            &mut self.glass
+        } else {
+            &mut self.tris
+        };
         for i in 0..seg {
             let a0 = i as f32 / seg as f32 * std::f32::consts::TAU;
             let a1 = (i + 1) as f32 / seg as f32 * std::f32::consts::TAU;
@@ -313,7 +368,10 @@ impl Mesh {
             let p1 = c + (u * a1.cos() + v * a1.sin()) * r;
             let col = shade(color, n);
             for p in [c, p0, p1] {
-                out.push(Vertex { pos: p.to_array(), color: col });
+                out.push(Vertex {
+                    pos: p.to_array(),
+                    color: col,
+                });
             }
         }
     }
@@ -328,7 +386,11 @@ impl Mesh {
         let (u, v) = z.any_orthonormal_pair();
         let head = (len * 0.3).min(width * 4.0);
         let shaft = len - head;
-        self.cuboid(a + z * shaft / 2.0, [u * width / 2.0, v * width / 2.0, z * shaft / 2.0], color);
+        self.cuboid(
+            a + z * shaft / 2.0,
+            [u * width / 2.0, v * width / 2.0, z * shaft / 2.0],
+            color,
+        );
         let base = a + z * shaft;
         let tip = a + d;
         let hw = width * 1.6;
@@ -356,7 +418,16 @@ pub fn room(mesh: &mut Mesh, room: &Room) {
     let [x0, y0, z0] = room.min;
     let [x1, y1, z1] = room.max;
     let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
-    mesh.quad([v(x0, y0, z0 - 0.001), v(x1, y0, z0 - 0.001), v(x1, y1, z0 - 0.001), v(x0, y1, z0 - 0.001)], [0.55, 0.57, 0.6, 1.0], false);
+    mesh.quad(
+        [
+            v(x0, y0, z0 - 0.001),
+            v(x1, y0, z0 - 0.001),
+            v(x1, y1, z0 - 0.001),
+            v(x0, y1, z0 - 0.001),
+        ],
+        [0.55, 0.57, 0.6, 1.0],
+        false,
+    );
     let grid = [0.42, 0.44, 0.48, 1.0];
     let mut x = x0;
     while x <= x1 + 1e-4 {
@@ -372,11 +443,31 @@ pub fn room(mesh: &mut Mesh, room: &Room) {
         return;
     }
     let wall = [0.7, 0.8, 0.95, 0.18];
-    mesh.quad([v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)], wall, true);
-    mesh.quad([v(x1, y1, z0), v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1)], wall, true);
-    mesh.quad([v(x0, y1, z0), v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1)], wall, true);
-    mesh.quad([v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), v(x1, y0, z1)], wall, true);
-    mesh.quad([v(x0, y0, z1), v(x1, y0, z1), v(x1, y1, z1), v(x0, y1, z1)], [0.8, 0.85, 0.95, 0.10], true);
+    mesh.quad(
+        [v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)],
+        wall,
+        true,
+    );
+    mesh.quad(
+        [v(x1, y1, z0), v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1)],
+        wall,
+        true,
+    );
+    mesh.quad(
+        [v(x0, y1, z0), v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1)],
+        wall,
+        true,
+    );
+    mesh.quad(
+        [v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), v(x1, y0, z1)],
+        wall,
+        true,
+    );
+    mesh.quad(
+        [v(x0, y0, z1), v(x1, y0, z1), v(x1, y1, z1), v(x0, y1, z1)],
+        [0.8, 0.85, 0.95, 0.10],
+        true,
+    );
     let edge = [0.75, 0.8, 0.9, 1.0];
     for (a, b) in [
         (v(x0, y0, z1), v(x1, y0, z1)),
@@ -390,13 +481,21 @@ pub fn room(mesh: &mut Mesh, room: &Room) {
     ] {
         mesh.line(a, b, edge);
     }
-    let colors = [[0.80, 0.45, 0.25, 1.0], [0.35, 0.65, 0.40, 1.0], [0.55, 0.45, 0.75, 1.0]];
+    let colors = [
+        [0.80, 0.45, 0.25, 1.0],
+        [0.35, 0.65, 0.40, 1.0],
+        [0.55, 0.45, 0.75, 1.0],
+    ];
     for (i, o) in room.obstacles.iter().enumerate() {
         let mn = Vec3::from(o.min);
         let mx = Vec3::from(o.max);
         let c = (mn + mx) / 2.0;
         let h = (mx - mn) / 2.0;
-        mesh.cuboid(c, [Vec3::X * h.x, Vec3::Y * h.y, Vec3::Z * h.z], colors[i % 3]);
+        mesh.cuboid(
+            c,
+            [Vec3::X * h.x, Vec3::Y * h.y, Vec3::Z * h.z],
+            colors[i % 3],
+        );
     }
 }
 
@@ -420,31 +519,61 @@ pub fn vehicle(mesh: &mut Mesh, pose: &Pose, look: &VehicleLook) {
     let w = arm * 0.06;
     let r = pose.rot;
     let (bx, by, bz) = (r * Vec3::X, r * Vec3::Y, r * Vec3::Z);
-    let arm_colors = [[0.85, 0.2, 0.2, 1.0], [0.25, 0.25, 0.28, 1.0], [0.25, 0.25, 0.28, 1.0], [0.25, 0.25, 0.28, 1.0]];
+    let arm_colors = [
+        [0.85, 0.2, 0.2, 1.0],
+        [0.25, 0.25, 0.28, 1.0],
+        [0.25, 0.25, 0.28, 1.0],
+        [0.25, 0.25, 0.28, 1.0],
+    ];
     for (i, rp) in look.rotors.iter().enumerate() {
         let tip = Vec3::new(rp[0], rp[1], 0.0);
         let len = tip.length().max(1e-4);
         let dir = r * (tip / len);
         let side = bz.cross(dir);
-        mesh.cuboid(pose.world_point(tip / 2.0), [dir * len / 2.0, side * w, bz * w], arm_colors[i]);
+        mesh.cuboid(
+            pose.world_point(tip / 2.0),
+            [dir * len / 2.0, side * w, bz * w],
+            arm_colors[i],
+        );
         // Motor, blades and the disk.
         let hub = pose.world_point(tip + Vec3::Z * w * 1.5);
-        mesh.cuboid(hub, [bx * w * 1.2, by * w * 1.2, bz * w * 1.5], [0.15, 0.15, 0.15, 1.0]);
+        mesh.cuboid(
+            hub,
+            [bx * w * 1.2, by * w * 1.2, bz * w * 1.5],
+            [0.15, 0.15, 0.15, 1.0],
+        );
         let rr = arm * 0.45;
         let a = look.blade[i];
         let bd = r * Vec3::new(a.cos(), a.sin(), 0.0);
         let top = hub + bz * w * 1.6;
-        mesh.cuboid(top, [bd * rr, bz.cross(bd) * w * 0.7, bz * w * 0.15], [0.9, 0.9, 0.92, 1.0]);
-        let spin_col = if i % 2 == 0 { [0.3, 0.6, 1.0, 0.22] } else { [1.0, 0.6, 0.3, 0.22] };
+        mesh.cuboid(
+            top,
+            [bd * rr, bz.cross(bd) * w * 0.7, bz * w * 0.15],
+            [0.9, 0.9, 0.92, 1.0],
+        );
+        let spin_col = if i % 2 == 0 {
+            [0.3, 0.6, 1.0, 0.22]
+        } else {
+            [1.0, 0.6, 0.3, 0.22]
+        };
         mesh.disk(top, bz, rr, 20, spin_col, true);
         if look.show_thrust {
             let k = look.thrust_ratio[i];
             if k.is_finite() && k > 0.0 {
-                mesh.arrow(top + bz * w, bz * (k * arm * 0.8).min(arm * 4.0), w * 0.8, [1.0, 0.85, 0.1, 1.0]);
+                mesh.arrow(
+                    top + bz * w,
+                    bz * (k * arm * 0.8).min(arm * 4.0),
+                    w * 0.8,
+                    [1.0, 0.85, 0.1, 1.0],
+                );
             }
         }
     }
-    mesh.cuboid(pose.pos, [bx * arm * 0.22, by * arm * 0.22, bz * arm * 0.09], [0.3, 0.3, 0.35, 1.0]);
+    mesh.cuboid(
+        pose.pos,
+        [bx * arm * 0.22, by * arm * 0.22, bz * arm * 0.09],
+        [0.3, 0.3, 0.35, 1.0],
+    );
     if look.show_axes {
         let l = arm * 1.8;
         mesh.arrow(pose.pos, bx * l, w * 0.6, [0.95, 0.25, 0.25, 1.0]);
@@ -477,11 +606,27 @@ pub fn stand(mesh: &mut Mesh, pivot: Vec3, axis: Option<Vec3>, arm: f32) {
     let w = (arm * 0.05).max(0.005);
     let base = Vec3::new(pivot.x, pivot.y, 0.0);
     let h = (pivot.z - arm * 0.15).max(0.0);
-    mesh.cuboid(base + Vec3::Z * h / 2.0, [Vec3::X * w, Vec3::Y * w, Vec3::Z * h / 2.0], [0.6, 0.6, 0.62, 1.0]);
-    mesh.cuboid(base + Vec3::Z * 0.01, [Vec3::X * arm * 0.6, Vec3::Y * arm * 0.6, Vec3::Z * 0.01], [0.45, 0.45, 0.5, 1.0]);
+    mesh.cuboid(
+        base + Vec3::Z * h / 2.0,
+        [Vec3::X * w, Vec3::Y * w, Vec3::Z * h / 2.0],
+        [0.6, 0.6, 0.62, 1.0],
+    );
+    mesh.cuboid(
+        base + Vec3::Z * 0.01,
+        [Vec3::X * arm * 0.6, Vec3::Y * arm * 0.6, Vec3::Z * 0.01],
+        [0.45, 0.45, 0.5, 1.0],
+    );
     if let Some(a) = axis {
         let a = a.normalize_or_zero();
-        mesh.cuboid(pivot, [a * arm * 1.4, a.any_orthonormal_vector() * w * 0.6, a.cross(a.any_orthonormal_vector()) * w * 0.6], [0.75, 0.75, 0.3, 1.0]);
+        mesh.cuboid(
+            pivot,
+            [
+                a * arm * 1.4,
+                a.any_orthonormal_vector() * w * 0.6,
+                a.cross(a.any_orthonormal_vector()) * w * 0.6,
+            ],
+            [0.75, 0.75, 0.3, 1.0],
+        );
     } else {
         mesh.marker(pivot, w * 2.0, [0.75, 0.75, 0.3, 1.0]);
     }
@@ -514,7 +659,10 @@ mod tests {
     use super::*;
 
     fn level(z: f32) -> Pose {
-        Pose { pos: Vec3::new(0.0, 0.0, z), rot: Mat3::IDENTITY }
+        Pose {
+            pos: Vec3::new(0.0, 0.0, z),
+            rot: Mat3::IDENTITY,
+        }
     }
 
     fn in_view(vp: Mat4, p: Vec3) -> bool {
@@ -564,7 +712,13 @@ mod tests {
         let room = Room::default();
         let mut eyes = Vec::new();
         for i in 1..=4 {
-            let e = camera(CameraMode::Corner(i), &Orbit::default(), &level(1.0), 0.2, &room);
+            let e = camera(
+                CameraMode::Corner(i),
+                &Orbit::default(),
+                &level(1.0),
+                0.2,
+                &room,
+            );
             assert!(e.eye.x.abs() < 2.5 && e.eye.y.abs() < 2.5 && e.eye.z < 2.0 && e.eye.z > 0.0);
             eyes.push(e.eye);
         }
@@ -588,14 +742,22 @@ mod tests {
             show_thrust: true,
         };
         vehicle(&mut m, &level(1.0), &look);
-        let pts = [[0.0, 0.0, 1.0], [f32::NAN, 0.0, 0.0], [0.1, 0.0, 1.0], [0.2, 0.0, 1.0]];
+        let pts = [
+            [0.0, 0.0, 1.0],
+            [f32::NAN, 0.0, 0.0],
+            [0.1, 0.0, 1.0],
+            [0.2, 0.0, 1.0],
+        ];
         trail(&mut m, pts.iter());
         collision(&mut m, Vec3::new(2.5, 0.0, 1.0));
         assert_eq!(m.tris.len() % 3, 0);
         assert_eq!(m.glass.len() % 3, 0);
         assert_eq!(m.lines.len() % 2, 0);
         for v in m.tris.iter().chain(&m.lines).chain(&m.glass) {
-            assert!(v.pos.iter().all(|x| x.is_finite() && x.abs() < 10.0), "{v:?}");
+            assert!(
+                v.pos.iter().all(|x| x.is_finite() && x.abs() < 10.0),
+                "{v:?}"
+            );
         }
         assert!(m.tris.len() > 300 && !m.glass.is_empty());
     }

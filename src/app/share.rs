@@ -51,13 +51,15 @@ pub fn decode(fragment: &str) -> Result<Restore, String> {
     }
     if let Some(data) = f.strip_prefix("s=") {
         let bytes = b64_decode(data).map_err(|e| format!("shared link: {e}"))?;
-        let text = String::from_utf8(bytes).map_err(|_| "shared link: not UTF-8 text".to_string())?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| "shared link: not UTF-8 text".to_string())?;
         let setup = Setup::from_json_str(&text, "shared link")?;
         return Ok(Restore::Setup(Box::new(setup)));
     }
     if let Some(name) = f.strip_prefix("preset=") {
         let name = percent_decode(name);
-        let params = quadlab_core::Params::preset(&name).map_err(|e| format!("shared link: {e}"))?;
+        let params =
+            quadlab_core::Params::preset(&name).map_err(|e| format!("shared link: {e}"))?;
         return Ok(Restore::Setup(Box::new(Setup {
             params,
             ..Setup::default()
@@ -124,7 +126,11 @@ pub fn b64_decode(s: &str) -> Result<Vec<u8>, String> {
             _ => {
                 return Err(format!(
                     "not base64: character {} at position {}",
-                    if c.is_ascii_graphic() { format!("'{}'", c as char) } else { format!("0x{c:02x}") },
+                    if c.is_ascii_graphic() {
+                        format!("'{}'", c as char)
+                    } else {
+                        format!("0x{c:02x}")
+                    },
                     i + 1
                 ))
             }
@@ -187,7 +193,9 @@ mod tests {
             Restore::Setup(s) => assert_eq!(s.params, Params::preset("testbench-1200").unwrap()),
             other => panic!("{other:?}"),
         }
-        assert!(decode("preset=nope").unwrap_err().contains("no preset named 'nope'"));
+        assert!(decode("preset=nope")
+            .unwrap_err()
+            .contains("no preset named 'nope'"));
         assert_eq!(decode("").unwrap(), Restore::Nothing);
         assert_eq!(decode("#").unwrap(), Restore::Nothing);
     }

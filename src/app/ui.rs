@@ -2,9 +2,11 @@
 //! that eframe storage keeps across a reload; the panels are drawn in
 //! [`eframe::App::ui`].
 
-use super::lab::{Lab, Setup};
 use super::files::{self, Inbox, Purpose};
-use super::panels::{bench::BenchPanel, diagnosis::DiagPanel, flight::FlightPanel, model::ModelPanel};
+use super::lab::{Lab, Setup};
+use super::panels::{
+    bench::BenchPanel, diagnosis::DiagPanel, flight::FlightPanel, model::ModelPanel,
+};
 use super::plots::{self, PlotPrefs};
 use super::scene::{self, CameraMode, Mesh, Orbit, Pose, Room, VehicleLook};
 use super::view3d;
@@ -105,7 +107,11 @@ impl App {
             let mut l = lab.borrow_mut();
             l.apply_setup(saved.setup.clone());
             l.flight.set_fly_through(saved.fly_through);
-            l.time_scale = if saved.time_scale.is_finite() { saved.time_scale.clamp(0.05, 10.0) } else { 1.0 };
+            l.time_scale = if saved.time_scale.is_finite() {
+                saved.time_scale.clamp(0.05, 10.0)
+            } else {
+                1.0
+            };
             if let Some(f) = fragment {
                 l.restore_fragment(&f);
             }
@@ -240,7 +246,10 @@ impl App {
                 let _ = w.location().set_hash(&frag);
             }
             ui.ctx().copy_text(url.clone());
-            lab.info(format!("the link is in the address bar and on the clipboard ({} characters)", url.len()));
+            lab.info(format!(
+                "the link is in the address bar and on the clipboard ({} characters)",
+                url.len()
+            ));
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -262,13 +271,15 @@ impl App {
             }
         });
         ui.separator();
-        egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match self.tab {
-            Tab::Model => self.model_panel.ui(ui, lab),
-            Tab::Flight => self.flight_panel.ui(ui, lab),
-            Tab::Bench => self.bench_panel.ui(ui, lab, &self.inbox),
-            Tab::Diagnosis => self.diag_panel.ui(ui, lab, &self.inbox),
-            Tab::Help => super::panels::help(ui),
-        });
+        egui::ScrollArea::vertical()
+            .auto_shrink([false, false])
+            .show(ui, |ui| match self.tab {
+                Tab::Model => self.model_panel.ui(ui, lab),
+                Tab::Flight => self.flight_panel.ui(ui, lab),
+                Tab::Bench => self.bench_panel.ui(ui, lab, &self.inbox),
+                Tab::Diagnosis => self.diag_panel.ui(ui, lab, &self.inbox),
+                Tab::Help => super::panels::help(ui),
+            });
     }
 
     fn view_options(&mut self, ui: &mut egui::Ui) {
@@ -279,15 +290,20 @@ impl App {
                     ui.selectable_value(&mut self.camera, m, m.label());
                 }
             });
-        ui.checkbox(&mut self.show_axes, "axes").on_hover_text("Body axes x_b (red), y_b (green), z_b (blue)");
-        ui.checkbox(&mut self.show_thrust, "thrust").on_hover_text("Thrust arrows, length ∝ f_i = k·ω_i²");
+        ui.checkbox(&mut self.show_axes, "axes")
+            .on_hover_text("Body axes x_b (red), y_b (green), z_b (blue)");
+        ui.checkbox(&mut self.show_thrust, "thrust")
+            .on_hover_text("Thrust arrows, length ∝ f_i = k·ω_i²");
         ui.checkbox(&mut self.show_trail, "trail");
         ui.checkbox(&mut self.show_points, "collision points")
-            .on_hover_text("The 26 points around the body checked against the room (the VRML paper's)");
+            .on_hover_text(
+                "The 26 points around the body checked against the room (the VRML paper's)",
+            );
     }
 
     fn view_3d(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
-        let (rect, resp) = ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        let (rect, resp) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         lab.view3d = Some([rect.min.x, rect.min.y, rect.width(), rect.height()]);
         if self.camera == CameraMode::Orbit {
             if resp.dragged() {
@@ -309,12 +325,14 @@ impl App {
                 }
             });
         }
-        ui.painter().rect_filled(rect, 0.0, egui::Color32::from_rgb(28, 32, 40));
+        ui.painter()
+            .rect_filled(rect, 0.0, egui::Color32::from_rgb(28, 32, 40));
         let row = lab.flight.row();
         let pose = Pose::from_row(&row);
         let p = &lab.setup.params;
         let arm = p.arm as f32;
-        let rotors = quadlab_core::model::rotor::positions(p.layout, p.arm).map(|r| [r[0] as f32, r[1] as f32]);
+        let rotors = quadlab_core::model::rotor::positions(p.layout, p.arm)
+            .map(|r| [r[0] as f32, r[1] as f32]);
         let w = lab.flight.rotor();
         let t = lab.flight.t();
         let dt = (t - self.last_t).clamp(0.0, 0.2) as f32;
@@ -324,7 +342,8 @@ impl App {
         let mut thrust_ratio = [0f32; 4];
         for i in 0..4 {
             // Drawn at 1/50 of the true speed so the blades are seen to turn.
-            self.blade[i] = (self.blade[i] + spin[i] * w[i] as f32 * dt * 0.02) % std::f32::consts::TAU;
+            self.blade[i] =
+                (self.blade[i] + spin[i] * w[i] as f32 * dt * 0.02) % std::f32::consts::TAU;
             thrust_ratio[i] = ((w[i] / hover_w).powi(2)) as f32;
         }
         let room = Room::from_core(lab.flight.room());
@@ -357,7 +376,10 @@ impl App {
             }
         }
         if let Some(c) = lab.flight.collision() {
-            scene::collision(&mut self.mesh, glam::Vec3::new(c.at[0] as f32, c.at[1] as f32, c.at[2] as f32));
+            scene::collision(
+                &mut self.mesh,
+                glam::Vec3::new(c.at[0] as f32, c.at[1] as f32, c.at[2] as f32),
+            );
         }
         let eye = scene::camera(self.camera, &self.orbit, &pose, arm, &room);
         let vp = eye.view_proj(rect.width() / rect.height().max(1.0));
@@ -375,7 +397,10 @@ impl App {
         let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect.shrink(6.0)));
         child.horizontal(|ui| self.view_options(ui));
         if let Some(c) = lab.flight.collision() {
-            child.colored_label(egui::Color32::from_rgb(255, 120, 110), format!("collision: {}", c.what));
+            child.colored_label(
+                egui::Color32::from_rgb(255, 120, 110),
+                format!("collision: {}", c.what),
+            );
         }
     }
 }
@@ -400,7 +425,11 @@ impl eframe::App for App {
             // drop it (no reload, no hashchange) so a reload keeps the work.
             #[cfg(target_arch = "wasm32")]
             if let Some(h) = web_sys::window().and_then(|w| w.history().ok()) {
-                let _ = h.replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(&super::hook::page_base()));
+                let _ = h.replace_state_with_url(
+                    &wasm_bindgen::JsValue::NULL,
+                    "",
+                    Some(&super::hook::page_base()),
+                );
             }
         }
         if let Some(t) = lab.show_request.take() {
@@ -412,7 +441,11 @@ impl eframe::App for App {
                 _ => Tab::Model,
             };
         }
-        let purpose = if self.tab == Tab::Diagnosis { Purpose::Log } else { Purpose::Bench };
+        let purpose = if self.tab == Tab::Diagnosis {
+            Purpose::Log
+        } else {
+            Purpose::Bench
+        };
         files::take_dropped(ui.ctx(), purpose, &self.inbox);
         self.take_files(&mut lab);
         let inp = super::input::read(ui.ctx());
@@ -471,7 +504,10 @@ impl eframe::App for App {
         });
         if files::hovering(ui.ctx()) {
             let rect = ui.ctx().content_rect();
-            let painter = ui.ctx().layer_painter(egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("drop")));
+            let painter = ui.ctx().layer_painter(egui::LayerId::new(
+                egui::Order::Foreground,
+                egui::Id::unique("drop"),
+            ));
             painter.rect_filled(rect, 0.0, egui::Color32::from_black_alpha(160));
             painter.text(
                 rect.center(),
@@ -485,7 +521,8 @@ impl eframe::App for App {
             ui.ctx().request_repaint();
         } else {
             // Keep polling the gamepad and keep the status fresh.
-            ui.ctx().request_repaint_after(std::time::Duration::from_millis(150));
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(150));
         }
     }
 

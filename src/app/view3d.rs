@@ -188,7 +188,13 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
             return Vec::new();
         };
         let m = &self.mesh;
-        let data: Vec<GpuVertex> = m.tris.iter().chain(&m.lines).chain(&m.glass).map(to_gpu).collect();
+        let data: Vec<GpuVertex> = m
+            .tris
+            .iter()
+            .chain(&m.lines)
+            .chain(&m.glass)
+            .map(to_gpu)
+            .collect();
         let bytes: &[u8] = bytemuck::cast_slice(&data);
         let need = (bytes.len() as u64).max(16);
         if need > r.vcap {
@@ -199,8 +205,16 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         if !bytes.is_empty() {
             queue.write_buffer(&r.vbuf, 0, bytes);
         }
-        queue.write_buffer(&r.uniform, 0, bytemuck::cast_slice(&self.view_proj.to_cols_array()));
-        r.counts = [m.tris.len() as u32, m.lines.len() as u32, m.glass.len() as u32];
+        queue.write_buffer(
+            &r.uniform,
+            0,
+            bytemuck::cast_slice(&self.view_proj.to_cols_array()),
+        );
+        r.counts = [
+            m.tris.len() as u32,
+            m.lines.len() as u32,
+            m.glass.len() as u32,
+        ];
         Vec::new()
     }
 

@@ -304,7 +304,11 @@ fn hidden_effects_are_found_and_none_is_none() {
             c.truth,
             c.rig.name(),
             c.vehicle,
-            if c.baseline.layout == quadlab_core::model::Layout::X { " x layout" } else { "" },
+            if c.baseline.layout == quadlab_core::model::Layout::X {
+                " x layout"
+            } else {
+                ""
+            },
             c.opts.rate_hz,
             if c.opts.uneven { ", uneven" } else { "" },
             if c.opts.channels.len() < 12 && c.rig == Rig::Free {

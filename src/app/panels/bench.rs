@@ -80,16 +80,25 @@ fn applicable(r: &FitReport) -> Option<(String, Box<dyn Fn(&mut quadlab_core::Pa
         }
         Kind::InertiaStep => {
             let i = v("I");
-            let axis = r.extra.get("axis").and_then(|a| a.as_str()).and_then(|a| ["x", "y", "z"].iter().position(|x| *x == a))?;
+            let axis = r
+                .extra
+                .get("axis")
+                .and_then(|a| a.as_str())
+                .and_then(|a| ["x", "y", "z"].iter().position(|x| *x == a))?;
             let name = ["Ixx", "Iyy", "Izz"][axis];
-            Some((format!("{name} = {i:.4e} kg·m²"), Box::new(move |p| p.inertia[axis] = i)))
+            Some((
+                format!("{name} = {i:.4e} kg·m²"),
+                Box::new(move |p| p.inertia[axis] = i),
+            ))
         }
         Kind::MotorStep => {
             let t = v("T");
             Some((
                 format!("motor_lag with tau_m = T = {t:.4} s"),
                 Box::new(move |p| {
-                    let _ = p.effects.set_json("motor_lag", &serde_json::json!({ "tau_m": t }));
+                    let _ = p
+                        .effects
+                        .set_json("motor_lag", &serde_json::json!({ "tau_m": t }));
                 }),
             ))
         }
@@ -132,7 +141,11 @@ impl BenchPanel {
                 files::pick(Purpose::Bench, ".csv,.txt,text/csv", inbox, ui.ctx());
             }
             for (label, name, text) in EXAMPLES {
-                if ui.button(format!("Example: {name}")).on_hover_text(label).clicked() {
+                if ui
+                    .button(format!("Example: {name}"))
+                    .on_hover_text(label)
+                    .clicked()
+                {
                     self.load(name, text);
                 }
             }
@@ -148,8 +161,15 @@ impl BenchPanel {
             self.name.as_deref().unwrap_or(""),
             d.format.name(),
             d.rows(),
-            if d.rotors > 1 { format!(", {} rotors per load cell", d.rotors) } else { String::new() },
-            d.speed_source.as_ref().map(|s| format!(", speed from {s}")).unwrap_or_default()
+            if d.rotors > 1 {
+                format!(", {} rotors per load cell", d.rotors)
+            } else {
+                String::new()
+            },
+            d.speed_source
+                .as_ref()
+                .map(|s| format!(", speed from {s}"))
+                .unwrap_or_default()
         ));
         let mut kind = self.kind;
         egui::ComboBox::from_id_salt("fit-kind")
@@ -157,7 +177,8 @@ impl BenchPanel {
             .width(200.0)
             .show_ui(ui, |ui| {
                 for k in Kind::ALL {
-                    ui.selectable_value(&mut kind, k, k.name()).on_hover_text(k.model());
+                    ui.selectable_value(&mut kind, k, k.name())
+                        .on_hover_text(k.model());
                 }
             });
         if kind != self.kind {
@@ -173,8 +194,17 @@ impl BenchPanel {
             ui.end_row();
             for e in &r.params {
                 ui.monospace(&e.name);
-                ui.monospace(format!("{} ± {} {}", identification::sig(e.value), identification::sig(e.stderr), e.unit));
-                ui.monospace(format!("[{}, {}]", identification::sig(e.ci95.0), identification::sig(e.ci95.1)));
+                ui.monospace(format!(
+                    "{} ± {} {}",
+                    identification::sig(e.value),
+                    identification::sig(e.stderr),
+                    e.unit
+                ));
+                ui.monospace(format!(
+                    "[{}, {}]",
+                    identification::sig(e.ci95.0),
+                    identification::sig(e.ci95.1)
+                ));
                 ui.end_row();
             }
         });
@@ -182,7 +212,11 @@ impl BenchPanel {
             "RMSE {} {}   R² {}   n {}",
             identification::sig(r.rmse),
             r.y_unit,
-            if r.r2.is_finite() { format!("{:.5}", r.r2) } else { "-".into() },
+            if r.r2.is_finite() {
+                format!("{:.5}", r.r2)
+            } else {
+                "-".into()
+            },
             r.n
         ));
         for n in &r.notes {
@@ -196,18 +230,32 @@ impl BenchPanel {
                     Ok(p) => {
                         lab.setup.params = p;
                         lab.model_edited();
-                        lab.info(format!("applied {what} from {}", self.name.as_deref().unwrap_or("the fit")));
+                        lab.info(format!(
+                            "applied {what} from {}",
+                            self.name.as_deref().unwrap_or("the fit")
+                        ));
                     }
-                    Err(e) => lab.error(format!("the fitted value does not make a valid model: {e}")),
+                    Err(e) => {
+                        lab.error(format!("the fitted value does not make a valid model: {e}"))
+                    }
                 }
             }
         } else {
-            ui.label(egui::RichText::new("(this fit has no parameter of the model to apply)").weak());
+            ui.label(
+                egui::RichText::new("(this fit has no parameter of the model to apply)").weak(),
+            );
         }
         plots(ui, r);
         section(ui, "What the fit misses", true, |ui| match &self.misses {
             Some(Ok(m)) => {
-                ui.label(egui::RichText::new(format!("verdict: {}   held-out gain {:.1} %", m.verdict, 100.0 * m.gain)).strong());
+                ui.label(
+                    egui::RichText::new(format!(
+                        "verdict: {}   held-out gain {:.1} %",
+                        m.verdict,
+                        100.0 * m.gain
+                    ))
+                    .strong(),
+                );
                 ui.label(&m.explanation);
                 egui::Grid::new("misses").striped(true).show(ui, |ui| {
                     ui.strong("candidate");
@@ -236,7 +284,10 @@ impl BenchPanel {
 fn plots(ui: &mut egui::Ui, r: &FitReport) {
     let (x, xname): (Vec<f64>, String) = match &r.design {
         Some(d) if d.rows.len() == r.residuals.len() => (d.input(), d.input_name.clone()),
-        _ => (r.rows.iter().map(|&i| i as f64 + 1.0).collect(), "row".into()),
+        _ => (
+            r.rows.iter().map(|&i| i as f64 + 1.0).collect(),
+            "row".into(),
+        ),
     };
     let measured: Vec<[f64; 2]> = x
         .iter()

@@ -33,13 +33,18 @@ pub struct DiagPanel {
 pub fn now_ms() -> f64 {
     #[cfg(target_arch = "wasm32")]
     {
-        web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
+        web_sys::window()
+            .and_then(|w| w.performance())
+            .map_or(0.0, |p| p.now())
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
         use std::sync::OnceLock;
         static T0: OnceLock<std::time::Instant> = OnceLock::new();
-        T0.get_or_init(std::time::Instant::now).elapsed().as_secs_f64() * 1000.0
+        T0.get_or_init(std::time::Instant::now)
+            .elapsed()
+            .as_secs_f64()
+            * 1000.0
     }
 }
 
@@ -64,7 +69,9 @@ impl DiagPanel {
 
     /// Diagnose the loaded log against the current model.
     pub fn start(&mut self, lab: &mut Lab) {
-        let (Some(name), Some(text)) = (&self.name, &self.text) else { return };
+        let (Some(name), Some(text)) = (&self.name, &self.text) else {
+            return;
+        };
         self.report = None;
         self.run = None;
         self.took_ms = None;
@@ -81,7 +88,9 @@ impl DiagPanel {
     /// Work on the diagnosis for at most `budget_ms` (called every frame).
     /// Returns whether it is still running.
     pub fn tick(&mut self, budget_ms: f64) -> bool {
-        let Some(run) = &mut self.run else { return false };
+        let Some(run) = &mut self.run else {
+            return false;
+        };
         if run.step_for(budget_ms, &now_ms) {
             self.report = run.report().cloned();
             self.took_ms = Some(now_ms() - self.started_ms);
@@ -103,7 +112,10 @@ impl DiagPanel {
                 let (effect, _) = diag_job::example_effect(rig);
                 if ui
                     .button(rig.name())
-                    .on_hover_text(format!("A synthetic {} log of the current model with {effect} hidden in it", rig.name()))
+                    .on_hover_text(format!(
+                        "A synthetic {} log of the current model with {effect} hidden in it",
+                        rig.name()
+                    ))
                     .clicked()
                 {
                     match diag_job::example_log(&lab.setup.params, rig) {
@@ -127,7 +139,10 @@ impl DiagPanel {
             if r != self.rig {
                 self.rig = r;
             }
-            if self.text.is_some() && self.run.is_none() && ui.button("Diagnose against the current model").clicked() {
+            if self.text.is_some()
+                && self.run.is_none()
+                && ui.button("Diagnose against the current model").clicked()
+            {
                 self.start(lab);
             }
         });
@@ -136,7 +151,11 @@ impl DiagPanel {
         }
         if let Some(run) = &self.run {
             let (f, what) = run.progress();
-            ui.add(egui::ProgressBar::new(f as f32).show_percentage().text(format!("{}: {what}", run.source)));
+            ui.add(
+                egui::ProgressBar::new(f as f32)
+                    .show_percentage()
+                    .text(format!("{}: {what}", run.source)),
+            );
             if ui.button("Cancel").clicked() {
                 self.run = None;
             }
@@ -161,10 +180,17 @@ impl DiagPanel {
             r.samples,
             r.windows,
             r.rig,
-            self.took_ms.map(|t| format!(", {:.1} s", t / 1000.0)).unwrap_or_default()
+            self.took_ms
+                .map(|t| format!(", {:.1} s", t / 1000.0))
+                .unwrap_or_default()
         ));
         ui.label(&r.explanation);
-        if r.verdict != "none" && ui.button("Adopt the extended model").on_hover_text(format!("effects: {}", r.extended_effects.join(", "))).clicked() {
+        if r.verdict != "none"
+            && ui
+                .button("Adopt the extended model")
+                .on_hover_text(format!("effects: {}", r.extended_effects.join(", ")))
+                .clicked()
+        {
             let p = r.extended_params.clone();
             let rig = Rig::parse(&r.rig).ok();
             lab.set_params(p);
@@ -173,7 +199,10 @@ impl DiagPanel {
                     lab.set_rig(rig);
                 }
             }
-            lab.info(format!("adopted the extended model ({})", r.extended_effects.join(" + ")));
+            lab.info(format!(
+                "adopted the extended model ({})",
+                r.extended_effects.join(" + ")
+            ));
         }
         section(ui, "Causes, best first", true, |ui| {
             egui::Grid::new("causes").striped(true).show(ui, |ui| {
@@ -184,7 +213,11 @@ impl DiagPanel {
                 ui.end_row();
                 for e in &r.effects {
                     let chosen = r.extended_effects.contains(&e.name);
-                    let label = if chosen { egui::RichText::new(&e.label).strong() } else { egui::RichText::new(&e.label) };
+                    let label = if chosen {
+                        egui::RichText::new(&e.label).strong()
+                    } else {
+                        egui::RichText::new(&e.label)
+                    };
                     ui.label(label);
                     ui.monospace(format!("{:.1} %", 100.0 * e.gain));
                     ui.monospace(sig(e.score.min(1e9)));
@@ -220,7 +253,12 @@ impl DiagPanel {
                 });
             let (name, base, ext) = &r.residuals[self.channel];
             let pts = |v: &Vec<f64>| -> Vec<[f64; 2]> {
-                r.residual_t.iter().zip(v).filter(|(t, y)| t.is_finite() && y.is_finite()).map(|(t, y)| [*t, *y]).collect()
+                r.residual_t
+                    .iter()
+                    .zip(v)
+                    .filter(|(t, y)| t.is_finite() && y.is_finite())
+                    .map(|(t, y)| [*t, *y])
+                    .collect()
             };
             Plot::new("diag-residuals")
                 .height(170.0)
@@ -248,9 +286,15 @@ fn fmt_params(p: &serde_json::Map<String, serde_json::Value>) -> String {
         serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), sig),
         serde_json::Value::Array(a) => format!(
             "[{}]",
-            a.iter().map(|x| x.as_f64().map_or(x.to_string(), sig)).collect::<Vec<_>>().join(", ")
+            a.iter()
+                .map(|x| x.as_f64().map_or(x.to_string(), sig))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         other => other.to_string(),
     };
-    p.iter().map(|(k, v)| format!("{k} = {}", one(v))).collect::<Vec<_>>().join(", ")
+    p.iter()
+        .map(|(k, v)| format!("{k} = {}", one(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -1,9 +1,9 @@
 //! The flight panel: scenario, run/pause/reset/time scale, the controller's
 //! gains and limits, your own setpoint, manual flight, collisions.
 
+use super::super::catalog::Knob;
 use super::super::flight::{self, controller_config};
 use super::super::lab::Lab;
-use super::super::catalog::Knob;
 use super::{knob_slider, section, sig};
 use eframe::egui;
 use quadlab_core::control::{ControllerConfig, Setpoint};
@@ -17,7 +17,9 @@ pub struct FlightPanel {
 
 impl Default for FlightPanel {
     fn default() -> Self {
-        FlightPanel { sp: [0.0, 0.0, 1.0, 0.0] }
+        FlightPanel {
+            sp: [0.0, 0.0, 1.0, 0.0],
+        }
     }
 }
 
@@ -49,11 +51,25 @@ fn key_help(key: &str) -> &'static str {
 /// Sliders for every number of one loop's object of the controller file.
 fn loop_ui(ui: &mut egui::Ui, name: &str, obj: &mut serde_json::Map<String, Value>) -> bool {
     let mut changed = false;
-    ui.label(egui::RichText::new(name).strong()).on_hover_text(LOOP_HELP);
+    ui.label(egui::RichText::new(name).strong())
+        .on_hover_text(LOOP_HELP);
     for (key, v) in obj.iter_mut() {
         let Some(mut x) = v.as_f64() else { continue };
-        let max = if key == "max_tilt" { 1.3 } else { (x * 4.0).max(1.0) };
-        let k = Knob { key: "", label: "", unit: "", min: 0.0, max, log: false, vec3: false, integer: false };
+        let max = if key == "max_tilt" {
+            1.3
+        } else {
+            (x * 4.0).max(1.0)
+        };
+        let k = Knob {
+            key: "",
+            label: "",
+            unit: "",
+            min: 0.0,
+            max,
+            log: false,
+            vec3: false,
+            integer: false,
+        };
         let help = format!("{}\n\n{LOOP_HELP}", key_help(key));
         if knob_slider(ui, &k, key, &mut x, &help) {
             *v = quadlab_core::io::json::num(x);
@@ -91,10 +107,18 @@ impl FlightPanel {
             if ui.button(label).on_hover_text("Space").clicked() {
                 lab.toggle_run();
             }
-            if ui.button("Reset").on_hover_text("Start the scenario again (R)").clicked() {
+            if ui
+                .button("Reset")
+                .on_hover_text("Start the scenario again (R)")
+                .clicked()
+            {
                 lab.restart();
             }
-            ui.add(egui::Slider::new(&mut lab.time_scale, 0.05..=10.0).logarithmic(true).text("× real time"));
+            ui.add(
+                egui::Slider::new(&mut lab.time_scale, 0.05..=10.0)
+                    .logarithmic(true)
+                    .text("× real time"),
+            );
         });
         ui.label(format!(
             "t = {:.2} s   following: {}",
@@ -108,7 +132,10 @@ impl FlightPanel {
             }
         ));
         if let Some(why) = lab.flight.stopped() {
-            ui.colored_label(egui::Color32::from_rgb(230, 160, 80), format!("stopped: {why}"));
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 160, 80),
+                format!("stopped: {why}"),
+            );
         }
         let mut through = lab.flight.fly_through;
         if ui
@@ -125,14 +152,31 @@ impl FlightPanel {
                     self.sp = [pos[0], pos[1], pos[2], yaw];
                 }
             }
-            let labels = [("x", "m", -2.5, 2.5), ("y", "m", -2.5, 2.5), ("z", "m", 0.0, 2.0), ("yaw", "rad", -3.2, 3.2)];
+            let labels = [
+                ("x", "m", -2.5, 2.5),
+                ("y", "m", -2.5, 2.5),
+                ("z", "m", 0.0, 2.0),
+                ("yaw", "rad", -3.2, 3.2),
+            ];
             let mut changed = false;
             for (i, (l, unit, min, max)) in labels.iter().enumerate() {
-                let k = Knob { key: l, label: l, unit, min: *min, max: *max, log: false, vec3: false, integer: false };
+                let k = Knob {
+                    key: l,
+                    label: l,
+                    unit,
+                    min: *min,
+                    max: *max,
+                    log: false,
+                    vec3: false,
+                    integer: false,
+                };
                 changed |= knob_slider(ui, &k, l, &mut self.sp[i], "The position and heading the position controller holds (the room is x, y ∈ [−2.5, 2.5] m, z ∈ [0, 2] m)");
             }
             if changed {
-                let sp = Setpoint::Position { pos: [self.sp[0], self.sp[1], self.sp[2]], yaw: self.sp[3] };
+                let sp = Setpoint::Position {
+                    pos: [self.sp[0], self.sp[1], self.sp[2]],
+                    yaw: self.sp[3],
+                };
                 lab.flight.manual = false;
                 lab.flight.user_setpoint = Some(sp);
                 lab.flight.apply_setpoint(sp);
@@ -154,14 +198,20 @@ impl FlightPanel {
             });
         });
 
-        section(ui, "Step response (this run)", true, |ui| step_table(ui, lab));
+        section(ui, "Step response (this run)", true, |ui| {
+            step_table(ui, lab)
+        });
 
         section(ui, "Controller", false, |ui| {
             let Ok(mut c) = controller_config(&lab.setup) else {
                 ui.label("the controller settings do not validate");
                 return;
             };
-            ui.label(format!("rate {} Hz (period {} ms)", sig(c.rate_hz), sig(1000.0 / c.rate_hz)));
+            ui.label(format!(
+                "rate {} Hz (period {} ms)",
+                sig(c.rate_hz),
+                sig(1000.0 / c.rate_hz)
+            ));
             // Edited as the controller file, so every key the core reads is
             // offered and validated by the core.
             let mut v = c.to_value();
@@ -190,18 +240,32 @@ impl FlightPanel {
                 }
             }
             ui.horizontal(|ui| {
-                if ui.button("Defaults for this vehicle").on_hover_text("Gains placed from the vehicle's authority (ControllerConfig::for_vehicle)").clicked() {
+                if ui
+                    .button("Defaults for this vehicle")
+                    .on_hover_text(
+                        "Gains placed from the vehicle's authority (ControllerConfig::for_vehicle)",
+                    )
+                    .clicked()
+                {
                     lab.default_controller();
                 }
-                if ui.button("Copy controller JSON").on_hover_text("The file `quadlab fly --controller C.json` reads").clicked() {
-                    ui.ctx().copy_text(serde_json::to_string_pretty(&c.to_value()).unwrap_or_default());
+                if ui
+                    .button("Copy controller JSON")
+                    .on_hover_text("The file `quadlab fly --controller C.json` reads")
+                    .clicked()
+                {
+                    ui.ctx()
+                        .copy_text(serde_json::to_string_pretty(&c.to_value()).unwrap_or_default());
                 }
             });
         });
 
         if let Some(c) = lab.flight.collision() {
             ui.separator();
-            ui.colored_label(egui::Color32::from_rgb(230, 90, 80), format!("first contact: {}", c.what));
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 90, 80),
+                format!("first contact: {}", c.what),
+            );
         }
     }
 }
@@ -242,5 +306,9 @@ pub fn step_table(ui: &mut egui::Ui, lab: &Lab) {
 fn short(x: f64) -> String {
     let s = format!("{:.3}", x);
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s.is_empty() || s == "-" { "0".into() } else { s.to_string() }
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }

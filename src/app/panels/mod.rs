@@ -27,7 +27,11 @@ pub fn sig(x: f64) -> String {
 pub fn knob_slider(ui: &mut egui::Ui, k: &Knob, label: &str, v: &mut f64, help: &str) -> bool {
     let mut changed = false;
     ui.horizontal(|ui| {
-        let text = if k.unit.is_empty() { label.to_string() } else { format!("{label}  [{}]", k.unit) };
+        let text = if k.unit.is_empty() {
+            label.to_string()
+        } else {
+            format!("{label}  [{}]", k.unit)
+        };
         let mut s = egui::Slider::new(v, k.min..=k.max)
             .logarithmic(k.log)
             .clamping(egui::SliderClamping::Never)

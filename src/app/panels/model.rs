@@ -92,7 +92,10 @@ impl ModelPanel {
                 ui.label("Layout").on_hover_text(
                     "plus: rotor i at (i−1)·90° from x_b\nx: rotor i at 45° + (i−1)·90°",
                 );
-                for l in [quadlab_core::model::Layout::Plus, quadlab_core::model::Layout::X] {
+                for l in [
+                    quadlab_core::model::Layout::Plus,
+                    quadlab_core::model::Layout::X,
+                ] {
                     if ui.selectable_label(p.layout == l, l.name()).clicked() && p.layout != l {
                         p.layout = l;
                         changed = true;
@@ -123,7 +126,13 @@ impl ModelPanel {
                     self.text = lab.params_json();
                     self.text_error = None;
                 }
-                if ui.button("Apply").on_hover_text("Load the text below as the model (kept if it does not validate)").clicked() {
+                if ui
+                    .button("Apply")
+                    .on_hover_text(
+                        "Load the text below as the model (kept if it does not validate)",
+                    )
+                    .clicked()
+                {
                     match lab.set_params_json(&self.text, "params") {
                         Ok(()) => {
                             self.text_error = None;
@@ -158,7 +167,14 @@ impl ModelPanel {
         ui.horizontal(|ui| {
             let r = ui.checkbox(&mut on, e.name).on_hover_text(e.help);
             if inert {
-                ui.label(egui::RichText::new(if e.rig_only { "(rigs only)" } else { "(free flight only)" }).weak());
+                ui.label(
+                    egui::RichText::new(if e.rig_only {
+                        "(rigs only)"
+                    } else {
+                        "(free flight only)"
+                    })
+                    .weak(),
+                );
             }
             if r.changed() {
                 let mut p = lab.setup.params.clone();
@@ -188,7 +204,13 @@ impl ModelPanel {
                         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
                             if let Some(x) = a.get_mut(i) {
                                 let mut v = x.as_f64().unwrap_or(0.0);
-                                if knob_slider(ui, k, &format!("{} {axis}", k.label), &mut v, e.help) {
+                                if knob_slider(
+                                    ui,
+                                    k,
+                                    &format!("{} {axis}", k.label),
+                                    &mut v,
+                                    e.help,
+                                ) {
                                     *x = quadlab_core::io::json::num(v);
                                     changed = true;
                                 }

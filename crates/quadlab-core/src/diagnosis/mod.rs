@@ -399,7 +399,8 @@ impl<'a> Job<'a> {
         for f in 0..eng.folds {
             let base = &self.current[f];
             let budget = eng.windows_for(6000);
-            let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
+            let fun =
+                |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
             let start = &r.thetas[f];
             let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 10);
             thetas.push(res.theta);
