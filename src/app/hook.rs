@@ -50,7 +50,8 @@ async fn yield_now() {
 
 /// `quadlab diagnose --json` on CSV text, a few milliseconds at a time.
 async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<String, String> {
-    let p = quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
+    let p =
+        quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
     let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
     let now = super::panels::diagnosis::now_ms;
     let t0 = now();
@@ -91,7 +92,9 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     let l = lab.clone();
     let c = ctx.clone();
     let share = Closure::<dyn Fn() -> Result<String, JsValue>>::new(move || {
-        with_lab(&l, &c, |lab| Ok(super::share::url(&page_base(), &lab.setup)))
+        with_lab(&l, &c, |lab| {
+            Ok(super::share::url(&page_base(), &lab.setup))
+        })
     });
     set_fn(&obj, "share", share.as_ref());
     share.forget();
@@ -108,8 +111,12 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     let c = ctx.clone();
     let fit = Closure::<dyn Fn(JsValue, JsValue) -> Result<String, JsValue>>::new(
         move |csv: JsValue, kind: JsValue| {
-            let csv = csv.as_string().ok_or_else(|| err("fit: expected CSV text"))?;
-            let kind = kind.as_string().ok_or_else(|| err("fit: expected a kind"))?;
+            let csv = csv
+                .as_string()
+                .ok_or_else(|| err("fit: expected CSV text"))?;
+            let kind = kind
+                .as_string()
+                .ok_or_else(|| err("fit: expected a kind"))?;
             with_lab(&l, &c, |lab| lab.fit_json(&csv, &kind))
         },
     );
@@ -121,11 +128,16 @@ pub fn install(lab: Shared, ctx: egui::Context) {
         move |csv: JsValue, params: JsValue| {
             let l = l.clone();
             wasm_bindgen_futures::future_to_promise(async move {
-                let csv = csv.as_string().ok_or_else(|| err("diagnose: expected CSV text"))?;
+                let csv = csv
+                    .as_string()
+                    .ok_or_else(|| err("diagnose: expected CSV text"))?;
                 let params = params
                     .as_string()
                     .ok_or_else(|| err("diagnose: expected parameters JSON text"))?;
-                diagnose(l, csv, params).await.map(JsValue::from).map_err(err)
+                diagnose(l, csv, params)
+                    .await
+                    .map(JsValue::from)
+                    .map_err(err)
             })
         },
     );
@@ -138,7 +150,9 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     let l = lab.clone();
     let c = ctx.clone();
     let set_scenario = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
-        let name = v.as_string().ok_or_else(|| err("set_scenario: expected a name"))?;
+        let name = v
+            .as_string()
+            .ok_or_else(|| err("set_scenario: expected a name"))?;
         with_lab(&l, &c, |lab| lab.set_scenario(&name))
     });
     set_fn(&obj, "set_scenario", set_scenario.as_ref());
@@ -164,7 +178,9 @@ pub fn install(lab: Shared, ctx: egui::Context) {
         let tab = v.as_string().unwrap_or_default();
         with_lab(&l, &c, |lab| {
             if !["model", "flight", "bench", "diagnosis", "help"].contains(&tab.as_str()) {
-                return Err(format!("show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"));
+                return Err(format!(
+                    "show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"
+                ));
             }
             lab.show_request = Some(tab);
             Ok(())
@@ -191,7 +207,9 @@ pub fn install(lab: Shared, ctx: egui::Context) {
         let tab = v.as_string().unwrap_or_default();
         with_lab(&l, &c, |lab| {
             if !["model", "flight", "bench", "diagnosis", "help"].contains(&tab.as_str()) {
-                return Err(format!("show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"));
+                return Err(format!(
+                    "show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"
+                ));
             }
             lab.show_request = Some(tab);
             Ok(())
@@ -222,7 +240,9 @@ pub fn install(lab: Shared, ctx: egui::Context) {
 pub fn on_hash_change(lab: Shared, ctx: egui::Context) {
     let Some(w) = web_sys::window() else { return };
     let cb = Closure::<dyn Fn()>::new(move || {
-        let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
+        let hash = web_sys::window()
+            .and_then(|w| w.location().hash().ok())
+            .unwrap_or_default();
         if let Ok(mut l) = lab.try_borrow_mut() {
             l.pending_fragment = Some(hash);
         }

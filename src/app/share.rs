@@ -201,6 +201,37 @@ mod tests {
     }
 
     #[test]
+    fn random_fragments_never_panic() {
+        // A small xorshift: random bytes, random base64 of random bytes, and
+        // mutations of a good link.
+        let mut x: u64 = 0x9e3779b97f4a7c15;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let good = encode(&Setup::default());
+        for i in 0..3000 {
+            let n = (next() % 300) as usize;
+            let bytes: Vec<u8> = (0..n).map(|_| (next() % 256) as u8).collect();
+            let frag = match i % 3 {
+                0 => String::from_utf8_lossy(&bytes).into_owned(),
+                1 => format!("s={}", b64_encode(&bytes)),
+                _ => {
+                    let mut g = good.clone().into_bytes();
+                    for _ in 0..(1 + next() % 4) {
+                        let k = (next() as usize) % g.len();
+                        g[k] = B64[(next() % 64) as usize];
+                    }
+                    String::from_utf8(g).unwrap()
+                }
+            };
+            let _ = decode(&frag);
+        }
+    }
+
+    #[test]
     fn hostile_fragments_are_messages_not_panics() {
         let cases: Vec<String> = vec![
             "s=".into(),

@@ -300,6 +300,26 @@ try {
     const real = readFileSync(new URL('../../web/examples/rcbenchmark-a1_11.csv', import.meta.url), 'utf8');
     const rf = JSON.parse(await page.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [real]));
     check(rf.params.kHa > 0 && rf.n >= 8, `a real RCbenchmark export fits (kHa ${rf.params.kHa} N/µs, n ${rf.n})`);
+    // Drag and drop onto the page: a bench export, a broken file (the one
+    // before is kept), a parameters file.
+    const drop = async (text, name) => {
+      const dt = await page.evaluateHandle(([t, n]) => {
+        const d = new DataTransfer();
+        d.items.add(new File([t], n, { type: n.endsWith('.json') ? 'application/json' : 'text/csv' }));
+        return d;
+      }, [text, name]);
+      await page.dispatchEvent('#quadlab_canvas', 'drop', { dataTransfer: dt });
+      await page.waitForFunction((n) => { const s = JSON.parse(window.quadlab.status()); return s.notice && s.notice.text.includes(n); }, name, { timeout: 10000, polling: 100 }).catch(() => {});
+      return (await status(page)).notice;
+    };
+    let n1 = await drop(real, 'a1_11.csv');
+    check(n1 && !n1.error && /loaded a1_11.csv/.test(n1.text), `a dropped RCbenchmark export loads in the bench workshop (${n1 && n1.text})`);
+    n1 = await drop('ESC signal (µs),Thrust (gf)\n1100,abc\n', 'broken.csv');
+    check(n1 && n1.error && /broken.csv:2/.test(n1.text) && /kept/.test(n1.text), `a broken drop names its line and keeps the file before (${n1 && n1.text})`);
+    const pj = JSON.parse(await page.evaluate(() => window.quadlab.params()));
+    pj.mass = 0.611;
+    n1 = await drop(JSON.stringify(pj), 'mine.json');
+    check((await params(page)).mass === 0.611, 'a dropped parameters file loads');
     const badFit = await page.evaluate(() => { try { window.quadlab.fit('pwm,thrust\n1,x\n', 'thrust-pwm'); return null; } catch (e) { return e.message; } });
     check(badFit && /csv:2/.test(badFit), `a bad CSV throws with its line (${badFit})`);
   }
