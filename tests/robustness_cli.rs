@@ -675,6 +675,11 @@ fn fit_answers_bad_input_with_the_place() {
     write(&d, "b_twice.csv", "thrust,Thrust (gf)\n1,2\n");
     write(
         &d,
+        "b_overflow.csv",
+        "pwm,thrust (kgf)\n1000,1\n1100,1e308\n",
+    );
+    write(
+        &d,
         "b_empty_cell.csv",
         "pwm,thrust\n1000,0.1\n1100,\n1200,0.3\n",
     );
@@ -705,6 +710,11 @@ fn fit_answers_bad_input_with_the_place() {
             "b_twice.csv",
             vec![],
             "b_twice.csv:1:2: columns 'thrust' and 'Thrust (gf)' both give thrust",
+        ),
+        (
+            "b_overflow.csv",
+            vec![],
+            "b_overflow.csv:3:2: column 'thrust (kgf)': 1e308 is beyond floating point in SI units",
         ),
         (
             "b_empty_cell.csv",

@@ -427,6 +427,19 @@ impl BenchData {
                 continue;
             }
             let values: Vec<f64> = raw.iter().map(|v| v * factor).collect();
+            // A finite cell whose conversion overflows (1e308 kgf): an error
+            // at its place, not an inf for the fits.
+            if let Some(i) = values.iter().position(|v| v.is_infinite()) {
+                return Err(Error::at(
+                    src,
+                    table.row_lines[i],
+                    j + 1,
+                    format!(
+                        "column '{cell}': {:e} is beyond floating point in SI units",
+                        raw[i]
+                    ),
+                ));
+            }
             let s = Series {
                 name: canon.clone(),
                 column: cell.clone(),
@@ -809,6 +822,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("'# rotors'"), "{e}");
+    }
+
+    #[test]
+    fn conversions_beyond_floating_point_are_errors() {
+        let e = BenchData::parse("pwm,thrust (kgf)\n1000,1\n1100,1e308\n", "k.csv")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "k.csv:3:2: column 'thrust (kgf)': 1e308 is beyond floating point in SI units"
+        );
     }
 
     #[test]
