@@ -9,7 +9,6 @@
 # /usr/bin/chromium), E2E_PORT (default: a free port).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ROOT=$PWD
 
 BUILD=1
 PASS=()
@@ -68,4 +67,4 @@ for _ in $(seq 50); do
   sleep 0.1
 done
 
-node tests/e2e/e2e.mjs "http://127.0.0.1:$PORT/" --data "$ROOT/tests/e2e/data" "${PASS[@]}"
+node tests/e2e/e2e.mjs "http://127.0.0.1:$PORT/" "${PASS[@]}"

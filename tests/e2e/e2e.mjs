@@ -19,7 +19,6 @@ const SHOT = opt('--screenshot');
 const MEASURE = opt('--measure');
 const ORIGIN = new URL(BASE).origin;
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-const DATA = opt('--data') || join(process.cwd(), 'shared-data');
 
 const problems = [];
 const notes = [];
