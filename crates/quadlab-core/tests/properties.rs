@@ -12,6 +12,10 @@
 //!
 //! Case counts keep the file under a few seconds at the test profile's
 //! opt-level 2 for quadlab-core.
+//!
+//! Native only: proptest is a native dev-dependency (the readers' behaviour
+//! in wasm is the same code, covered by the other suites there).
+#![cfg(not(target_arch = "wasm32"))]
 
 use proptest::prelude::*;
 use proptest::test_runner::Config;
