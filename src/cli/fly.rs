@@ -13,7 +13,16 @@
 //! - `--duration S`: fly S seconds instead of the scenario's duration;
 //! - `--continue`: record contacts and fly on instead of stopping at the first;
 //! - `--save-controller C.json`: write the controller file in use (the
-//!   defaults computed for the vehicle, with any file laid over them).
+//!   defaults computed for the vehicle, with any file laid over them);
+//! - `--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels
+//!   x,y,z,...]`: the fit's estimates (FIT.json, `quadlab fit --json`) take
+//!   the place of the vehicle's parameters (k, b, R_H, an inertia, or
+//!   tau_m), X.csv gets the flight of the estimates, and N flights with
+//!   parameters drawn from the fit's covariance (the controller designed on
+//!   the estimates, in open space) give the 5/50/95 % bands of each channel,
+//!   written to B.csv (default: X.csv with `.bands.csv` for `.csv`):
+//!   `t`, then `c_p05,c_p50,c_p95` per channel (default: the 12 trajectory
+//!   channels; also `w1..w4`).
 //!
 //! The controller knows the parameters file's model; `--wind` (and a
 //! scenario's `wind`) act on the plant only.
@@ -23,7 +32,7 @@ use quadlab_core::control::{fly, ControllerConfig, FlyOptions, Scenario, StopRea
 use quadlab_core::effects::Wind;
 use quadlab_core::{Error, Result};
 
-const USAGE: &str = "usage: quadlab fly --params P.json --scenario NAME|S.json [--controller C.json] [--wind Fx,Fy,Fz] --out X.csv [--rate HZ] [--duration S] [--continue] [--save-controller C.json]";
+const USAGE: &str = "usage: quadlab fly --params P.json --scenario NAME|S.json [--controller C.json] [--wind Fx,Fy,Fz] --out X.csv [--rate HZ] [--duration S] [--continue] [--save-controller C.json] [--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels x,y,z]]";
 
 /// The scenario of `--scenario`: a file if one exists at that path, else a
 /// built-in name.
@@ -79,9 +88,15 @@ pub fn run(args: &[String]) -> Result<()> {
     let duration = a.f64_opt("duration")?;
     let go_on = a.flag("continue");
     let save_controller = a.get("save-controller");
+    let mc = MonteCarloArgs::read(&a, out)?;
     a.finish()?;
 
-    let params = load_params(params_arg)?;
+    let mut params = load_params(params_arg)?;
+    let unc = mc.as_ref().map(|m| m.uncertainty()).transpose()?;
+    if let Some(u) = &unc {
+        // The flight of X.csv is that of the fit's estimates.
+        params = u.apply(&params, &u.mean)?;
+    }
     let scenario = load_scenario(scenario_arg)?;
     let mut gains = ControllerConfig::for_params(&params)?;
     if let Some(path) = controller_arg {
@@ -181,5 +196,174 @@ pub fn run(args: &[String]) -> Result<()> {
             r.log.trajectory.t.len()
         )));
     }
+    if let (Some(m), Some(u)) = (&mc, &unc) {
+        if !r.contacts.is_empty() {
+            println!("monte carlo: note: the runs fly in open space; this flight touched the room");
+        }
+        m.run(&plant, u, &gains, &scenario, &opts)?;
+    }
     Ok(())
+}
+
+/// `--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels ..]`.
+struct MonteCarloArgs {
+    runs: usize,
+    fit: String,
+    bands: String,
+    seed: u64,
+    channels: Vec<String>,
+}
+
+impl MonteCarloArgs {
+    fn read(a: &Args, out: &str) -> Result<Option<MonteCarloArgs>> {
+        let runs = a.get("monte-carlo");
+        let fit = a.get("fit");
+        let bands = a.get("bands");
+        let seed = a.get("seed");
+        let channels = a.get("channels");
+        let Some(runs) = runs else {
+            for (k, v) in [
+                ("fit", fit),
+                ("bands", bands),
+                ("seed", seed),
+                ("channels", channels),
+            ] {
+                if v.is_some() {
+                    return Err(Error::msg(format!(
+                        "option --{k} belongs to --monte-carlo N (with --fit FIT.json)"
+                    )));
+                }
+            }
+            return Ok(None);
+        };
+        let runs = runs
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (1..=1_000_000).contains(n))
+            .ok_or_else(|| {
+                Error::msg(format!(
+                    "option --monte-carlo: expected a number of runs in 1..=1000000, found '{runs}'"
+                ))
+            })?;
+        let fit = fit
+            .ok_or_else(|| {
+                Error::msg("option --monte-carlo needs --fit FIT.json (from quadlab fit --json)")
+            })?
+            .to_string();
+        let seed = match seed {
+            None => 1,
+            Some(s) => s.parse::<u64>().map_err(|_| {
+                Error::msg(format!(
+                    "option --seed: expected a whole number >= 0, found '{s}'"
+                ))
+            })?,
+        };
+        let channels: Vec<String> = match channels {
+            None => quadlab_core::integrator::TRAJ_COLS[1..]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            Some(c) => c.split(',').map(|s| s.trim().to_string()).collect(),
+        };
+        for c in &channels {
+            if !quadlab_core::montecarlo::CHANNELS.contains(&c.as_str()) {
+                return Err(Error::msg(format!(
+                    "option --channels: unknown channel '{c}' (channels: {})",
+                    quadlab_core::montecarlo::CHANNELS.join(", ")
+                )));
+            }
+        }
+        let bands = match bands {
+            Some(b) => b.to_string(),
+            None => match out.strip_suffix(".csv") {
+                Some(stem) => format!("{stem}.bands.csv"),
+                None => format!("{out}.bands.csv"),
+            },
+        };
+        if bands == out {
+            return Err(Error::msg(format!(
+                "option --bands: the bands file must differ from --out ({out})"
+            )));
+        }
+        Ok(Some(MonteCarloArgs {
+            runs,
+            fit,
+            bands,
+            seed,
+            channels,
+        }))
+    }
+
+    fn uncertainty(&self) -> Result<quadlab_core::montecarlo::Uncertainty> {
+        quadlab_core::montecarlo::Uncertainty::from_fit_json(&read_file(&self.fit)?, &self.fit)
+    }
+
+    /// Draw, fly, write the bands, print a summary. `plant` is the vehicle
+    /// with the estimates and any `--wind` (the controller uses neither the
+    /// wind nor anything but mass, inertia and rotor constants, so it is the
+    /// vehicle of the contract's `fly` too).
+    fn run(
+        &self,
+        plant: &quadlab_core::Params,
+        unc: &quadlab_core::montecarlo::Uncertainty,
+        gains: &ControllerConfig,
+        scenario: &Scenario,
+        opts: &FlyOptions,
+    ) -> Result<()> {
+        use quadlab_core::montecarlo::{fly_bands, McOptions};
+        let mc = McOptions {
+            runs: self.runs,
+            seed: self.seed,
+            channels: self.channels.clone(),
+            ..Default::default()
+        };
+        let start = std::time::Instant::now();
+        let r = fly_bands(plant, unc, gains, scenario, opts, &mc)?;
+        let secs = start.elapsed().as_secs_f64();
+        write_file(&self.bands, &r.bands.csv())?;
+        println!(
+            "monte carlo: {} runs from {} ({}{}), seed {}: {:.2} s",
+            self.runs,
+            self.fit,
+            unc.describe(),
+            if unc.full_covariance {
+                ""
+            } else {
+                "; no covariance in the file: estimates taken as independent"
+            },
+            self.seed,
+            secs
+        );
+        for c in ["x", "y", "z"] {
+            if let Some(j) = r.bands.channel(c) {
+                let (w, i) = (0..r.bands.t.len())
+                    .map(|i| (r.bands.p95[j][i] - r.bands.p05[j][i], i))
+                    .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+                println!(
+                    "monte carlo: {c} 5–95 % band at most {w:.3e} m wide (t = {:.3} s)",
+                    r.bands.t.get(i).copied().unwrap_or(0.0)
+                );
+            }
+        }
+        if r.redrawn > 0 {
+            println!(
+                "monte carlo: {} draws left the parameter's domain and were drawn again",
+                r.redrawn
+            );
+        }
+        if r.stopped_early > 0 {
+            println!(
+                "monte carlo: {} runs stopped early (they hold their last state)",
+                r.stopped_early
+            );
+        }
+        println!(
+            "monte carlo: bands of {} at {} times (every {} controller updates) written to {}",
+            self.channels.join(","),
+            r.bands.t.len(),
+            r.every,
+            self.bands
+        );
+        Ok(())
+    }
 }

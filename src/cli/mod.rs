@@ -19,7 +19,10 @@ usage:
       integrate the model under held rotor-speed (w1..w4, or pwm1..pwm4) and moment (mx,my,mz) inputs
   quadlab fly --params P.json --scenario NAME|S.json [--controller C.json] [--wind Fx,Fy,Fz] --out X.csv
       [--rate HZ] [--duration S] [--continue] [--save-controller C.json]
+      [--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels x,y,z,...]]
       closed-loop flight; scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual
+      --monte-carlo: X.csv flies the estimates of FIT.json (quadlab fit --json); N draws from its
+      covariance give 5/50/95 % bands per channel in B.csv (default X.bands.csv): t, c_p05,c_p50,c_p95
   quadlab fit FILE.csv... --kind KIND [--json] [--out-params P.json] [--params BASE] [--diagnose]
       [--moment N*m] [--axis x|y|z] [--eta 0.75] [--rotors N] [--usable F] ...
       KIND: thrust-pwm thrust-pwm2 thrust-speed torque-thrust torque-speed inertia-step motor-step

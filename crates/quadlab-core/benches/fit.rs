@@ -5,26 +5,14 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use quadlab_core::identification::{fit, FitOptions, Kind};
 use quadlab_core::io::bench::BenchData;
-use rand::rngs::StdRng;
-use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
+use quadlab_core::workloads;
 
-const ROWS: usize = 1_000_000;
+const ROWS: usize = workloads::FIT_ROWS;
 
-/// A synthetic thrust-stand log: t, pwm (µs), w (rad/s), thrust (N).
+/// A synthetic thrust-stand log: t, pwm (µs), w (rad/s), thrust (N), shared
+/// with the wasm runner and `scripts/bench.sh` (`workloads::bench_csv`).
 fn csv(rows: usize) -> String {
-    let mut rng = StdRng::seed_from_u64(1);
-    let noise = Normal::new(0.0, 0.02).unwrap();
-    let mut s = String::with_capacity(rows * 48);
-    s.push_str("t,pwm,w,thrust\n");
-    for i in 0..rows {
-        let t = i as f64 * 1e-3;
-        let pwm = 1150.0 + (i % 850) as f64;
-        let w = 0.9 * (pwm - 1000.0);
-        let f = 1.18e-5 * w * w + noise.sample(&mut rng);
-        s.push_str(&format!("{t:.3},{pwm},{w:.3},{f:.5}\n"));
-    }
-    s
+    workloads::bench_csv(rows)
 }
 
 fn benches(c: &mut Criterion) {

@@ -1,21 +1,34 @@
 //! Simulation speed: one RK4 step of the full model (every free-flight effect
-//! on), and a 10 s, 1 kHz simulation. `scripts/bench.sh` runs the same
-//! workloads in wasm under Node and prints both side by side.
+//! on), a 10 s, 1 kHz open-loop simulation, a 10 s closed-loop flight at
+//! 1 kHz, and the Monte Carlo of 1000 closed-loop flights of 5 s.
+//! `scripts/bench.sh` runs the same workloads (`quadlab_core::workloads`)
+//! in wasm under Node and prints both side by side.
+//! Run with `cargo bench -p quadlab-core --bench sim`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use quadlab_core::workloads;
 
-fn rk4(c: &mut Criterion) {
-    let mut g = c.benchmark_group("rk4");
-    g.throughput(Throughput::Elements(10_000));
-    g.bench_function("full-model step x10k", |b| {
-        b.iter(|| black_box(workloads::rk4_steps(10_000)))
+fn sim(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sim");
+    g.throughput(Throughput::Elements(workloads::RK4_STEPS as u64));
+    g.bench_function("rk4_steps", |b| {
+        b.iter(|| black_box(workloads::rk4_steps(black_box(workloads::RK4_STEPS))))
     });
-    g.finish();
-    c.bench_function("simulate 10 s at 1 kHz", |b| {
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("simulate_10s", |b| {
         b.iter(|| black_box(workloads::simulate_10s()))
     });
+    g.bench_function("fly_10s", |b| b.iter(|| black_box(workloads::fly_10s())));
+    g.finish();
+    // 1000 closed-loop flights of 5 s at 1 kHz and their bands (natively
+    // on every core).
+    let mut g = c.benchmark_group("montecarlo");
+    g.sample_size(10);
+    g.bench_function("montecarlo_1000", |b| {
+        b.iter(|| black_box(workloads::montecarlo_1000()))
+    });
+    g.finish();
 }
 
-criterion_group!(benches, rk4);
+criterion_group!(benches, sim);
 criterion_main!(benches);

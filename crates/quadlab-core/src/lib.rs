@@ -5,7 +5,8 @@
 //!
 //! Map (see ARCHITECTURE.md): [`model`] (parameters, rotor map, equations),
 //! [`effects`] (one file per effect), [`rigs`], [`integrator`], [`control`],
-//! [`identification`], [`diagnosis`], [`io`].
+//! [`identification`], [`diagnosis`], [`io`]; [`montecarlo`] (percentile
+//! bands of flights from a fit's uncertainty).
 
 // Numerical code indexes several arrays with one loop variable and tests
 // `!(x > 0.0)` on purpose (it is true for NaN too).
@@ -19,6 +20,7 @@ pub mod identification;
 pub mod integrator;
 pub mod io;
 pub mod model;
+pub mod montecarlo;
 pub mod rigs;
 pub mod workloads;
 

@@ -170,6 +170,8 @@ impl Mixer {
         // 1. Roll and pitch: with β_i = a_i/c_i, some t fits t·c + s·a into
         //    [0, U] iff s·(β_j − β_min)·c_j ≤ U for every j.
         let beta: [f64; 4] = std::array::from_fn(|i| a[i] / c[i]);
+        // U/c_i, used throughout below: computed once (the same numbers).
+        let uc: [f64; 4] = std::array::from_fn(|i| u_max / c[i]);
         let beta_min = beta.iter().copied().fold(f64::INFINITY, f64::min);
         let mut s: f64 = 1.0;
         for j in 0..4 {
@@ -190,7 +192,7 @@ impl Mixer {
         };
         let hi = |sy: f64| {
             (0..4)
-                .map(|i| u_max / c[i] - s * beta[i] - sy * gamma[i])
+                .map(|i| uc[i] - s * beta[i] - sy * gamma[i])
                 .fold(f64::INFINITY, f64::min)
         };
         // The largest yaw share that fits with some collective:
@@ -200,7 +202,7 @@ impl Mixer {
             for j in 0..4 {
                 let dg = gamma[j] - gamma[i];
                 if dg > 0.0 {
-                    sy_max = sy_max.min((u_max / c[j] - s * (beta[j] - beta[i])) / dg);
+                    sy_max = sy_max.min((uc[j] - s * (beta[j] - beta[i])) / dg);
                 }
             }
         }
@@ -208,21 +210,27 @@ impl Mixer {
         // 2. Thrust: T clamped to the collectives reachable with any yaw share
         //    in [0, s_y,max]; lo is convex and hi concave in s_y, so their
         //    extremes lie at the ends or where two of their lines cross.
-        let mut cands = vec![0.0, sy_max];
+        // At most 2 ends + 6 pairs × 2 crossings: a fixed array, no allocation
+        // at every controller update.
+        let mut cands = [0.0; 14];
+        cands[1] = sy_max;
+        let mut nc = 2;
         for i in 0..4 {
             for j in 0..i {
                 let dg = gamma[i] - gamma[j];
                 if dg != 0.0 {
                     let x_lo = -s * (beta[i] - beta[j]) / dg;
-                    let x_hi = (u_max / c[i] - u_max / c[j] - s * (beta[i] - beta[j])) / dg;
+                    let x_hi = (uc[i] - uc[j] - s * (beta[i] - beta[j])) / dg;
                     for x in [x_lo, x_hi] {
                         if x > 0.0 && x < sy_max {
-                            cands.push(x);
+                            cands[nc] = x;
+                            nc += 1;
                         }
                     }
                 }
             }
         }
+        let cands = &cands[..nc];
         let t_lo = cands
             .iter()
             .map(|&x| lo(x))

@@ -43,9 +43,15 @@ impl Aabb {
 
     /// Distance from `p` to the box (0 inside).
     pub fn distance_outside(&self, p: [f64; 3]) -> f64 {
+        self.distance_outside_squared(p).sqrt()
+    }
+
+    /// The square of [`Aabb::distance_outside`].
+    #[inline]
+    pub fn distance_outside_squared(&self, p: [f64; 3]) -> f64 {
         let d: [f64; 3] =
             std::array::from_fn(|i| (self.min[i] - p[i]).max(p[i] - self.max[i]).max(0.0));
-        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
     }
 }
 
@@ -279,8 +285,11 @@ impl Room {
     }
 
     /// The least distance of the points to any surface, and that surface.
+    /// (The obstacle's name is cloned once, for the answer: this runs at
+    /// every controller update.)
     pub fn clearance(&self, points: &[[f64; 3]]) -> (f64, Surface) {
         let mut best = (f64::INFINITY, Surface::Floor);
+        let mut best_obstacle: Option<usize> = None;
         let (lo, hi) = (self.bounds.min, self.bounds.max);
         for &p in points {
             let cands = [
@@ -294,24 +303,34 @@ impl Room {
             for (d, s) in cands {
                 if d < best.0 {
                     best = (d, s);
+                    best_obstacle = None;
                 }
+            }
+            // An obstacle is at distance >= 0: it can only win while the
+            // best is positive, and its square root is taken only when its
+            // squared distance comes near the best's square (the margin is
+            // far wider than rounding, so the answer is that of the plain
+            // comparison).
+            if best.0 <= 0.0 {
+                continue;
             }
             for (index, o) in self.obstacles.iter().enumerate() {
-                let d = if o.bounds.contains(p) {
-                    0.0
-                } else {
-                    o.bounds.distance_outside(p)
-                };
+                let d2 = o.bounds.distance_outside_squared(p);
+                if d2 > best.0 * best.0 * (1.0 + 1e-9) {
+                    continue;
+                }
+                let d = if o.bounds.contains(p) { 0.0 } else { d2.sqrt() };
                 if d < best.0 {
-                    best = (
-                        d,
-                        Surface::Obstacle {
-                            index,
-                            name: o.name.clone(),
-                        },
-                    );
+                    best.0 = d;
+                    best_obstacle = Some(index);
                 }
             }
+        }
+        if let Some(index) = best_obstacle {
+            best.1 = Surface::Obstacle {
+                index,
+                name: self.obstacles[index].name.clone(),
+            };
         }
         best
     }

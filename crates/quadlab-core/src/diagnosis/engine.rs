@@ -138,6 +138,12 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
 }
 
 fn wrap(d: f64) -> f64 {
+    // Inside (−π, π) the rounding below gives ±0 and d comes back unchanged
+    // (−0 as +0, hence the + 0.0): skip the call to `round` in the common
+    // case, with the same result bit for bit.
+    if d.abs() < std::f64::consts::PI {
+        return d + 0.0;
+    }
     let tau = std::f64::consts::TAU;
     d - (d / tau).round() * tau
 }

@@ -21,9 +21,10 @@ impl GroundEffect {
     /// The thrust factor at height `z` (≥ 1, at most 4/3).
     #[inline(always)]
     pub fn factor(&self, z: f64) -> f64 {
-        let h = z.max(0.5 * self.r_p);
-        let ratio = self.r_p / (4.0 * h);
-        1.0 / (1.0 - ratio * ratio)
+        // 1/(1 − (R_p/4h)²) = (4h)²/((4h)² − R_p²), with one division.
+        let h4 = 4.0 * z.max(0.5 * self.r_p);
+        let h4sq = h4 * h4;
+        h4sq / (h4sq - self.r_p * self.r_p)
     }
 }
 

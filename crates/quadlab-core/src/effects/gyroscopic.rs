@@ -24,7 +24,8 @@ impl Gyroscopic {
     #[inline(always)]
     pub fn torque(&self, nu: DVec3, omega_sum: f64) -> DVec3 {
         // ν × (0,0,Ω) = (q·Ω, −p·Ω, 0)
-        -self.j_r * DVec3::new(nu.y * omega_sum, -nu.x * omega_sum, 0.0)
+        let jo = self.j_r * omega_sum;
+        DVec3::new(-jo * nu.y, jo * nu.x, 0.0)
     }
 }
 

@@ -21,7 +21,8 @@ impl QuadraticDrag {
     /// The drag force in the inertial frame (N), for body-to-inertial `r`.
     #[inline(always)]
     pub fn force(&self, r: &DMat3, v: DVec3) -> DVec3 {
-        let vb = r.transpose() * v;
+        // v_b = Rᵀ·v as three dot products (no transposed copy of R).
+        let vb = DVec3::new(r.x_axis.dot(v), r.y_axis.dot(v), r.z_axis.dot(v));
         *r * (-DVec3::from_array(self.k) * vb.abs() * vb)
     }
 }

@@ -387,6 +387,28 @@ impl FitReport {
         for (k, v) in &self.extra {
             m.insert(k.clone(), v.clone());
         }
+        // The estimates' covariance (what a Monte Carlo run samples from), in
+        // the order of `param_order`: the fit's own matrix where it keeps
+        // one, σ² alone for a single estimate.
+        let cov = match self.extra.get("covariance") {
+            Some(c) => Some(c.clone()),
+            None if self.params.len() == 1 => {
+                Some(Value::Array(vec![nums(&[self.params[0].stderr.powi(2)])]))
+            }
+            None => None,
+        };
+        if let Some(c) = cov {
+            m.insert("covariance".into(), c);
+            m.insert(
+                "param_order".into(),
+                Value::Array(
+                    self.params
+                        .iter()
+                        .map(|e| Value::String(e.name.clone()))
+                        .collect(),
+                ),
+            );
+        }
         Value::Object(m)
     }
 
@@ -516,6 +538,7 @@ pub(crate) fn linear_report(
         extra.insert("speed_column".into(), Value::String(s.clone()));
     }
     extra.insert("rotors_per_cell".into(), Value::from(d.rotors));
+    extra.insert("covariance".into(), covariance_json(&f.cov, params.len()));
     Ok(FitReport {
         kind,
         source: d.source.clone(),
@@ -538,6 +561,17 @@ pub(crate) fn linear_report(
         text_extra: Vec::new(),
         design: Some(design),
     })
+}
+
+/// The leading `k` × `k` block of a covariance matrix as JSON rows (the
+/// `covariance` key of the `--json` document).
+pub(crate) fn covariance_json(cov: &nalgebra::DMatrix<f64>, k: usize) -> Value {
+    let k = k.min(cov.nrows()).min(cov.ncols());
+    Value::Array(
+        (0..k)
+            .map(|i| nums(&(0..k).map(|j| cov[(i, j)]).collect::<Vec<f64>>()))
+            .collect(),
+    )
 }
 
 /// The residuals' lag-1 autocorrelation, with a warning when it is large.

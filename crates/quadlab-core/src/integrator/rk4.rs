@@ -29,13 +29,17 @@ pub fn normalise(s: &mut State) {
     }
 }
 
-/// One RK4 step of length `h` from time `t` (s since the start).
+/// One RK4 step of length `h` from time `t` (s since the start). Without
+/// `motor_lag` the rotor speeds are the held command, so their thrust and
+/// moments are computed once for the four stages.
 #[inline]
 pub fn step<const EULER: bool>(model: &Model, t: f64, s: &mut State, u: &Command, h: f64) {
-    let k1 = model.derivative::<EULER>(t, s, u);
-    let k2 = model.derivative::<EULER>(t + 0.5 * h, &axpy(s, 0.5 * h, &k1), u);
-    let k3 = model.derivative::<EULER>(t + 0.5 * h, &axpy(s, 0.5 * h, &k2), u);
-    let k4 = model.derivative::<EULER>(t + h, &axpy(s, h, &k3), u);
+    let pre = model.rotor_terms_of_command(u);
+    let th = t + 0.5 * h;
+    let k1 = model.derivative_with::<EULER>(t, s, u, pre);
+    let k2 = model.derivative_with::<EULER>(th, &axpy(s, 0.5 * h, &k1), u, pre);
+    let k3 = model.derivative_with::<EULER>(th, &axpy(s, 0.5 * h, &k2), u, pre);
+    let k4 = model.derivative_with::<EULER>(t + h, &axpy(s, h, &k3), u, pre);
     let h6 = h / 6.0;
     for i in 0..NX {
         s[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);

@@ -12,7 +12,7 @@
 //! costs no allocation, no lookup and (in the quaternion form) no
 //! trigonometry.
 
-use super::frames::{euler_rates, rotation_from_euler, rotation_from_quat};
+use super::frames::{euler_rates, rotation_from_euler, rotation_from_quat, thrust_axis_from_quat};
 use super::params::Params;
 use super::rotor::{positions, thrust_coefficients, SPIN};
 use crate::effects::*;
@@ -66,32 +66,51 @@ pub struct Wrench {
     pub tau_effects: DVec3,
 }
 
+/// The rotor terms of one rotor-speed vector, before the thrust factors of
+/// `battery_sag` and `ground_effect`: constant over a step when rotor speeds
+/// are not states (no `motor_lag`), so [`crate::integrator::rk4`] computes
+/// them once per step then ([`Model::rotor_terms_of_command`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RotorTerms {
+    /// Σ k_i·ω_i² (N).
+    pub thrust: f64,
+    /// Σ (k_i·y_i, −k_i·x_i, −s_i·b)·ω_i² (body, N·m).
+    pub tau: DVec3,
+    /// Σ s_i·ω_i, the net rotor speed of the gyroscopic law (rad/s).
+    pub omega_sum: f64,
+}
+
 /// A vehicle model ready to integrate.
 #[derive(Clone, Debug)]
 pub struct Model {
     pub params: Params,
     pub rig: Rig,
     mass: f64,
+    inv_mass: f64,
     g: f64,
     /// Inertia about the rotation centre (with `pendulum_offset` on a rig).
     inertia: DVec3,
-    inv_inertia: DVec3,
-    ki: [f64; 4],
-    /// 1 for the rates the rig lets move, 0 for the held ones.
-    rate_mask: DVec3,
-    /// k_i·y_i and −k_i·x_i: roll and pitch moment per squared rotor speed.
-    kry: [f64; 4],
-    krx: [f64; 4],
-    /// −s_i·b: yaw moment per squared rotor speed.
-    sb: [f64; 4],
-    linear_drag: Option<LinearDrag>,
-    quadratic_drag: Option<QuadraticDrag>,
+    /// 1/I for the rates the rig lets move, 0 for the held ones.
+    inv_inertia_masked: DVec3,
+    /// Per rotor i: (k_i, k_i·y_i, −k_i·x_i, −s_i·b), the thrust and the
+    /// roll, pitch and yaw moments per squared rotor speed (one row per
+    /// rotor, so that the four sums vectorise without shuffles).
+    rotor_map: [[f64; 4]; 4],
+    /// 1/tau_m of `motor_lag`.
+    inv_tau_m: f64,
+    /// Whether an effect needs the whole rotation matrix (the thrust needs
+    /// only its third column).
+    full_rotation: bool,
+    /// The force effects per unit mass (coefficients divided by the mass:
+    /// they give accelerations, and the division is not in the step).
+    linear_drag_pm: Option<LinearDrag>,
+    quadratic_drag_pm: Option<QuadraticDrag>,
+    wind_pm: Option<Wind>,
     rotational_drag: Option<RotationalDrag>,
     gyroscopic: Option<Gyroscopic>,
     motor_lag: Option<MotorLag>,
     ground_effect: Option<GroundEffect>,
     battery_sag: Option<BatterySag>,
-    wind: Option<Wind>,
     pendulum_offset: Option<PendulumOffset>,
     bearing_friction: Option<BearingFriction>,
 }
@@ -110,21 +129,36 @@ impl Model {
         let inertia = pendulum_offset
             .as_ref()
             .map_or(inertia0, |p| p.inertia(inertia0, params.mass));
+        let rate_mask = DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 }));
         let r = positions(params.layout, params.arm);
+        let ki = thrust_coefficients(params);
         Model {
             params: params.clone(),
             rig,
             mass: params.mass,
+            inv_mass: 1.0 / params.mass,
             g: params.g,
             inertia,
-            inv_inertia: inertia.recip(),
-            ki: thrust_coefficients(params),
-            rate_mask: DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 })),
-            kry: [0, 1, 2, 3].map(|i| thrust_coefficients(params)[i] * r[i][1]),
-            krx: [0, 1, 2, 3].map(|i| -thrust_coefficients(params)[i] * r[i][0]),
-            sb: SPIN.map(|s| -s * params.b),
-            linear_drag: e.linear_drag.clone(),
-            quadratic_drag: e.quadratic_drag.clone(),
+            inv_inertia_masked: inertia.recip() * rate_mask,
+            rotor_map: [0, 1, 2, 3].map(|i| {
+                [
+                    ki[i],
+                    ki[i] * r[i][1],
+                    -ki[i] * r[i][0],
+                    -SPIN[i] * params.b,
+                ]
+            }),
+            inv_tau_m: e.motor_lag.as_ref().map_or(0.0, |l| 1.0 / l.tau_m),
+            full_rotation: e.quadratic_drag.is_some() || pendulum_offset.is_some(),
+            linear_drag_pm: e.linear_drag.as_ref().map(|d| LinearDrag {
+                a: d.a.map(|a| a / params.mass),
+            }),
+            quadratic_drag_pm: e.quadratic_drag.as_ref().map(|d| QuadraticDrag {
+                k: d.k.map(|k| k / params.mass),
+            }),
+            wind_pm: e.wind.as_ref().map(|w| Wind {
+                f_w: w.f_w.map(|f| f / params.mass),
+            }),
             rotational_drag: e.rotational_drag.clone(),
             gyroscopic: e.gyroscopic.clone(),
             motor_lag: e.motor_lag.clone(),
@@ -134,7 +168,6 @@ impl Model {
                 e.ground_effect.clone()
             },
             battery_sag: e.battery_sag.clone(),
-            wind: e.wind.clone(),
             pendulum_offset,
             bearing_friction: if on_rig {
                 e.bearing_friction.clone()
@@ -192,73 +225,148 @@ impl Model {
         }
     }
 
-    /// Thrust, moments and effect terms at time `t` (s since the start).
+    /// Thrust, rotor moments and net rotor speed of rotor speeds `w` (before
+    /// the factors of `battery_sag` and `ground_effect`).
     #[inline(always)]
-    pub fn wrench(&self, t: f64, s: &State, u: &Command, r: &DMat3) -> Wrench {
-        let w = self.rotor_speeds(s, u);
-        let sag = self.battery_sag.as_ref().map_or(1.0, |b| b.factor(t));
-        let ge = self
-            .ground_effect
-            .as_ref()
-            .map_or(1.0, |g| g.factor(s[ix::P + 2]));
-        let kf = sag * ge;
-        let mut thrust = 0.0;
-        let mut tau = DVec3::ZERO;
-        let mut omega_sum = 0.0;
-        for i in 0..4 {
+    pub fn rotor_terms(&self, w: &[f64; 4]) -> RotorTerms {
+        let m = &self.rotor_map;
+        let mut a = [0.0; 4];
+        let w2 = w[0] * w[0];
+        for j in 0..4 {
+            a[j] = m[0][j] * w2;
+        }
+        for i in 1..4 {
             let w2 = w[i] * w[i];
-            thrust += self.ki[i] * w2;
-            tau.x += self.kry[i] * w2;
-            tau.y += self.krx[i] * w2;
-            tau.z += self.sb[i] * w2;
-            omega_sum += SPIN[i] * w[i];
+            for j in 0..4 {
+                a[j] += m[i][j] * w2;
+            }
         }
-        thrust *= kf;
-        tau.x *= kf;
-        tau.y *= kf;
-        tau.z *= sag;
-        let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
-        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
-        let mut f_eff = DVec3::ZERO;
-        if let Some(d) = &self.linear_drag {
-            f_eff += d.force(v);
+        RotorTerms {
+            thrust: a[0],
+            tau: DVec3::new(a[1], a[2], a[3]),
+            omega_sum: SPIN[0] * w[0] + SPIN[1] * w[1] + SPIN[2] * w[2] + SPIN[3] * w[3],
         }
-        if let Some(d) = &self.quadratic_drag {
-            f_eff += d.force(r, v);
+    }
+
+    /// The rotor terms of a command when rotor speeds are not states (they
+    /// hold over a step then); None with `motor_lag`.
+    #[inline(always)]
+    pub fn rotor_terms_of_command(&self, u: &Command) -> Option<RotorTerms> {
+        if self.motor_lag.is_some() {
+            None
+        } else {
+            Some(self.rotor_terms(&u.w))
         }
-        if let Some(d) = &self.wind {
-            f_eff += d.force();
+    }
+
+    /// The factors on thrust (and, for sag, on the yaw moment) at time `t`
+    /// and height `z`: (`battery_sag`, `battery_sag`·`ground_effect`).
+    #[inline(always)]
+    fn thrust_factors(&self, t: f64, z: f64) -> (f64, f64) {
+        let sag = self.battery_sag.as_ref().map_or(1.0, |b| b.factor(t));
+        let ge = self.ground_effect.as_ref().map_or(1.0, |g| g.factor(z));
+        (sag, sag * ge)
+    }
+
+    /// `a` plus the effect forces per unit mass (inertial, m/s²); `r` is
+    /// the rotation when `full_rotation`. Summed onto `a` rather than onto
+    /// zero (x + 0.0 is not x for the optimiser, so a zero start costs real
+    /// additions), and `quadratic_drag` last: its chain v → Rᵀv → drag → R·
+    /// is the longest of a stage, so nothing else waits for it.
+    #[inline(always)]
+    fn effect_acceleration(&self, mut a: DVec3, r: Option<&DMat3>, v: DVec3) -> DVec3 {
+        if let Some(d) = &self.linear_drag_pm {
+            a += d.force(v);
         }
-        let mut tau_eff = DVec3::ZERO;
+        if let Some(d) = &self.wind_pm {
+            a += d.force();
+        }
+        if let (Some(d), Some(r)) = (&self.quadratic_drag_pm, r) {
+            a += d.force(r, v);
+        }
+        a
+    }
+
+    /// `tau` plus the effect moments (body, N·m).
+    #[inline(always)]
+    fn effect_torque(&self, mut tau: DVec3, r: Option<&DMat3>, nu: DVec3, omega_sum: f64) -> DVec3 {
         if let Some(d) = &self.rotational_drag {
-            tau_eff += d.torque(nu);
+            tau += d.torque(nu);
         }
         if let Some(d) = &self.gyroscopic {
-            tau_eff += d.torque(nu, omega_sum);
+            // Its z component is zero: add x and y only.
+            let g = d.torque(nu, omega_sum);
+            tau.x += g.x;
+            tau.y += g.y;
         }
         if let Some(d) = &self.bearing_friction {
-            tau_eff += d.torque(nu);
+            tau += d.torque(nu);
         }
-        if let Some(d) = &self.pendulum_offset {
-            tau_eff += d.torque(r, self.mass, self.g);
+        if let (Some(d), Some(r)) = (&self.pendulum_offset, r) {
+            tau += d.torque(r, self.mass, self.g);
         }
+        tau
+    }
+
+    /// Thrust, moments and effect terms at time `t` (s since the start), for
+    /// inspection; `r` is the state's rotation.
+    pub fn wrench(&self, t: f64, s: &State, u: &Command, r: &DMat3) -> Wrench {
+        let rt = self.rotor_terms(&self.rotor_speeds(s, u));
+        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
+        let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
+        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         Wrench {
-            thrust,
-            tau_rotor: tau,
-            f_effects: f_eff,
-            tau_effects: tau_eff,
+            thrust: rt.thrust * kf,
+            tau_rotor: DVec3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag),
+            f_effects: self.effect_acceleration(DVec3::ZERO, Some(r), v) * self.mass,
+            tau_effects: self.effect_torque(DVec3::ZERO, Some(r), nu, rt.omega_sum),
         }
     }
 
     /// The state derivative at `t` (s since the start) under command `u`.
     #[inline(always)]
     pub fn derivative<const EULER: bool>(&self, t: f64, s: &State, u: &Command) -> State {
-        let r = Self::rotation::<EULER>(s);
-        let wr = self.wrench(t, s, u, &r);
+        self.derivative_with::<EULER>(t, s, u, self.rotor_terms_of_command(u))
+    }
+
+    /// [`Model::derivative`] with the rotor terms of the command already
+    /// computed (`pre`, from [`Model::rotor_terms_of_command`]; None with
+    /// `motor_lag`, when they follow the rotor states).
+    ///
+    /// The quaternion form costs no trigonometry and no allocation; the whole
+    /// rotation matrix is formed only for the effects that need it
+    /// (`quadratic_drag`, `pendulum_offset`), the thrust axis otherwise.
+    #[inline(always)]
+    pub fn derivative_with<const EULER: bool>(
+        &self,
+        t: f64,
+        s: &State,
+        u: &Command,
+        pre: Option<RotorTerms>,
+    ) -> State {
+        let (z_axis, r) = if EULER {
+            let r = rotation_from_euler(s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]);
+            (r.z_axis, Some(r))
+        } else {
+            let q = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
+            if self.full_rotation {
+                let r = rotation_from_quat(q);
+                (r.z_axis, Some(r))
+            } else {
+                (thrust_axis_from_quat(q), None)
+            }
+        };
+        let rt = match pre {
+            Some(rt) => rt,
+            None => self.rotor_terms(&self.rotor_speeds(s, u)),
+        };
+        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
+        let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
+        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         let mut d = [0.0; NX];
         if self.rig.translates() {
-            let acc =
-                DVec3::new(0.0, 0.0, -self.g) + (r.z_axis * wr.thrust + wr.f_effects) / self.mass;
+            let base = z_axis * (rt.thrust * kf * self.inv_mass) - DVec3::new(0.0, 0.0, self.g);
+            let acc = self.effect_acceleration(base, r.as_ref(), v);
             d[ix::P] = s[ix::V];
             d[ix::P + 1] = s[ix::V + 1];
             d[ix::P + 2] = s[ix::V + 2];
@@ -266,10 +374,10 @@ impl Model {
             d[ix::V + 1] = acc.y;
             d[ix::V + 2] = acc.z;
         }
-        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
-        let tau =
-            wr.tau_rotor + wr.tau_effects + DVec3::from_array(u.m) - nu.cross(self.inertia * nu);
-        let nu_dot = tau * self.inv_inertia * self.rate_mask;
+        let tau_rotor = DVec3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag);
+        let base = tau_rotor + DVec3::from_array(u.m) - nu.cross(self.inertia * nu);
+        let tau = self.effect_torque(base, r.as_ref(), nu, rt.omega_sum);
+        let nu_dot = tau * self.inv_inertia_masked;
         d[ix::NU] = nu_dot.x;
         d[ix::NU + 1] = nu_dot.y;
         d[ix::NU + 2] = nu_dot.z;
@@ -281,15 +389,16 @@ impl Model {
         } else {
             // q̇ = ½ q ⊗ (0, ν)
             let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
-            let (p, q, rr) = (nu.x, nu.y, nu.z);
-            d[ix::ATT] = 0.5 * (-x * p - y * q - z * rr);
-            d[ix::ATT + 1] = 0.5 * (w * p + y * rr - z * q);
-            d[ix::ATT + 2] = 0.5 * (w * q + z * p - x * rr);
-            d[ix::ATT + 3] = 0.5 * (w * rr + x * q - y * p);
+            let (p, q, rr) = (0.5 * nu.x, 0.5 * nu.y, 0.5 * nu.z);
+            d[ix::ATT] = -x * p - y * q - z * rr;
+            d[ix::ATT + 1] = w * p + y * rr - z * q;
+            d[ix::ATT + 2] = w * q + z * p - x * rr;
+            d[ix::ATT + 3] = w * rr + x * q - y * p;
         }
-        if let Some(lag) = &self.motor_lag {
+        if self.motor_lag.is_some() {
+            // MotorLag::rate with the reciprocal of tau_m precomputed.
             for i in 0..4 {
-                d[ix::ROTOR + i] = lag.rate(u.w[i], s[ix::ROTOR + i]);
+                d[ix::ROTOR + i] = (u.w[i] - s[ix::ROTOR + i]) * self.inv_tau_m;
             }
         }
         d

@@ -24,19 +24,32 @@ pub fn quat_from_euler(roll: f64, pitch: f64, yaw: f64) -> DQuat {
     DQuat::from_euler(EulerRot::ZYX, yaw, pitch, roll)
 }
 
-/// Rotation matrix of a (near-)unit quaternion (w, x, y, z), normalised.
+/// Rotation matrix of a (near-)unit quaternion (w, x, y, z), normalised:
+/// R(q/|q|), with the one division 2/|q|² (the factor 2 of the formula folded
+/// into it, which changes no bit).
 #[inline(always)]
 pub fn rotation_from_quat(q: [f64; 4]) -> DMat3 {
     let [w, x, y, z] = q;
-    let n = 1.0 / (w * w + x * x + y * y + z * z);
-    let (xx, yy, zz) = (x * x * n, y * y * n, z * z * n);
-    let (xy, xz, yz) = (x * y * n, x * z * n, y * z * n);
-    let (wx, wy, wz) = (w * x * n, w * y * n, w * z * n);
+    let s = 2.0 / (w * w + x * x + y * y + z * z);
+    let (xs, ys, zs) = (x * s, y * s, z * s);
+    let (xx, yy, zz) = (x * xs, y * ys, z * zs);
+    let (xy, xz, yz) = (x * ys, x * zs, y * zs);
+    let (wx, wy, wz) = (w * xs, w * ys, w * zs);
     DMat3::from_cols(
-        DVec3::new(1.0 - 2.0 * (yy + zz), 2.0 * (xy + wz), 2.0 * (xz - wy)),
-        DVec3::new(2.0 * (xy - wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz + wx)),
-        DVec3::new(2.0 * (xz + wy), 2.0 * (yz - wx), 1.0 - 2.0 * (xx + yy)),
+        DVec3::new(1.0 - (yy + zz), xy + wz, xz - wy),
+        DVec3::new(xy - wz, 1.0 - (xx + zz), yz + wx),
+        DVec3::new(xz + wy, yz - wx, 1.0 - (xx + yy)),
     )
+}
+
+/// The third column of [`rotation_from_quat`] (the body z axis in the
+/// inertial frame, the thrust's direction), without the rest of the matrix.
+#[inline(always)]
+pub fn thrust_axis_from_quat(q: [f64; 4]) -> DVec3 {
+    let [w, x, y, z] = q;
+    let s = 2.0 / (w * w + x * x + y * y + z * z);
+    let (xs, ys, zs) = (x * s, y * s, z * s);
+    DVec3::new(x * zs + w * ys, y * zs - w * xs, 1.0 - (x * xs + y * ys))
 }
 
 /// (roll, pitch, yaw) of R, each in the principal range (pitch in ±90°).
@@ -61,7 +74,16 @@ pub fn euler_rates(roll: f64, pitch: f64, nu: DVec3) -> DVec3 {
 /// The angle equal to `a` modulo 2π that is closest to `prev`.
 pub fn unwrap_near(a: f64, prev: f64) -> f64 {
     let tau = std::f64::consts::TAU;
-    a + ((prev - a) / tau).round() * tau
+    let r = (prev - a) / tau;
+    // |r| < 0.5 rounds to a zero of r's sign: skip the call to `round` (a
+    // library call on baseline x86-64) in that, the usual, case, with the
+    // same result bit for bit.
+    let k = if r.abs() < 0.5 {
+        0.0f64.copysign(r)
+    } else {
+        r.round()
+    };
+    a + k * tau
 }
 
 #[cfg(test)]
