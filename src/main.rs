@@ -93,20 +93,14 @@ fn main() {
     });
 }
 
-/// wgpu on the WebGL2 backend (deterministic, and everywhere); WebGPU only
-/// when the URL asks for it with `?webgpu`.
+/// wgpu on the WebGL2 backend: deterministic, and everywhere. The page is
+/// built without wgpu's WebGPU backend (Cargo.toml), so GL is the only
+/// backend there is.
 #[cfg(target_arch = "wasm32")]
 fn web_wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
     use eframe::egui_wgpu::{wgpu, WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
-    let want_webgpu = web_sys::window()
-        .and_then(|w| w.location().search().ok())
-        .is_some_and(|s| s.contains("webgpu"));
     let mut create = WgpuSetupCreateNew::without_display_handle();
-    create.instance_descriptor.backends = if want_webgpu {
-        wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL
-    } else {
-        wgpu::Backends::GL
-    };
+    create.instance_descriptor.backends = wgpu::Backends::GL;
     WgpuConfiguration {
         wgpu_setup: WgpuSetup::CreateNew(create),
         ..Default::default()
