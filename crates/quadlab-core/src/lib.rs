@@ -21,6 +21,7 @@ pub mod integrator;
 pub mod io;
 pub mod model;
 pub mod montecarlo;
+pub mod num;
 pub mod rigs;
 pub mod workloads;
 

@@ -31,6 +31,7 @@ use crate::error::{Error, Result};
 use crate::identification::FitReport;
 use crate::integrator::TRAJ_COLS;
 use crate::io::json::{parse_text, Obj};
+use crate::num::{fmin, MinMax};
 use crate::Params;
 use nalgebra::DMatrix;
 use rand::rngs::StdRng;
@@ -226,7 +227,7 @@ impl Uncertainty {
             for j in 0..i {
                 let (a, b) = (self.cov[i][j], self.cov[j][i]);
                 let s = (self.cov[i][i] * self.cov[j][j]).sqrt();
-                if (a - b).abs() > 1e-9 * s.max(f64::MIN_POSITIVE) {
+                if (a - b).abs() > 1e-9 * s.fmax(f64::MIN_POSITIVE) {
                     return Err(format!(
                         "covariance: not symmetric at [{i}][{j}] ({a} vs {b})"
                     ));
@@ -273,7 +274,7 @@ impl Uncertainty {
         let e = s.symmetric_eigen();
         let mut l = e.eigenvectors.clone();
         for j in 0..n {
-            let r = e.eigenvalues[j].max(0.0).sqrt();
+            let r = e.eigenvalues[j].fmax(0.0).sqrt();
             for i in 0..n {
                 l[(i, j)] *= r;
             }
@@ -426,7 +427,7 @@ fn quantile_in_place(v: &mut [f64], p: f64) -> f64 {
     if f == 0.0 || upper.is_empty() {
         return lo;
     }
-    let hi = upper.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = upper.iter().copied().fold(f64::INFINITY, fmin);
     lo + f * (hi - lo)
 }
 

@@ -132,6 +132,83 @@ fn torque_free_body_conserves_momentum_and_energy() {
 }
 
 #[test]
+fn fast_spins_and_stiff_gyroscopic_coupling_keep_their_physics() {
+    use quadlab_core::integrator::Simulator;
+    // A symmetric body spinning at r about its axis of symmetry: ν stays
+    // (0, 0, r) and the yaw grows as r·t exactly. At 2000 rad/s a whole
+    // 1 ms step turns the quaternion by 1 rad, where RK4's phase error is
+    // 8e-3 rad a step; the simulator cuts such steps (Model::split). (The
+    // rows, 2 rad apart, still unwrap.)
+    let mut p = bare();
+    p.inertia = [0.01, 0.01, 0.02];
+    let model = Model::new(&p, Rig::Free);
+    let r = 2000.0;
+    let mut init = Init::default();
+    init.set("z", 100.0);
+    init.set("r", r);
+    let tr = simulate(
+        &model,
+        &inputs(0.2, 1000.0, |_| [0.0; 4]),
+        &init,
+        SimOptions::default(),
+    )
+    .unwrap();
+    let last = tr.x.last().unwrap();
+    let t = *tr.t.last().unwrap();
+    assert!(
+        (last[8] - r * t).abs() < 1e-3,
+        "yaw {} against {}",
+        last[8],
+        r * t
+    );
+    assert!(last[6].abs() < 1e-9 && last[7].abs() < 1e-9, "{last:?}");
+    assert!((last[11] - r).abs() < 1e-9 * r);
+
+    // A rotor inertia near the body's: the gyroscopic moment J_r·Ω·(ν × e_z)
+    // precesses ν at J_r·Ω/I = 2000 rad/s and does no work (τ·ν = 0), so
+    // the body's kinetic energy ½·νᵀIν stays.
+    let mut p = bare();
+    p.b = 0.0;
+    p.inertia = [0.01, 0.01, 0.02];
+    p.effects.gyroscopic = Some(Gyroscopic { j_r: 5e-3 });
+    let model = Model::new(&p, Rig::Free);
+    let w = [2000.0, 0.0, 2000.0, 0.0];
+    let mut init = Init::default();
+    init.set("z", 100.0);
+    init.set("p", 3.0);
+    init.set("q", -1.0);
+    let s0 = state_at(&model, &init, w);
+    let energy = |s: &State| {
+        (0..3)
+            .map(|i| 0.5 * p.inertia[i] * s[ix::NU + i] * s[ix::NU + i])
+            .sum::<f64>()
+    };
+    let mut sim = Simulator::new(model.clone(), s0, SimOptions::default());
+    let u = Command { w, m: [0.0; 3] };
+    assert!(model.split(&s0, &u, 1e-3) >= 20);
+    for _ in 0..1000 {
+        sim.advance(&u, 1e-3).unwrap();
+    }
+    let (e0, e1) = (energy(&s0), energy(&sim.state));
+    assert!((e1 - e0).abs() < 1e-3 * e0, "energy {e0} → {e1}");
+    // Ordinary flight is not cut: hover of the 450-class vehicle with its
+    // gyroscopic and motor-lag effects on.
+    let mut p = Params::preset("luukkonen-450").unwrap();
+    p.effects.gyroscopic = Some(Gyroscopic { j_r: 3.357e-5 });
+    p.effects.motor_lag = Some(MotorLag { tau_m: 0.03 });
+    let model = Model::new(&p, Rig::Free);
+    let wh = p.hover_speed();
+    let u = Command {
+        w: [wh * 1.1, wh, wh * 0.9, wh],
+        m: [0.0; 3],
+    };
+    let mut init = Init::default();
+    init.set("p", 2.0);
+    init.set("r", 1.0);
+    assert_eq!(model.split(&state_at(&model, &init, u.w), &u, 1e-3), 1);
+}
+
+#[test]
 fn torque_signs_follow_the_contract() {
     let p = bare();
     let model = Model::new(&p, Rig::Free);

@@ -202,14 +202,19 @@ fn vec3(typical: f64, decades: f64) -> impl Strategy<Value = [f64; 3]> {
 
 /// Any f64 with finite bits in a range, including awkward ones (subnormal
 /// neighbourhoods are excluded by the range).
-fn effects_json() -> impl Strategy<Value = Value> {
-    let lin = proptest::option::of(vec3(0.1, 2.0).prop_map(|a| json!({"A": a})));
-    let quad = proptest::option::of(vec3(0.01, 2.0).prop_map(|k| json!({"K": k})));
-    let rot = proptest::option::of(vec3(1e-5, 2.0).prop_map(|k| json!({"K_eta": k})));
-    let gyro = proptest::option::of(around(3e-5, 2.0).prop_map(|j| json!({"J_r": j})));
-    let lag = proptest::option::of(around(0.05, 1.5).prop_map(|t| json!({"tau_m": t})));
-    let ground = proptest::option::of(around(0.1, 1.0).prop_map(|r| json!({"R_p": r})));
-    let sag = proptest::option::of(around(0.01, 2.0).prop_map(|s| json!({"sigma": s})));
+/// Effects drawn over their own spread, at most `decades` either side of
+/// their typical size (a "plausible" vehicle has a rotor inertia a small part
+/// of the body's, not two thirds of it: RK4 at 1 ms is then no longer stable
+/// against the gyroscopic precession, J_r·Ω/I ≈ 3500 rad/s).
+fn effects_json(decades: f64) -> impl Strategy<Value = Value> {
+    let d = |own: f64| own.min(decades);
+    let lin = proptest::option::of(vec3(0.1, d(2.0)).prop_map(|a| json!({"A": a})));
+    let quad = proptest::option::of(vec3(0.01, d(2.0)).prop_map(|k| json!({"K": k})));
+    let rot = proptest::option::of(vec3(1e-5, d(2.0)).prop_map(|k| json!({"K_eta": k})));
+    let gyro = proptest::option::of(around(3e-5, d(2.0)).prop_map(|j| json!({"J_r": j})));
+    let lag = proptest::option::of(around(0.05, d(1.5)).prop_map(|t| json!({"tau_m": t})));
+    let ground = proptest::option::of(around(0.1, d(1.0)).prop_map(|r| json!({"R_p": r})));
+    let sag = proptest::option::of(around(0.01, d(2.0)).prop_map(|s| json!({"sigma": s})));
     let wind = proptest::option::of(
         [-2.0f64..2.0, -2.0f64..2.0, -2.0f64..2.0].prop_map(|f| json!({"F_w": f})),
     );
@@ -217,7 +222,7 @@ fn effects_json() -> impl Strategy<Value = Value> {
         (1u8..=4, -0.5f64..0.5).prop_map(|(m, d)| json!({"motor": m, "delta": d})),
     );
     let pend = proptest::option::of((-0.1f64..0.1).prop_map(|d| json!({"d": d})));
-    let fric = proptest::option::of(around(1e-3, 2.0).prop_map(|c| json!({"c": c})));
+    let fric = proptest::option::of(around(1e-3, d(2.0)).prop_map(|c| json!({"c": c})));
     (
         lin, quad, rot, gyro, lag, ground, sag, wind, imb, pend, fric,
     )
@@ -260,7 +265,7 @@ fn params_json(decades: f64) -> impl Strategy<Value = Value> {
             proptest::option::of(prop_oneof![Just("plus"), Just("x")]),
         ),
         (
-            effects_json(),
+            effects_json(decades),
             proptest::option::of((around(0.01, 1.0), -20.0f64..20.0)),
             proptest::option::of(prop_oneof![Just(0.0), around(0.03, 1.0)]),
             proptest::option::of(around(1000.0, 1.0)),

@@ -17,6 +17,11 @@ use super::pid::{Gains, Integrator};
 
 /// Bring an angle into (−π, π].
 pub fn wrap(a: f64) -> f64 {
+    // Already in (−π, π]: the general formula gives `a` itself there (the
+    // round below is a library call on baseline x86-64, at every update).
+    if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        return a;
+    }
     let tau = std::f64::consts::TAU;
     let r = a - tau * (a / tau).round();
     if r <= -std::f64::consts::PI {

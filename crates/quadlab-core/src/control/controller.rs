@@ -48,10 +48,11 @@ use super::attitude::{AttitudeController, AttitudeTarget};
 use super::json_key::parse_naming_key;
 use super::mixer::{Mix, Mixer};
 use super::pid::Gains;
-use super::position::{limit_tilt, thrust_for, tilt_from_accel, PositionController};
+use super::position::{limit_tilt_tan, thrust_for, tilt_from_accel, PositionController};
 use crate::error::{Error, Result};
 use crate::io::json::{num, Obj};
 use crate::model::params::Params;
+use crate::num::MinMax;
 use serde_json::{Map, Value};
 
 /// Gains and limits of the whole controller.
@@ -82,7 +83,7 @@ pub fn authority(p: &Params) -> ([f64; 3], f64) {
     let k_sum: f64 = m[0].iter().sum();
     let u_max = p.max_speed().powi(2);
     let u_h = p.mass * p.g / k_sum;
-    let du = (u_max - u_h).min(u_h).max(0.0);
+    let du = (u_max - u_h).fmin(u_h).fmax(0.0);
     let alpha: [f64; 3] =
         std::array::from_fn(|j| m[j + 1].iter().map(|x| x.abs()).sum::<f64>() * du / p.inertia[j]);
     let a_up = k_sum * u_max / p.mass - p.g;
@@ -108,20 +109,20 @@ impl ControllerConfig {
     /// 0.7·(T_max/m − g), max_accel_down = g/2, speeds 1 m/s.
     pub fn for_vehicle(p: &Params) -> ControllerConfig {
         let (alpha, a_up) = authority(p);
-        let a_rp = alpha[0].min(alpha[1]).max(1e-6);
+        let a_rp = alpha[0].fmin(alpha[1]).fmax(1e-6);
         let w_att = (0.9 * a_rp.sqrt()).clamp(3.0, 20.0);
         let mut rp = Gains::placed(w_att, 0.85, 0.2 * w_att, 0.0, 0.1 * a_rp);
         rp.max_rate = (0.7 * a_rp / rp.kd).clamp(1.0, 8.0);
-        let a_y = alpha[2].max(1e-6);
-        let w_yaw = (0.6 * a_y.sqrt()).clamp(1.0, (0.5 * w_att).max(1.0));
+        let a_y = alpha[2].fmax(1e-6);
+        let w_yaw = (0.6 * a_y.sqrt()).clamp(1.0, (0.5 * w_att).fmax(1.0));
         let mut yaw = Gains::placed(w_yaw, 0.9, 0.2 * w_yaw, 0.0, 0.1 * a_y);
         yaw.max_rate = (0.7 * a_y / yaw.kd).clamp(0.5, 4.0);
-        let w_z = (w_att / 2.5).min(3.5);
+        let w_z = (w_att / 2.5).fmin(3.5);
         let altitude = Gains::placed(w_z, 0.8, 0.2 * w_z, 1.0, 0.4 * p.g);
-        let w_xy = (w_att / 3.3).min(3.0);
-        let t_max = (a_up + p.g).max(0.0) * p.mass;
+        let w_xy = (w_att / 3.3).fmin(3.0);
+        let t_max = (a_up + p.g).fmax(0.0) * p.mass;
         let max_tilt = if t_max > 1.2 * p.mass * p.g {
-            (1.2 * p.mass * p.g / t_max).acos().min(35f64.to_radians())
+            (1.2 * p.mass * p.g / t_max).acos().fmin(35f64.to_radians())
         } else {
             10f64.to_radians()
         };
@@ -133,7 +134,7 @@ impl ControllerConfig {
             yaw,
             altitude,
             position,
-            max_accel_up: (0.7 * a_up).max(0.1),
+            max_accel_up: (0.7 * a_up).fmax(0.1),
             max_accel_down: 0.5 * p.g,
             max_tilt,
         }
@@ -416,6 +417,8 @@ pub struct Controller {
     last: Option<ControlOutput>,
     hold_z: bool,
     hold_xy: bool,
+    /// tan(max_tilt) of the configuration (set with it).
+    tan_max_tilt: f64,
 }
 
 impl Controller {
@@ -434,6 +437,7 @@ impl Controller {
             last: None,
             hold_z: false,
             hold_xy: false,
+            tan_max_tilt: config.max_tilt.tan(),
         })
     }
 
@@ -448,6 +452,7 @@ impl Controller {
         config.validate()?;
         let rate = self.config.rate_hz;
         self.config = config.clone();
+        self.tan_max_tilt = config.max_tilt.tan();
         self.config.rate_hz = rate;
         Ok(())
     }
@@ -530,7 +535,7 @@ impl Controller {
                     dt,
                     self.hold_xy || last_mix.rp_scale < 1.0,
                 );
-                let (a_xy, cut) = limit_tilt(a_xy, self.g + az, c.max_tilt);
+                let (a_xy, cut) = limit_tilt_tan(a_xy, self.g + az, self.tan_max_tilt);
                 self.hold_xy = cut;
                 let a = [a_xy[0], a_xy[1], az];
                 let (roll, pitch) = tilt_from_accel(a, yaw, self.g);
@@ -550,7 +555,7 @@ impl Controller {
                 z,
             } => {
                 let az = self.vertical(&c, z, x, 0.0, dt);
-                let lim = c.max_tilt.max(1e-3);
+                let lim = c.max_tilt.fmax(1e-3);
                 let t = AttitudeTarget {
                     angles: [
                         sane(roll).clamp(-lim, lim),
@@ -574,7 +579,7 @@ impl Controller {
                 z_t = (z_t + vz * dt).clamp(x[2] - 0.5, x[2] + 0.5);
                 self.manual = Some((yaw_t, z_t));
                 let az = self.vertical(&c, z_t, x, vz, dt);
-                let lim = c.max_tilt.max(1e-3);
+                let lim = c.max_tilt.fmax(1e-3);
                 let t = AttitudeTarget {
                     angles: [
                         sane(roll).clamp(-lim, lim),

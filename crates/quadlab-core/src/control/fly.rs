@@ -27,8 +27,9 @@ use super::scenario::{Plan, Progress, Scenario};
 use crate::effects::Wind;
 use crate::error::{Error, Result};
 use crate::integrator::{initial_state, SimOptions, Simulator, Trajectory};
-use crate::model::dynamics::{Command, Model};
+use crate::model::dynamics::{AttitudeForm, Command, Model};
 use crate::model::params::Params;
+use crate::num::MinMax;
 use crate::rigs::Rig;
 
 /// How to fly.
@@ -137,7 +138,7 @@ impl FlightResult {
             .into_iter()
             .filter(|s| s.t_step < t_last)
             .map(|mut s| {
-                s.t_end = s.t_end.min(t_last);
+                s.t_end = s.t_end.fmin(t_last);
                 let m = trajectory_step_metrics(&self.log.trajectory, &s);
                 (s, m)
             })
@@ -267,7 +268,22 @@ impl Flight {
     /// Keep a log of the flight (off by default; [`fly`] turns it on).
     pub fn set_recording(&mut self, on: bool) {
         if on && self.log.is_none() {
-            self.log = Some(FlightLog::default());
+            // The rows of the whole flight, reserved once (capped: a long
+            // manual flight grows as it goes).
+            let rows = (self.duration / self.dt / self.log_every as f64).ceil() + 2.0;
+            let n = if rows.is_finite() {
+                rows.fmin(1e6) as usize
+            } else {
+                0
+            };
+            let mut log = FlightLog::default();
+            log.trajectory.t.reserve(n);
+            log.trajectory.x.reserve(n);
+            log.trajectory.rotor.reserve(n);
+            log.commands.reserve(n);
+            log.targets.reserve(n);
+            log.attitude.reserve(n);
+            self.log = Some(log);
         } else if !on {
             self.log = None;
         }
@@ -287,8 +303,12 @@ impl Flight {
         let t = self.k as f64 * self.dt;
         let row = self.row;
         if let Some(room) = &self.room {
-            let pts = self.body.world_points(&row);
-            let (d, surface) = room.clearance(&pts);
+            let r = match self.sim.opts.form {
+                AttitudeForm::Quaternion => Model::rotation::<false>(&self.sim.state),
+                AttitudeForm::Euler => Model::rotation::<true>(&self.sim.state),
+            };
+            let centre = [row[0], row[1], row[2]];
+            let (d, surface) = room.clearance_of(&self.body, centre, &r);
             self.clearance_now = Some(d);
             if self.min_clearance.as_ref().is_none_or(|c| d < c.distance) {
                 self.min_clearance = Some(Clearance {
@@ -297,14 +317,23 @@ impl Flight {
                     t,
                 });
             }
-            match room.contact(&pts) {
+            // A point in contact is at distance <= 0, so the points are
+            // looked at only then (the margin covers the rounding between
+            // the closed form and the points).
+            let contact = if d <= 1e-9 {
+                let pts = self.body.world_points_of(centre, &r);
+                room.contact(&pts).map(|(i, s)| (i, s, pts[i]))
+            } else {
+                None
+            };
+            match contact {
                 // A new contact (not one that goes on after a resume).
-                Some((point, surface)) if !self.in_contact => {
+                Some((point, surface, position)) if !self.in_contact => {
                     let c = Contact {
                         t,
                         surface,
                         point,
-                        position: pts[point],
+                        position,
                     };
                     if !self.continue_on_collision {
                         self.stop = Some(StopReason::Collision(c.clone()));
@@ -366,7 +395,7 @@ impl Flight {
         if !(dt_wall.is_finite() && dt_wall > 0.0) {
             return 0;
         }
-        self.wall += dt_wall.min(MAX_STEP);
+        self.wall += dt_wall.fmin(MAX_STEP);
         let mut n = 0;
         while self.wall >= self.dt && self.stop.is_none() {
             self.tick();

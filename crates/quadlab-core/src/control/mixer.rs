@@ -27,6 +27,7 @@
 use crate::error::{Error, Result};
 use crate::model::params::Params;
 use crate::model::rotor::map_matrix;
+use crate::num::{fmax, fmin, MinMax};
 use nalgebra::{Matrix4, Vector4};
 
 /// What the mixer did with one request.
@@ -154,7 +155,7 @@ impl Mixer {
         self.c
             .iter()
             .map(|ci| self.u_max / ci)
-            .fold(f64::INFINITY, f64::min)
+            .fold(f64::INFINITY, fmin)
     }
 
     /// Rotor speeds for a request (T, τx, τy, τz), saturated by priority:
@@ -167,17 +168,34 @@ impl Mixer {
         let a2 = col(&self.inv, 2).map(|x| x * req[2]);
         let a: [f64; 4] = std::array::from_fn(|i| a[i] + a2[i]);
         let y = col(&self.inv, 3).map(|x| x * req[3]);
+        // Nothing saturates (every rotor's share, with and without the yaw
+        // part, well inside [0, U]): the priorities below keep the whole
+        // request, s = s_y = 1 and t = T, and give these very numbers.
+        let v: [f64; 4] = std::array::from_fn(|i| req[0] * c[i] + a[i]);
+        let u: [f64; 4] = std::array::from_fn(|i| v[i] + y[i]);
+        let (lo, hi) = (1e-9 * u_max, (1.0 - 1e-9) * u_max);
+        if (0..4).all(|i| v[i] >= lo && v[i] <= hi && u[i] >= lo && u[i] <= hi) {
+            let w = u.map(f64::sqrt);
+            return Mix {
+                w,
+                requested: req,
+                achieved: self.wrench(w),
+                rp_scale: 1.0,
+                yaw_scale: 1.0,
+                thrust_limited: false,
+            };
+        }
         // 1. Roll and pitch: with β_i = a_i/c_i, some t fits t·c + s·a into
         //    [0, U] iff s·(β_j − β_min)·c_j ≤ U for every j.
         let beta: [f64; 4] = std::array::from_fn(|i| a[i] / c[i]);
         // U/c_i, used throughout below: computed once (the same numbers).
         let uc: [f64; 4] = std::array::from_fn(|i| u_max / c[i]);
-        let beta_min = beta.iter().copied().fold(f64::INFINITY, f64::min);
+        let beta_min = beta.iter().copied().fold(f64::INFINITY, fmin);
         let mut s: f64 = 1.0;
         for j in 0..4 {
             let need = (beta[j] - beta_min) * c[j];
             if need > 0.0 {
-                s = s.min(u_max / need);
+                s = s.fmin(u_max / need);
             }
         }
         let s = s.clamp(0.0, 1.0);
@@ -188,12 +206,12 @@ impl Mixer {
         let lo = |sy: f64| {
             (0..4)
                 .map(|i| -s * beta[i] - sy * gamma[i])
-                .fold(f64::NEG_INFINITY, f64::max)
+                .fold(f64::NEG_INFINITY, fmax)
         };
         let hi = |sy: f64| {
             (0..4)
                 .map(|i| uc[i] - s * beta[i] - sy * gamma[i])
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, fmin)
         };
         // The largest yaw share that fits with some collective:
         // s_y·(γ_j − γ_i) ≤ U/c_j − s·(β_j − β_i) for all i, j.
@@ -202,7 +220,7 @@ impl Mixer {
             for j in 0..4 {
                 let dg = gamma[j] - gamma[i];
                 if dg > 0.0 {
-                    sy_max = sy_max.min((uc[j] - s * (beta[j] - beta[i])) / dg);
+                    sy_max = sy_max.fmin((uc[j] - s * (beta[j] - beta[i])) / dg);
                 }
             }
         }
@@ -234,31 +252,28 @@ impl Mixer {
         let t_lo = cands
             .iter()
             .map(|&x| lo(x))
-            .fold(f64::INFINITY, f64::min)
-            .max(0.0);
-        let t_hi = cands
-            .iter()
-            .map(|&x| hi(x))
-            .fold(f64::NEG_INFINITY, f64::max);
+            .fold(f64::INFINITY, fmin)
+            .fmax(0.0);
+        let t_hi = cands.iter().map(|&x| hi(x)).fold(f64::NEG_INFINITY, fmax);
         let t = if t_lo <= t_hi {
             req[0].clamp(t_lo, t_hi)
         } else {
-            t_hi.max(0.0)
+            t_hi.fmax(0.0)
         };
-        let thrust_limited = (t - req[0]).abs() > 1e-12 * req[0].abs().max(1.0);
+        let thrust_limited = (t - req[0]).abs() > 1e-12 * req[0].abs().fmax(1.0);
         // 3. Yaw: the largest share in [0, s_y,max] that fits with this thrust.
         let v: [f64; 4] = std::array::from_fn(|i| t * c[i] + s * a[i]);
         let (mut sy_lo, mut sy_hi) = (0.0_f64, sy_max);
         for i in 0..4 {
             if y[i] > 0.0 {
-                sy_hi = sy_hi.min((u_max - v[i]) / y[i]);
-                sy_lo = sy_lo.max(-v[i] / y[i]);
+                sy_hi = sy_hi.fmin((u_max - v[i]) / y[i]);
+                sy_lo = sy_lo.fmax(-v[i] / y[i]);
             } else if y[i] < 0.0 {
-                sy_hi = sy_hi.min(v[i] / -y[i]);
-                sy_lo = sy_lo.max((u_max - v[i]) / y[i]);
+                sy_hi = sy_hi.fmin(v[i] / -y[i]);
+                sy_lo = sy_lo.fmax((u_max - v[i]) / y[i]);
             }
         }
-        let sy = sy_hi.max(sy_lo).clamp(0.0, 1.0);
+        let sy = sy_hi.fmax(sy_lo).clamp(0.0, 1.0);
         let u: [f64; 4] = std::array::from_fn(|i| (v[i] + sy * y[i]).clamp(0.0, u_max));
         let w = u.map(f64::sqrt);
         Mix {
@@ -349,7 +364,7 @@ mod tests {
                         mix.w
                     );
                     let scale = if i == 0 { request[0] } else { 1e-3 };
-                    assert!((mix.achieved[i] - request[i]).abs() < 1e-9 * scale.max(1.0));
+                    assert!((mix.achieved[i] - request[i]).abs() < 1e-9 * scale.fmax(1.0));
                 }
             }
         }
@@ -387,7 +402,7 @@ mod tests {
                         ach[j] * want >= -1e-12,
                         "sign flipped: {request:?} -> {ach:?}"
                     );
-                    assert!((ach[j] - mix.rp_scale * want).abs() < 1e-6 * want.abs().max(1e-6));
+                    assert!((ach[j] - mix.rp_scale * want).abs() < 1e-6 * want.abs().fmax(1e-6));
                 }
                 assert!(
                     ach[3] * request[3] >= -1e-12,

@@ -23,6 +23,7 @@
 //! rotors cannot hold the height anyway, and the floor keeps T bounded).
 
 use super::pid::{Gains, Integrator};
+use crate::num::MinMax;
 
 /// The smallest cosφ·cosθ used in the thrust's tilt compensation.
 pub const MIN_TILT_COS: f64 = 0.5;
@@ -90,7 +91,12 @@ impl PositionController {
 /// Limit a horizontal acceleration so the tilt stays within `max_tilt` for a
 /// vertical specific force `fz` = g + a_z; returns it and whether it was cut.
 pub fn limit_tilt(a_xy: [f64; 2], fz: f64, max_tilt: f64) -> ([f64; 2], bool) {
-    let lim = fz.max(0.0) * max_tilt.tan();
+    limit_tilt_tan(a_xy, fz, max_tilt.tan())
+}
+
+/// [`limit_tilt`] with tan(max_tilt) given (the controller keeps it).
+pub fn limit_tilt_tan(a_xy: [f64; 2], fz: f64, tan_max_tilt: f64) -> ([f64; 2], bool) {
+    let lim = fz.fmax(0.0) * tan_max_tilt;
     let n = (a_xy[0] * a_xy[0] + a_xy[1] * a_xy[1]).sqrt();
     if n > lim {
         let f = if n > 0.0 { lim / n } else { 0.0 };
@@ -106,7 +112,7 @@ pub fn tilt_from_accel(a: [f64; 3], yaw: f64, g: f64) -> (f64, f64) {
     let (fx, fy, fz) = (a[0], a[1], a[2] + g);
     let fxp = cp * fx + sp * fy;
     let fyp = -sp * fx + cp * fy;
-    let fz = fz.max(1e-6);
+    let fz = fz.fmax(1e-6);
     let pitch = fxp.atan2(fz);
     let roll = (-fyp).atan2((fxp * fxp + fz * fz).sqrt());
     (roll, pitch)
@@ -114,8 +120,8 @@ pub fn tilt_from_accel(a: [f64; 3], yaw: f64, g: f64) -> (f64, f64) {
 
 /// T = m·(g + a_z)/(cosφ·cosθ) at the measured roll and pitch (never below 0).
 pub fn thrust_for(mass: f64, g: f64, a_z: f64, roll: f64, pitch: f64) -> f64 {
-    let c = (roll.cos() * pitch.cos()).max(MIN_TILT_COS);
-    (mass * (g + a_z) / c).max(0.0)
+    let c = (roll.cos() * pitch.cos()).fmax(MIN_TILT_COS);
+    (mass * (g + a_z) / c).fmax(0.0)
 }
 
 #[cfg(test)]

@@ -26,6 +26,8 @@ use crate::io::json::{nums, Obj};
 use crate::model::frames::rotation_from_euler;
 use crate::model::params::Params;
 use crate::model::rotor::positions;
+use crate::num::{fmax, fmin, MinMax};
+use glam::{DMat3, DVec3};
 use serde_json::{Map, Value};
 
 /// An axis-aligned box.
@@ -46,11 +48,22 @@ impl Aabb {
         self.distance_outside_squared(p).sqrt()
     }
 
+    /// The squared distance between two boxes (0 when they overlap).
+    #[inline]
+    pub fn gap_squared(&self, o: &Aabb) -> f64 {
+        let d: [f64; 3] = std::array::from_fn(|i| {
+            (o.min[i] - self.max[i])
+                .fmax(self.min[i] - o.max[i])
+                .fmax(0.0)
+        });
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    }
+
     /// The square of [`Aabb::distance_outside`].
     #[inline]
     pub fn distance_outside_squared(&self, p: [f64; 3]) -> f64 {
         let d: [f64; 3] =
-            std::array::from_fn(|i| (self.min[i] - p[i]).max(p[i] - self.max[i]).max(0.0));
+            std::array::from_fn(|i| (self.min[i] - p[i]).fmax(p[i] - self.max[i]).fmax(0.0));
         d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
     }
 }
@@ -334,6 +347,83 @@ impl Room {
         }
         best
     }
+
+    /// [`Room::clearance`] of the body at `centre` with rotation `r`, without
+    /// carrying its 26 points to the world unless an obstacle comes near.
+    ///
+    /// The walls, the floor and the ceiling are planes: over the body's box
+    /// the least of p_a + (R·r_b)_a is p_a − e_a with the box's extent along
+    /// world axis a, e_a = Σ_j |R_aj|·h_j (a linear function on a box takes
+    /// its extremes at corners, and the corners are among the 26 points), so
+    /// their clearance is closed form. An obstacle is at distance ≥
+    /// dist(centre, box) − |h| from every point (the distance to a box is
+    /// 1-Lipschitz and every point lies within |h| of the centre): only one
+    /// that could beat the best so far is measured point by point. Equal to
+    /// the point-wise answer up to rounding (tested).
+    pub fn clearance_of(&self, body: &Body, centre: [f64; 3], r: &DMat3) -> (f64, Surface) {
+        let (lo, hi) = (self.bounds.min, self.bounds.max);
+        let h = DVec3::from_array(body.half);
+        let rows = r.transpose();
+        let e = [
+            rows.x_axis.abs().dot(h),
+            rows.y_axis.abs().dot(h),
+            rows.z_axis.abs().dot(h),
+        ];
+        let cands = [
+            (centre[2] - e[2] - lo[2], Surface::Floor),
+            (hi[2] - centre[2] - e[2], Surface::Ceiling),
+            (
+                centre[0] - e[0] - lo[0],
+                Surface::Wall { axis: 0, side: -1 },
+            ),
+            (hi[0] - centre[0] - e[0], Surface::Wall { axis: 0, side: 1 }),
+            (
+                centre[1] - e[1] - lo[1],
+                Surface::Wall { axis: 1, side: -1 },
+            ),
+            (hi[1] - centre[1] - e[1], Surface::Wall { axis: 1, side: 1 }),
+        ];
+        let mut best = (f64::INFINITY, Surface::Floor);
+        for (d, s) in cands {
+            if d < best.0 {
+                best = (d, s);
+            }
+        }
+        if best.0 <= 0.0 {
+            return best;
+        }
+        // The body lies in the world box centre ± e: its distance to an
+        // obstacle bounds every point's from below.
+        let mut best_obstacle = None;
+        let mut points: Option<[[f64; 3]; 26]> = None;
+        for (index, o) in self.obstacles.iter().enumerate() {
+            let gap = Aabb {
+                min: [centre[0] - e[0], centre[1] - e[1], centre[2] - e[2]],
+                max: [centre[0] + e[0], centre[1] + e[1], centre[2] + e[2]],
+            }
+            .gap_squared(&o.bounds);
+            let best2 = best.0 * best.0;
+            if gap >= best2 {
+                continue;
+            }
+            let pts = points.get_or_insert_with(|| body.world_points_of(centre, r));
+            let d2 = pts
+                .iter()
+                .map(|&p| o.bounds.distance_outside_squared(p))
+                .fold(f64::INFINITY, fmin);
+            if d2 < best2 {
+                best.0 = d2.sqrt();
+                best_obstacle = Some(index);
+            }
+        }
+        if let Some(index) = best_obstacle {
+            best.1 = Surface::Obstacle {
+                index,
+                name: self.obstacles[index].name.clone(),
+            };
+        }
+        best
+    }
 }
 
 /// The vehicle's collision body: 26 points on a box in the body frame.
@@ -354,9 +444,9 @@ impl Body {
             .ground_effect
             .as_ref()
             .map_or(0.5 * p.arm, |g| g.r_p);
-        let hx = r.iter().map(|ri| ri[0].abs()).fold(0.0, f64::max) + rp;
-        let hy = r.iter().map(|ri| ri[1].abs()).fold(0.0, f64::max) + rp;
-        let hz = (0.25 * p.arm).max(0.05);
+        let hx = r.iter().map(|ri| ri[0].abs()).fold(0.0, fmax) + rp;
+        let hy = r.iter().map(|ri| ri[1].abs()).fold(0.0, fmax) + rp;
+        let hz = (0.25 * p.arm).fmax(0.05);
         Body::from_half([hx, hy, hz])
     }
 
@@ -382,9 +472,15 @@ impl Body {
     /// pitch, yaw, …).
     pub fn world_points(&self, row: &[f64; 12]) -> [[f64; 3]; 26] {
         let r = rotation_from_euler(row[6], row[7], row[8]);
+        self.world_points_of([row[0], row[1], row[2]], &r)
+    }
+
+    /// The points in the world for the body at `centre` with rotation `r`:
+    /// p + R·r_b.
+    pub fn world_points_of(&self, centre: [f64; 3], r: &DMat3) -> [[f64; 3]; 26] {
         self.points.map(|b| {
-            let w = r * glam::DVec3::from_array(b);
-            [row[0] + w.x, row[1] + w.y, row[2] + w.z]
+            let w = *r * DVec3::from_array(b);
+            [centre[0] + w.x, centre[1] + w.y, centre[2] + w.z]
         })
     }
 }
@@ -488,6 +584,63 @@ mod tests {
         let (d, s) = room.clearance(&body.world_points(&row(-1.2, 0.0, 1.0, 0.0, 0.0, 0.0)));
         assert!((d - (0.9 - body.half[1])).abs() < 1e-12);
         assert!(matches!(s, Surface::Obstacle { .. }));
+    }
+
+    #[test]
+    fn closed_form_clearance_is_that_of_the_26_points() {
+        // Poses all over the room (and through its walls and obstacles),
+        // every attitude: the same distance and, but for ties, surface.
+        use rand::{Rng, SeedableRng};
+        let room = Room::vrml();
+        let body = Body::for_vehicle(&Params::preset("luukkonen-450").unwrap());
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let (mut near_obstacle, mut contacts) = (0, 0);
+        for _ in 0..20_000 {
+            let r = row(
+                rng.gen_range(-2.8..2.8),
+                rng.gen_range(-2.8..2.8),
+                rng.gen_range(-0.3..2.3),
+                rng.gen_range(-3.2..3.2),
+                rng.gen_range(-1.6..1.6),
+                rng.gen_range(-3.2..3.2),
+            );
+            let rot = rotation_from_euler(r[6], r[7], r[8]);
+            let pts = body.world_points(&r);
+            let (d0, s0) = room.clearance(&pts);
+            let (d1, s1) = room.clearance_of(&body, [r[0], r[1], r[2]], &rot);
+            assert!((d0 - d1).abs() < 1e-12, "{r:?}: {d0} {d1}");
+            if s0 != s1 {
+                // Only a tie may name another surface: the named one is at
+                // that distance for the points too.
+                let dist_to = |s: &Surface| -> f64 {
+                    match s {
+                        Surface::Obstacle { index, .. } => pts
+                            .iter()
+                            .map(|&p| room.obstacles[*index].bounds.distance_outside(p))
+                            .fold(f64::INFINITY, fmin),
+                        _ => {
+                            let mut one = room.clone();
+                            one.obstacles.clear();
+                            one.clearance(&pts).0
+                        }
+                    }
+                };
+                assert!((dist_to(&s1) - d0).abs() < 1e-12, "{r:?}: {s0:?} {s1:?}");
+            }
+            if matches!(s0, Surface::Obstacle { .. }) {
+                near_obstacle += 1;
+            }
+            if room.contact(&pts).is_some() {
+                contacts += 1;
+                assert!(d1 <= 1e-9, "a contact has no clearance: {r:?} {d1}");
+            } else {
+                assert!(d1 > -1e-12, "no contact, positive clearance: {r:?} {d1}");
+            }
+        }
+        assert!(
+            near_obstacle > 1000 && contacts > 1000,
+            "{near_obstacle} {contacts}"
+        );
     }
 
     #[test]

@@ -20,6 +20,7 @@ use crate::integrator::rk4;
 use crate::integrator::state_to_row;
 use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
+use crate::num::MinMax;
 use crate::{Model, Params};
 
 /// Which windows.
@@ -170,7 +171,7 @@ impl<'a> Engine<'a> {
             let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
             let sd =
                 (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
-            scale[c] = series.sigma[c].max(1e-3 * sd).max(1e-9);
+            scale[c] = series.sigma[c].fmax(1e-3 * sd).fmax(1e-9);
         }
         let t = &log.t;
         let n = t.len();
@@ -180,7 +181,7 @@ impl<'a> Engine<'a> {
             h = duration / 10.0;
         }
         // Windows start after the smoothing edge and hold at least 3 samples.
-        let edge = (4.0 * log.median_dt()).max(0.02);
+        let edge = (4.0 * log.median_dt()).fmax(0.02);
         let mut windows = Vec::new();
         let mut k = t.iter().position(|&x| x >= t[0] + edge).unwrap_or(0);
         while k + 2 < n {
@@ -263,7 +264,7 @@ impl<'a> Engine<'a> {
             }
             let mid = v.len() / 2;
             let (_, med, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-            eng.eq_scale[c] = (*med * 1.4826).max(1e-9);
+            eng.eq_scale[c] = (*med * 1.4826).fmax(1e-9);
         }
         eng
     }
@@ -372,7 +373,7 @@ impl<'a> Engine<'a> {
             .effects
             .motor_lag
             .as_ref()
-            .map_or(self.dt_max, |l| self.dt_max.min(0.5 * l.tau_m));
+            .map_or(self.dt_max, |l| self.dt_max.fmin(0.5 * l.tau_m));
         let mut prev = state_to_row(&s, AttitudeForm::Quaternion, self.log.rig, None);
         // Start the unwrapping at the measured angles.
         for ax in 0..3 {
@@ -381,7 +382,7 @@ impl<'a> Engine<'a> {
         for j in a..b {
             let u = self.command(j);
             let dur = t[j + 1] - t[j];
-            let n = (dur / dt_max - 1e-9).ceil().max(1.0) as usize;
+            let n = (dur / dt_max - 1e-9).ceil().fmax(1.0) as usize;
             let h = dur / n as f64;
             for i in 0..n {
                 rk4::step_kinks::<false>(model, t[j] - t0 + i as f64 * h, &mut s, &u, h);

@@ -12,6 +12,7 @@
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
 use super::log::Log;
+use crate::num::MinMax;
 use glam::DVec3;
 
 /// Value, first and second derivative of a local quadratic fit at each sample,
@@ -49,7 +50,7 @@ pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<
         }
         // Normal equations of a 3-parameter fit in scaled time: tiny and well
         // conditioned (τ in [−1, 1]).
-        let scale = (t[b] - t[i]).abs().max((t[i] - t[a]).abs()).max(1e-12);
+        let scale = (t[b] - t[i]).abs().fmax((t[i] - t[a]).abs()).fmax(1e-12);
         let mut s = [0.0f64; 5];
         let mut r = [0.0f64; 3];
         for j in a..=b {
@@ -140,9 +141,9 @@ impl Series {
     /// Estimate every state the log allows.
     pub fn estimate(log: &Log) -> Series {
         let n = log.len();
-        let dt = log.median_dt().max(1e-6);
-        let half = (3.0 * dt).max(0.02);
-        let half_d = (5.0 * dt).max(0.05);
+        let dt = log.median_dt().fmax(1e-6);
+        let half = (3.0 * dt).fmax(0.02);
+        let half_d = (5.0 * dt).fmax(0.05);
         let mut sigma = [0.0; 12];
         for c in 0..12 {
             if let Some(y) = &log.meas[c] {

@@ -4,6 +4,7 @@
 //! parameter), the damped normal step (JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr solved by
 //! Cholesky (nalgebra), and θ projected onto its box after every step.
 
+use crate::num::MinMax;
 use nalgebra::{DMatrix, DVector};
 
 /// What a fit returns.
@@ -46,7 +47,7 @@ pub fn minimize(
         // Jacobian columns by forward differences.
         let mut cols: Vec<Vec<f64>> = Vec::with_capacity(p);
         for j in 0..p {
-            let mut h = 1e-4 * x[j].abs().max(scale[j]);
+            let mut h = 1e-4 * x[j].abs().fmax(scale[j]);
             // Step inwards at an upper bound.
             if x[j] + h > upper[j] {
                 h = -h;
@@ -81,7 +82,7 @@ pub fn minimize(
         for _ in 0..8 {
             let mut a = jtj.clone();
             for j in 0..p {
-                a[(j, j)] += lambda * jtj[(j, j)].max(1e-12);
+                a[(j, j)] += lambda * jtj[(j, j)].fmax(1e-12);
             }
             let Some(ch) = a.cholesky() else {
                 lambda *= 10.0;
@@ -94,11 +95,11 @@ pub fn minimize(
             evals += 1;
             let cn = cost(&rn);
             if cn.is_finite() && cn < c {
-                let rel = (c - cn) / c.max(1e-300);
+                let rel = (c - cn) / c.fmax(1e-300);
                 x = xn;
                 r = rn;
                 c = cn;
-                lambda = (lambda * 0.3).max(1e-9);
+                lambda = (lambda * 0.3).fmax(1e-9);
                 improved = true;
                 if rel < 1e-9 {
                     return LmResult {

@@ -7,6 +7,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::num::MinMax;
 use serde_json::{Map, Value};
 
 /// Parameters of `battery_sag`.
@@ -20,7 +21,7 @@ impl BatterySag {
     /// The factor on k and b at `t` seconds after the start.
     #[inline(always)]
     pub fn factor(&self, t: f64) -> f64 {
-        (1.0 - self.sigma * t).max(0.0)
+        (1.0 - self.sigma * t).fmax(0.0)
     }
 }
 

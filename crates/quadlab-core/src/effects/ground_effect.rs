@@ -8,6 +8,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::num::MinMax;
 use serde_json::{Map, Value};
 
 /// Parameters of `ground_effect`.
@@ -22,7 +23,7 @@ impl GroundEffect {
     #[inline(always)]
     pub fn factor(&self, z: f64) -> f64 {
         // 1/(1 − (R_p/4h)²) = (4h)²/((4h)² − R_p²), with one division.
-        let h4 = 4.0 * z.max(0.5 * self.r_p);
+        let h4 = 4.0 * z.fmax(0.5 * self.r_p);
         let h4sq = h4 * h4;
         h4sq / (h4sq - self.r_p * self.r_p)
     }

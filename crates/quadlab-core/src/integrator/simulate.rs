@@ -10,6 +10,7 @@ use super::rk4;
 use crate::error::{Error, Result};
 use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
 use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
+use crate::num::MinMax;
 use crate::rigs::Rig;
 
 /// Columns of the trajectory file (CONTRACT §3.2), in order.
@@ -261,6 +262,25 @@ const BOUNDS: [(&str, usize, usize, f64, &str); 4] = [
 
 /// Why a state is not sane, if it is not.
 pub fn check_state(s: &State, t: f64) -> Option<String> {
+    // The common case in one pass: every component within its bound (a NaN
+    // fails the comparison, so it takes the slow path with its message).
+    const LIMIT: [f64; NX] = {
+        let mut l = [f64::MAX; NX];
+        let mut b = 0;
+        while b < BOUNDS.len() {
+            let (_, start, n, bound, _) = BOUNDS[b];
+            let mut i = start;
+            while i < start + n {
+                l[i] = bound;
+                i += 1;
+            }
+            b += 1;
+        }
+        l
+    };
+    if s.iter().zip(LIMIT).all(|(v, l)| v.abs() <= l) {
+        return None;
+    }
     const NAMES: [&str; NX] = [
         "x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3", "p", "q", "r", "w1", "w2", "w3",
         "w4",
@@ -316,16 +336,23 @@ impl Simulator {
         if duration <= 0.0 {
             return Ok(());
         }
-        let n = ((duration / self.opts.dt) - 1e-9).ceil().max(1.0) as usize;
+        let n = ((duration / self.opts.dt) - 1e-9).ceil().fmax(1.0) as usize;
         let h = duration / n as f64;
         for i in 0..n {
             let t = self.t + i as f64 * h;
-            match self.opts.form {
-                AttitudeForm::Quaternion => {
-                    rk4::step_kinks::<false>(&self.model, t, &mut self.state, u, h)
-                }
-                AttitudeForm::Euler => {
-                    rk4::step_kinks::<true>(&self.model, t, &mut self.state, u, h)
+            // A step much longer than the fastest time scale is cut
+            // (Model::split: 1 in ordinary flight).
+            let k = self.model.split(&self.state, u, h);
+            let hk = h / k as f64;
+            for j in 0..k {
+                let tj = t + j as f64 * hk;
+                match self.opts.form {
+                    AttitudeForm::Quaternion => {
+                        rk4::step_kinks::<false>(&self.model, tj, &mut self.state, u, hk)
+                    }
+                    AttitudeForm::Euler => {
+                        rk4::step_kinks::<true>(&self.model, tj, &mut self.state, u, hk)
+                    }
                 }
             }
             // Checked at every step, so that the time named is when the

@@ -16,6 +16,7 @@ use super::frames::{euler_rates, rotation_from_euler, rotation_from_quat, thrust
 use super::params::Params;
 use super::rotor::{positions, thrust_coefficients, SPIN};
 use crate::effects::*;
+use crate::num::MinMax;
 use crate::rigs::Rig;
 use glam::{DMat3, DVec3};
 
@@ -33,6 +34,13 @@ pub mod ix {
 
 /// A state vector.
 pub type State = [f64; NX];
+
+/// The largest h·λ on an oscillation of the dynamics ([`Model::split`]).
+pub const MAX_H_OMEGA: f64 = 0.1;
+/// The largest h/tau on a decay of the dynamics ([`Model::split`]).
+pub const MAX_H_DECAY: f64 = 0.5;
+/// The most pieces one step is cut into ([`Model::split`]).
+pub const MAX_SPLIT: f64 = 1000.0;
 
 /// How the attitude is integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -193,6 +201,37 @@ impl Model {
                 .filter(|b| b.sigma > 0.0)
                 .map(|b| 1.0 / b.sigma),
         )
+    }
+
+    /// Into how many pieces a step of length `h` from state `s` is cut so
+    /// that RK4 stays accurate on the fastest time scales of the dynamics:
+    ///
+    /// - oscillations: the quaternion turns at |ν|/2 and the gyroscopic
+    ///   coupling precesses ν at J_r·|Σ s_i·ω_i|/I_min (the survey's eq. (20)
+    ///   moment over the smallest free inertia); RK4's amplitude error per
+    ///   step on an oscillation of rate λ is (hλ)⁶/72, so h·λ ≤ 0.1
+    ///   ([`MAX_H_OMEGA`]) keeps it below 1.4e-8;
+    /// - decay: `motor_lag`'s 1/tau_m, with h/tau_m ≤ 0.5 ([`MAX_H_DECAY`]).
+    ///
+    /// In ordinary flight this is 1 (a 450-class vehicle at 1 ms: h·λ ≈
+    /// 0.003 and h/tau_m = 0.03); a spin of thousands of rad/s or a rotor
+    /// inertia comparable to the body's is cut, where a whole step would
+    /// lose the motion or diverge (RK4 is unstable beyond |hλ| ≈ 2.8). The
+    /// Euler form's 1/cos θ near its singularity is not counted.
+    pub fn split(&self, s: &State, u: &Command, h: f64) -> usize {
+        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let mut osc = 0.5 * nu.length();
+        if let Some(g) = &self.gyroscopic {
+            let w = self.rotor_speeds(s, u);
+            let omega: f64 = (0..4).map(|i| SPIN[i] * w[i]).sum();
+            osc += g.j_r.abs() * omega.abs() * self.inv_inertia_masked.max_element();
+        }
+        let k = (h * osc / MAX_H_OMEGA).fmax(h * self.inv_tau_m / MAX_H_DECAY);
+        if k > 1.0 {
+            k.ceil().fmin(MAX_SPLIT) as usize
+        } else {
+            1
+        }
     }
 
     /// Inertia about the rotation centre, [Ixx, Iyy, Izz].
