@@ -1,30 +1,12 @@
 //! `quadlab diagnose` as CONTRACT §5 describes it: the JSON's keys, the
 //! extended parameters file, and the answers to bad input.
 
+mod common;
+use common::*;
 use quadlab_core::diagnosis::synth::{bench_log, controlled_flight_log, Noise, SynthOptions};
 use quadlab_core::effects::{MotorLag, PendulumOffset};
 use quadlab_core::{Params, Rig};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::Command;
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadlab-diag-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadlab"))
-        .args(args)
-        .output()
-        .expect("run quadlab");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn json_names_the_hidden_effect_and_out_params_extends_the_model() {

@@ -1,51 +1,8 @@
 //! `quadlab fly` end to end (CONTRACT §5): output columns, summary, the log
 //! replayed by `quadlab simulate`, and bad input that names what is wrong.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_quadlab")
-}
-
-/// A fresh directory for one test.
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadlab-fly-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(d: &PathBuf, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(d)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-/// Rows of a CSV written by fly: header and numbers.
-fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<f64>>) {
-    let s = std::fs::read_to_string(path).unwrap();
-    let mut lines = s.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
+mod common;
+use common::*;
 
 #[test]
 fn step_z_writes_the_trajectory_with_commands_and_prints_metrics() {

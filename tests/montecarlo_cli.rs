@@ -3,37 +3,9 @@
 //! document, the bands file's columns, bands around the flight of the
 //! estimates, and bad options that name what is wrong.
 
+mod common;
+use common::*;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_quadlab")
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadlab-mc-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(d: &Path, args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(d)
-        .output()
-        .unwrap()
-}
-
-fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let s = std::fs::read_to_string(path).unwrap();
-    let mut lines = s.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
 
 const BENCH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -86,7 +58,7 @@ fn bands_surround_the_flight_of_the_estimates() {
     );
     assert!(out.contains("monte carlo: 200 runs"), "{out}");
     assert!(out.contains("x.bands.csv"), "{out}");
-    let (h, bands) = csv(&d.join("x.bands.csv"));
+    let (h, bands) = read_csv(&d.join("x.bands.csv"));
     assert_eq!(
         h,
         [
@@ -94,7 +66,7 @@ fn bands_surround_the_flight_of_the_estimates() {
             "w1_p95"
         ]
     );
-    let (fh, flight) = csv(&d.join("x.csv"));
+    let (fh, flight) = read_csv(&d.join("x.csv"));
     let zc = fh.iter().position(|c| c == "z").unwrap();
     // The grid is every controller update here (1001 of them at 500 Hz).
     assert_eq!(bands.len(), flight.len());

@@ -4,33 +4,14 @@
 //! diverging simulation or flight stops with the time and the state, and
 //! keeps the rows computed before.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadlab-robust-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Exit code, stdout and stderr of `quadlab ARGS` run in `cwd`.
-fn quadlab(cwd: &Path, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadlab"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run quadlab");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::*;
+use std::path::Path;
 
 /// Run a command that must fail; check the answer's form and that it holds
 /// `want` (the file:line:col, key or option it must name); return stderr.
 fn fails(cwd: &Path, args: &[&str], want: &str) -> String {
-    let (code, _, err) = quadlab(cwd, args);
+    let (code, _, err) = quadlab_in(cwd, args);
     assert_ne!(code, 0, "{args:?} should fail; stderr: {err}");
     assert!(
         !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
@@ -352,7 +333,7 @@ fn fly_stops_at_a_divergence_naming_time_and_state() {
         "rocket.json",
         r#"{"duration": 2, "room": false, "setpoints": [{"t": 0, "mode": "rotors", "w": [9e6, 9e6, 9e6, 9e6]}]}"#,
     );
-    let (code, out, err) = quadlab(
+    let (code, out, err) = quadlab_in(
         &d,
         &[
             "fly",

@@ -1,25 +1,7 @@
 //! `quadlab simulate` as CONTRACT §5 describes it, and its answers to bad input.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadlab-sim-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn quadlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadlab"))
-        .args(args)
-        .output()
-        .expect("run quadlab");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::*;
 
 const PARAMS: &str = r#"{"mass":0.468,"arm":0.225,"k":2.98e-6,"b":1.14e-7,
  "inertia":[4.856e-3,4.856e-3,8.801e-3]}"#;

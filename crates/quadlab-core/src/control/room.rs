@@ -339,13 +339,7 @@ impl Room {
                 }
             }
         }
-        if let Some(index) = best_obstacle {
-            best.1 = Surface::Obstacle {
-                index,
-                name: self.obstacles[index].name.clone(),
-            };
-        }
-        best
+        self.named(best, best_obstacle)
     }
 
     /// [`Room::clearance`] of the body at `centre` with rotation `r`, without
@@ -416,13 +410,22 @@ impl Room {
                 best_obstacle = Some(index);
             }
         }
-        if let Some(index) = best_obstacle {
-            best.1 = Surface::Obstacle {
-                index,
-                name: self.obstacles[index].name.clone(),
-            };
+        self.named(best, best_obstacle)
+    }
+
+    /// The answer of a clearance: the obstacle's name cloned once, when an
+    /// obstacle is nearest.
+    fn named(&self, best: (f64, Surface), obstacle: Option<usize>) -> (f64, Surface) {
+        match obstacle {
+            Some(index) => (
+                best.0,
+                Surface::Obstacle {
+                    index,
+                    name: self.obstacles[index].name.clone(),
+                },
+            ),
+            None => best,
         }
-        best
     }
 }
 
