@@ -54,6 +54,7 @@ const map = [
   ["fit_1M_rows/thrust_speed", "fit_1m", 1],
   ["diagnose/diagnose_30s_250hz", "diagnose_30s", 1],
   ["montecarlo/montecarlo_1000", "montecarlo_1000", 1],
+  ["montecarlo/montecarlo_1000_1t", "montecarlo_1000_1t", 1],
 ];
 const results = [];
 for (const [id, name, div] of map) {
@@ -120,7 +121,11 @@ const label = {
   fit_1m: "fit thrust-speed (QR), 1 M rows",
   diagnose_30s: "diagnose 30 s log at 250 Hz",
   montecarlo_1000: "Monte Carlo 1000 x 5 s at 1 kHz + bands",
+  montecarlo_1000_1t: "  the same on one thread",
 };
+// wasm is single-threaded: its Monte Carlo is compared with one native
+// thread (and the native run on every core has no wasm twin).
+const wasmOf = { montecarlo_1000: null, montecarlo_1000_1t: "montecarlo_1000" };
 const fmt = (s) => s === undefined ? "-" :
   s < 1e-6 ? (s * 1e9).toFixed(1) + " ns" :
   s < 1e-3 ? (s * 1e6).toFixed(1) + " us" :
@@ -132,7 +137,8 @@ for (const k of Object.keys(label)) {
   if (n[k] === undefined && w[k] === undefined) continue;
   let extra = "";
   if (k === "rk4_step" && n[k]) extra = ` (${(1 / n[k] / 1e6).toFixed(1)} M/s)`;
-  rows.push([label[k], fmt(n[k]) + extra, fmt(w[k]), n[k] && w[k] ? (n[k] / w[k]).toFixed(2) : "-"]);
+  const wk = k in wasmOf ? (wasmOf[k] ? w[wasmOf[k]] : undefined) : w[k];
+  rows.push([label[k], fmt(n[k]) + extra, fmt(wk), n[k] && wk ? (n[k] / wk).toFixed(2) : "-"]);
 }
 const wid = rows[0].map((_, j) => Math.max(...rows.map((r) => r[j].length)));
 const line = (r) => "| " + r.map((c, j) => c.padEnd(wid[j])).join(" | ") + " |";

@@ -27,6 +27,10 @@ fn sim(c: &mut Criterion) {
     g.bench_function("montecarlo_1000", |b| {
         b.iter(|| black_box(workloads::montecarlo_1000()))
     });
+    // One thread: what the wasm runner (single-threaded) is compared with.
+    g.bench_function("montecarlo_1000_1t", |b| {
+        b.iter(|| black_box(workloads::montecarlo_1000_on(1)))
+    });
     g.finish();
 }
 

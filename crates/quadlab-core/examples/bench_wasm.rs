@@ -147,6 +147,17 @@ pub fn run_json(which: &str) -> String {
             check: format!("{w:.6e}"),
         });
     }
+    #[cfg(not(target_arch = "wasm32"))]
+    if want("montecarlo_1000_1t") {
+        let (s, reps, w) = time(3, 3.0, || workloads::montecarlo_1000_on(1));
+        rows.push(Row {
+            name: "montecarlo_1000_1t",
+            unit: "run",
+            seconds: s,
+            reps,
+            check: format!("{w:.6e}"),
+        });
+    }
     let items: Vec<String> = rows
         .iter()
         .map(|r| {

@@ -197,6 +197,12 @@ pub fn diagnose_log(text: &str) -> (String, f64) {
 /// Natively the runs are spread over the cores. Returns the largest width
 /// of the z band (m).
 pub fn montecarlo_1000() -> f64 {
+    montecarlo_1000_on(0)
+}
+
+/// [`montecarlo_1000`] on `threads` threads (0: one per core; wasm has one):
+/// one thread natively is what wasm is compared with.
+pub fn montecarlo_1000_on(threads: usize) -> f64 {
     use crate::control::controller::ControllerConfig;
     use crate::control::fly::FlyOptions;
     use crate::control::scenario::Scenario;
@@ -218,6 +224,7 @@ pub fn montecarlo_1000() -> f64 {
     };
     let mc = McOptions {
         runs: 1000,
+        threads,
         ..Default::default()
     };
     match fly_bands(&p, &unc, &cfg, &sc, &fly, &mc) {
