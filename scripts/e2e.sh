@@ -5,8 +5,11 @@
 #
 #   scripts/e2e.sh [--no-build] [--screenshot docs/screenshot.png] [--measure FILE.json]
 #
+# Fails too when the gzipped wasm exceeds WASM_MAX_GZIP bytes (default
+# 2500000, i.e. 2.5 MB).
+#
 # Environment: CARGO_TARGET_DIR (honoured by Trunk), CHROMIUM (default
-# /usr/bin/chromium), E2E_PORT (default: a free port).
+# /usr/bin/chromium), E2E_PORT (default: a free port), WASM_MAX_GZIP.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -49,13 +52,15 @@ export CHROMIUM
 if [ ! -d tests/e2e/node_modules/playwright-core ]; then
   (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
 fi
+# wasm-opt -Oz (web/index.html): npm's binaryen 132 only, first on PATH.
+source scripts/wasm-opt-path.sh
 
-# Build. data-wasm-opt="0" in web/index.html keeps any wasm-opt (Debian's
-# breaks the page) out of it.
+# Build, then hold the bundle to its budget (scripts/wasm-size.sh --max-gzip).
 if [ "$BUILD" = 1 ]; then
   trunk build --config Trunk.toml
 fi
 [ -f dist/index.html ] || { echo "e2e.sh: dist/index.html missing (build first)" >&2; exit 2; }
+scripts/wasm-size.sh --max-gzip "${WASM_MAX_GZIP:-2500000}"
 
 # Serve dist/ and stop the server whatever happens.
 PORT=${E2E_PORT:-$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')}

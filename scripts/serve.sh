@@ -6,8 +6,9 @@
 #
 # Environment: PORT (default 8080), ADDRESS (default 127.0.0.1; 0.0.0.0 to
 # let the class's machines in), CARGO_TARGET_DIR (honoured by Trunk).
-# Installs what is missing: the wasm32 target, wasm-bindgen-cli 0.2.130 and
-# Trunk 0.21.14 (only when `trunk --version` differs; about 11 min).
+# Installs what is missing: the wasm32 target, wasm-bindgen-cli 0.2.130,
+# Trunk 0.21.14 (only when `trunk --version` differs; about 11 min) and npm's
+# binaryen 132 for wasm-opt (tests/e2e/package.json).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -26,6 +27,9 @@ if [ "$(trunk --version 2>/dev/null || true)" != "trunk $TRUNK_VERSION" ]; then
   echo "serve.sh: installing trunk $TRUNK_VERSION (about 11 min on 2 cores)" >&2
   cargo install --locked trunk --version "$TRUNK_VERSION"
 fi
+
+# wasm-opt -Oz (web/index.html): npm's binaryen 132 only.
+source scripts/wasm-opt-path.sh
 
 URL="http://$ADDRESS:$PORT/"
 [ "$ADDRESS" = 0.0.0.0 ] && URL="http://$(hostname -I 2>/dev/null | awk '{print $1}'):$PORT/"

@@ -2,7 +2,8 @@
 # Installs what quadlab's build and tests need, each only when missing or at
 # another version (so a second run takes seconds): the wasm target, rustfmt and
 # clippy, wasm-bindgen-cli at the version Cargo.lock pins, Trunk, Debian's
-# Chromium for the browser test. Usage: scripts/setup.sh [--no-browser] [--no-trunk]
+# Chromium for the browser test, npm's binaryen (wasm-opt) and playwright-core.
+# Usage: scripts/setup.sh [--no-browser] [--no-trunk]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -54,8 +55,12 @@ if [ "$want_browser" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
   apt-get install -y -qq chromium >/dev/null
 fi
 
-# Debian's binaryen (wasm-opt 108) breaks the page if Trunk picks it up.
-if [ -x /usr/bin/wasm-opt ] && /usr/bin/wasm-opt --version 2>/dev/null | grep -q "version 1[01][0-9]"; then
-  say "warning: /usr/bin/wasm-opt is Debian's old binaryen; the page build disables wasm-opt"
+# The page's wasm-opt (npm's binaryen 132) and the browser test's driver
+# (playwright-core): tests/e2e/package.json. Debian's binaryen (wasm-opt 108)
+# breaks the page; Trunk.toml pins version_132, so it is never used.
+if [ "$(tests/e2e/node_modules/.bin/wasm-opt --version 2>/dev/null || true)" != "wasm-opt version 132 (version_132)" ] \
+   || [ ! -d tests/e2e/node_modules/playwright-core ]; then
+  say "installing the npm packages of tests/e2e (binaryen 132, playwright-core)"
+  (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
 fi
 say "ready"

@@ -201,34 +201,57 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     set_fn(&obj, "example_log", example.as_ref());
     example.forget();
 
+    // Monte Carlo (issue 8): `monte_carlo(fitJson, n)` starts N flights of
+    // the scenario with the fit's estimates drawn from its covariance (the
+    // page flies a few per frame: watch `status().monte_carlo`);
+    // `bands()` gives the last bands (t, and p05/p50/p95/nominal per
+    // channel).
     let l = lab.clone();
     let c = ctx.clone();
-    let show = Closure::<dyn Fn(JsValue) -> Result<(), JsValue>>::new(move |v: JsValue| {
-        let tab = v.as_string().unwrap_or_default();
-        with_lab(&l, &c, |lab| {
-            if !["model", "flight", "bench", "diagnosis", "help"].contains(&tab.as_str()) {
-                return Err(format!(
-                    "show: unknown tab '{tab}' (model, flight, bench, diagnosis, help)"
-                ));
-            }
-            lab.show_request = Some(tab);
-            Ok(())
-        })
-    });
-    set_fn(&obj, "show", show.as_ref());
-    show.forget();
+    let mc = Closure::<dyn Fn(JsValue, JsValue) -> Result<(), JsValue>>::new(
+        move |fit: JsValue, n: JsValue| {
+            let fit = fit
+                .as_string()
+                .ok_or_else(|| err("monte_carlo: expected the fit's JSON text"))?;
+            let n = n
+                .as_f64()
+                .filter(|n| n.is_finite() && *n >= 1.0)
+                .ok_or_else(|| err("monte_carlo: expected a number of runs >= 1"))?;
+            with_lab(&l, &c, |lab| {
+                let u = quadlab_core::montecarlo::Uncertainty::from_fit_json(&fit, "fit")
+                    .map_err(|e| e.to_string())?;
+                lab.start_monte_carlo(&u, n.min(1e6) as usize)
+            })
+        },
+    );
+    set_fn(&obj, "monte_carlo", mc.as_ref());
+    mc.forget();
 
     let l = lab.clone();
     let c = ctx.clone();
-    let example = Closure::<dyn Fn(JsValue) -> Result<String, JsValue>>::new(move |v: JsValue| {
-        let name = v.as_string().unwrap_or_else(|| "gimbal".into());
+    let bands = Closure::<dyn Fn() -> Result<String, JsValue>>::new(move || {
         with_lab(&l, &c, |lab| {
-            let rig = quadlab_core::Rig::parse(&name).map_err(|e| e.to_string())?;
-            super::diag_job::example_log(&lab.setup.params, rig).map(|(_, text)| text)
+            lab.mc_result
+                .as_ref()
+                .map(|r| r.summary(true).to_string())
+                .ok_or_else(|| "bands: no Monte Carlo has finished".to_string())
         })
     });
-    set_fn(&obj, "example_log", example.as_ref());
-    example.forget();
+    set_fn(&obj, "bands", bands.as_ref());
+    bands.forget();
+
+    // `fast_forward(seconds)`: fly that much simulated time at once (the
+    // memory test flies ten minutes); returns the flight's time.
+    let l = lab.clone();
+    let c = ctx.clone();
+    let ff = Closure::<dyn Fn(JsValue) -> Result<f64, JsValue>>::new(move |v: JsValue| {
+        let s = v
+            .as_f64()
+            .ok_or_else(|| err("fast_forward: expected seconds"))?;
+        with_lab(&l, &c, |lab| Ok(lab.fast_forward(s)))
+    });
+    set_fn(&obj, "fast_forward", ff.as_ref());
+    ff.forget();
 
     if let Some(w) = web_sys::window() {
         let _ = js_sys::Reflect::set(&w, &JsValue::from_str("quadlab"), &obj);

@@ -3,6 +3,7 @@
 //! what `window.quadlab` reads and writes. Unit-tested natively.
 
 use super::flight::Flight;
+use super::mc::{McJob, McResult};
 use quadlab_core::{Params, Rig};
 use serde_json::{json, Map, Value};
 
@@ -151,6 +152,11 @@ pub struct Lab {
     /// The last diagnosis run through the hook: stages, longest stage (ms),
     /// total (ms).
     pub diag_stats: Option<(usize, f64, f64)>,
+    /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
+    pub mc: Option<McJob>,
+    /// The bands of the last Monte Carlo (dropped when the model, the rig
+    /// or the scenario change).
+    pub mc_result: Option<McResult>,
 }
 
 impl Default for Lab {
@@ -181,6 +187,8 @@ impl Lab {
             url_setup: None,
             timings: [0.0; 4],
             diag_stats: None,
+            mc: None,
+            mc_result: None,
         }
     }
 
@@ -257,6 +265,7 @@ impl Lab {
     /// Replace the model and restart the flight.
     pub fn set_params(&mut self, p: Params) {
         self.setup.params = p;
+        self.drop_monte_carlo();
         self.restart();
     }
 
@@ -270,12 +279,14 @@ impl Lab {
     /// Replace the whole setup (from a shared URL or storage).
     pub fn apply_setup(&mut self, setup: Setup) {
         self.setup = setup;
+        self.drop_monte_carlo();
         self.restart();
     }
 
     /// Change the rig.
     pub fn set_rig(&mut self, rig: Rig) {
         self.setup.rig = rig;
+        self.drop_monte_carlo();
         self.restart();
     }
 
@@ -325,8 +336,75 @@ impl Lab {
             return Err(format!("unknown scenario '{name}'"));
         }
         self.setup.scenario = name.to_string();
+        self.drop_monte_carlo();
         self.restart();
         Ok(())
+    }
+
+    /// Forget the Monte Carlo (running or done).
+    pub fn drop_monte_carlo(&mut self) {
+        self.mc = None;
+        self.mc_result = None;
+    }
+
+    /// Start a Monte Carlo of the current scenario: `runs` flights with the
+    /// fit's estimates drawn from its covariance (free flight only). The
+    /// flight restarts, so the vehicle flies with its cloud.
+    pub fn start_monte_carlo(
+        &mut self,
+        unc: &quadlab_core::montecarlo::Uncertainty,
+        runs: usize,
+    ) -> Result<(), String> {
+        if self.setup.rig != Rig::Free {
+            return Err(format!(
+                "Monte Carlo flies free flight: the rig is {} (choose 'free' in the model panel)",
+                self.setup.rig.name()
+            ));
+        }
+        let sc = super::flight::scenario(&self.setup.scenario)?;
+        let gains = super::flight::controller_config(&self.setup)?;
+        let job = McJob::new(&self.setup.params, unc, &gains, &sc, runs, 1)?;
+        self.mc = Some(job);
+        self.mc_result = None;
+        self.restart();
+        Ok(())
+    }
+
+    /// Where the Monte Carlo's runs are at the flight's time (free flight).
+    pub fn ghosts(&self) -> Vec<[f32; 3]> {
+        match &self.mc_result {
+            Some(r) if self.setup.rig == Rig::Free => r.ghosts_at(self.flight.t()),
+            _ => Vec::new(),
+        }
+    }
+
+    #[cfg(test)]
+    fn ghosts_len(&self) -> usize {
+        self.ghosts().len()
+    }
+
+    /// Fly the Monte Carlo for about `budget_ms`; its end or its error is
+    /// told in the notice.
+    pub fn mc_step(&mut self, budget_ms: f64, now: &dyn Fn() -> f64) {
+        let Some(job) = &mut self.mc else { return };
+        match job.step_for(budget_ms, now) {
+            Ok(false) => {}
+            Ok(true) => {
+                let r = job.result();
+                self.mc = None;
+                if let Some(r) = r {
+                    self.info(format!(
+                        "Monte Carlo: {} runs of {} with {}: 5–95 % bands on the plots, the runs as ghosts in the 3D view",
+                        r.bands.runs, self.setup.scenario, r.what
+                    ));
+                    self.mc_result = Some(r);
+                }
+            }
+            Err(e) => {
+                self.mc = None;
+                self.error(e);
+            }
+        }
     }
 
     /// Start the flight again from the scenario's initial state.
@@ -393,6 +471,28 @@ impl Lab {
         }
     }
 
+    /// Fly `seconds` of simulated time now, in slices of the most a frame
+    /// simulates (for tests and scripting: `window.quadlab.fast_forward`);
+    /// stops where the flight stops. Returns the flight's time.
+    pub fn fast_forward(&mut self, seconds: f64) -> f64 {
+        let mut left = if seconds.is_finite() {
+            seconds.clamp(0.0, 3600.0)
+        } else {
+            0.0
+        };
+        while left > 1e-9 && self.running {
+            let d = left.min(super::flight::MAX_FRAME_SIM);
+            if !self.flight.advance(d) {
+                self.running = false;
+                if let Some(why) = self.flight.stopped() {
+                    self.info(why);
+                }
+            }
+            left -= d;
+        }
+        self.flight.t()
+    }
+
     /// Fit bench CSV text as `quadlab fit --kind KIND --json` does.
     pub fn fit_json(&mut self, csv: &str, kind: &str) -> Result<String, String> {
         quadlab_core::identification::fit_csv_json(csv, "csv", kind).map_err(|e| e.to_string())
@@ -422,8 +522,28 @@ impl Lab {
             "state": self.flight.row().to_vec(),
             "stopped": self.flight.stopped(),
             "notice": self.notice.as_ref().map(|n| json!({"text": n.text, "error": n.error})),
+            "monte_carlo": {
+                "running": self.mc.is_some(),
+                "done": self.mc.as_ref().map(|j| j.done),
+                "runs": self.mc.as_ref().map(|j| j.runs()),
+                "result": self.mc_result.as_ref().map(|r| r.summary(false)),
+            },
+            "wasm_memory_bytes": wasm_memory_bytes(),
         })
         .to_string()
+    }
+}
+
+/// The wasm memory's size in bytes (pages of 64 KiB; it only grows), or
+/// null natively.
+fn wasm_memory_bytes() -> Option<u64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        Some(core::arch::wasm32::memory_size(0) as u64 * 65536)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        None
     }
 }
 
@@ -511,6 +631,38 @@ mod tests {
         let mut lab = Lab::default();
         assert!(lab.set_scenario("moon").is_err());
         assert_eq!(lab.setup.scenario, "hover");
+    }
+
+    #[test]
+    fn monte_carlo_runs_in_slices_and_is_dropped_with_the_model() {
+        let mut lab = Lab::default();
+        lab.set_scenario("step-z").unwrap();
+        let k = lab.setup.params.k;
+        let u = quadlab_core::montecarlo::Uncertainty::new(
+            "thrust-speed",
+            &["k"],
+            &[k],
+            vec![vec![(0.02 * k).powi(2)]],
+        )
+        .unwrap();
+        lab.start_monte_carlo(&u, 6).unwrap();
+        let mut slices = 0;
+        while lab.mc.is_some() && slices < 100 {
+            lab.mc_step(0.0, &|| 0.0);
+            slices += 1;
+        }
+        assert_eq!(slices, 6, "one run per zero-budget slice");
+        let r = lab.mc_result.as_ref().expect("bands");
+        assert_eq!(r.bands.runs, 6);
+        assert_eq!(lab.ghosts_len(), 6);
+        let st: Value = serde_json::from_str(&lab.status_json()).unwrap();
+        assert_eq!(st["monte_carlo"]["result"]["runs"], 6);
+        assert_eq!(st["monte_carlo"]["running"], false);
+        lab.set_params(lab.setup.params.clone());
+        assert!(lab.mc_result.is_none());
+        // Not on a bench rig.
+        lab.set_rig(Rig::Gimbal);
+        assert!(lab.start_monte_carlo(&u, 6).unwrap_err().contains("free"));
     }
 
     #[test]

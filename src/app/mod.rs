@@ -1,7 +1,8 @@
 //! The page (and the desktop window): an eframe app over quadlab-core.
 //!
 //! Plain-Rust parts, unit-tested natively: [`lab`] (the working state and its
-//! actions), [`flight`] (the run and its bounded records), [`share`] (the URL
+//! actions), [`flight`] (the run and its bounded records), [`mc`] (Monte
+//! Carlo bands of a fit, flown a slice per frame), [`share`] (the URL
 //! fragment), [`ring`] (bounded buffers), [`scene`] (3D geometry and
 //! cameras). The UI parts (compiled for wasm32 or with `--features desktop`):
 //! [`App`] here, the panels, [`view3d`] (wgpu paint callback), [`plots`] and,
@@ -23,6 +24,7 @@ pub mod catalog;
 pub mod diag_job;
 pub mod flight;
 pub mod lab;
+pub mod mc;
 pub mod ring;
 pub mod scene;
 pub mod share;

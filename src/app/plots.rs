@@ -3,8 +3,9 @@
 //! (decimated).
 
 use super::flight::{Flight, Sample};
+use super::mc::McResult;
 use eframe::egui;
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{FilledArea, Legend, Line, LineStyle, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
 
 /// A group of signals drawn in one plot.
@@ -53,6 +54,8 @@ pub struct PlotPrefs {
     /// The whole run (decimated) instead of the recent window.
     pub whole_run: bool,
     pub show_setpoints: bool,
+    /// The Monte Carlo's 5–95 % bands and 50 % line, when there are some.
+    pub show_bands: bool,
 }
 
 impl Default for PlotPrefs {
@@ -62,6 +65,7 @@ impl Default for PlotPrefs {
             right: Group::Attitude,
             whole_run: false,
             show_setpoints: true,
+            show_bands: true,
         }
     }
 }
@@ -107,6 +111,17 @@ fn signals(g: Group) -> Vec<Signal> {
     }
 }
 
+/// The Monte Carlo channel of a plotted signal (rotors: the commands).
+fn band_channel(name: &str) -> &str {
+    match name {
+        "ω1" => "w1",
+        "ω2" => "w2",
+        "ω3" => "w3",
+        "ω4" => "w4",
+        n => n,
+    }
+}
+
 /// Points drawn per line at most (min/max decimated beyond).
 const MAX_POINTS: usize = 700;
 
@@ -124,7 +139,15 @@ fn series<'a>(
 }
 
 /// One plot of a group.
-fn plot(ui: &mut egui::Ui, id: &str, g: Group, flight: &Flight, prefs: &PlotPrefs, height: f32) {
+fn plot(
+    ui: &mut egui::Ui,
+    id: &str,
+    g: Group,
+    flight: &Flight,
+    mc: Option<&McResult>,
+    prefs: &PlotPrefs,
+    height: f32,
+) {
     let unit = g.unit();
     let link = egui::Id::unique("quadlab-plots");
     Plot::new(id)
@@ -154,6 +177,26 @@ fn plot(ui: &mut egui::Ui, id: &str, g: Group, flight: &Flight, prefs: &PlotPref
         .show(ui, |pui| {
             for (i, (name, f, sp)) in signals(g).into_iter().enumerate() {
                 let color = COLORS[i % COLORS.len()];
+                if let Some(b) = mc
+                    .filter(|_| prefs.show_bands)
+                    .and_then(|r| r.band(band_channel(name)))
+                    .filter(|b| !b.t.is_empty())
+                {
+                    let label = format!("{name} 5–95 %");
+                    pui.add(
+                        FilledArea::new(label, &b.t, &b.lo, &b.hi)
+                            .fill_color(color.gamma_multiply(0.22))
+                            .allow_hover(false),
+                    );
+                    let mid: Vec<[f64; 2]> =
+                        b.t.iter().zip(&b.mid).map(|(&t, &m)| [t, m]).collect();
+                    pui.line(
+                        Line::new(format!("{name} 50 %"), PlotPoints::new(mid))
+                            .color(color.gamma_multiply(0.8))
+                            .style(LineStyle::dotted_dense())
+                            .width(1.0),
+                    );
+                }
                 let pts = if prefs.whole_run {
                     series(flight.run_record.as_slice().iter(), f)
                 } else {
@@ -181,7 +224,7 @@ fn plot(ui: &mut egui::Ui, id: &str, g: Group, flight: &Flight, prefs: &PlotPref
 }
 
 /// The plots area: pickers and two plots side by side.
-pub fn ui(ui: &mut egui::Ui, flight: &Flight, prefs: &mut PlotPrefs) {
+pub fn ui(ui: &mut egui::Ui, flight: &Flight, mc: Option<&McResult>, prefs: &mut PlotPrefs) {
     ui.horizontal(|ui| {
         for (id, g) in [("left", &mut prefs.left), ("right", &mut prefs.right)] {
             egui::ComboBox::from_id_salt(format!("plot-{id}"))
@@ -206,6 +249,12 @@ pub fn ui(ui: &mut egui::Ui, flight: &Flight, prefs: &mut PlotPrefs) {
                 ));
             }
         }
+        if let Some(r) = mc {
+            ui.checkbox(&mut prefs.show_bands, "MC bands").on_hover_text(format!(
+                "Shaded: 5–95 % of {} Monte Carlo runs ({}); dotted: their 50 %",
+                r.bands.runs, r.what
+            ));
+        }
         ui.checkbox(&mut prefs.whole_run, "whole run").on_hover_text(format!(
             "Off: the last {:.0} s at full rate. On: the whole run, decimated (1 sample in {} kept)",
             super::flight::WINDOW_S,
@@ -214,7 +263,15 @@ pub fn ui(ui: &mut egui::Ui, flight: &Flight, prefs: &mut PlotPrefs) {
     });
     let h = (ui.available_height() - 4.0).max(150.0);
     ui.columns(2, |cols| {
-        plot(&mut cols[0], "plot-left", prefs.left, flight, prefs, h);
-        plot(&mut cols[1], "plot-right", prefs.right, flight, prefs, h);
+        plot(&mut cols[0], "plot-left", prefs.left, flight, mc, prefs, h);
+        plot(
+            &mut cols[1],
+            "plot-right",
+            prefs.right,
+            flight,
+            mc,
+            prefs,
+            h,
+        );
     });
 }

@@ -644,6 +644,26 @@ pub fn body_points(mesh: &mut Mesh, pts: &[[f64; 3]]) {
     }
 }
 
+/// The Monte Carlo's runs at one instant: a faint translucent marker per run
+/// (the vehicle's centre), small beside the vehicle (`arm`).
+pub fn ghosts(mesh: &mut Mesh, pts: &[[f32; 3]], arm: f32) {
+    let r = (0.12 * arm).clamp(0.01, 0.05);
+    let c = [0.55, 0.8, 1.0, 0.35];
+    let dirs = [Vec3::X, Vec3::Y, Vec3::NEG_X, Vec3::NEG_Y];
+    for p in pts {
+        let p = Vec3::from_array(*p);
+        if !p.is_finite() {
+            continue;
+        }
+        for i in 0..4 {
+            let a = p + dirs[i] * r;
+            let b = p + dirs[(i + 1) % 4] * r;
+            Mesh::tri_into(&mut mesh.glass, a, b, p + Vec3::Z * r, c);
+            Mesh::tri_into(&mut mesh.glass, b, a, p - Vec3::Z * r, c);
+        }
+    }
+}
+
 /// The collision marker.
 pub fn collision(mesh: &mut Mesh, at: Vec3) {
     mesh.marker(at, 0.06, [1.0, 0.1, 0.1, 1.0]);

@@ -65,6 +65,25 @@ impl Default for Saved {
     }
 }
 
+/// The page's one font, Ubuntu-Light, for text and monospace alike: the
+/// page is built without egui's `default_fonts` (Hack, the monospace face, is
+/// 0.31 MB of wasm). A glyph it lacks (✕, say) is drawn by the browser
+/// (eframe's canvas glyph fallback).
+#[cfg(target_arch = "wasm32")]
+fn page_fonts() -> egui::FontDefinitions {
+    let mut defs = egui::FontDefinitions::empty();
+    defs.font_data.insert(
+        "Ubuntu-Light".into(),
+        Arc::new(egui::FontData::from_static(
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )),
+    );
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        defs.families.insert(family, vec!["Ubuntu-Light".into()]);
+    }
+    defs
+}
+
 /// The app.
 pub struct App {
     pub lab: Shared,
@@ -96,6 +115,8 @@ impl App {
             .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
             .unwrap_or_default();
         cc.egui_ctx.set_theme(egui::Theme::Dark);
+        #[cfg(target_arch = "wasm32")]
+        cc.egui_ctx.set_fonts(page_fonts());
         let gpu = match &cc.wgpu_render_state {
             Some(rs) => {
                 view3d::init(rs);
@@ -370,6 +391,10 @@ impl App {
         if self.show_trail {
             scene::trail(&mut self.mesh, lab.flight.trail.iter());
         }
+        let ghosts = lab.ghosts();
+        if !ghosts.is_empty() {
+            scene::ghosts(&mut self.mesh, &ghosts, arm);
+        }
         if self.show_points {
             if let Some(pts) = lab.flight.body_points() {
                 scene::body_points(&mut self.mesh, &pts);
@@ -473,8 +498,11 @@ impl eframe::App for App {
         lab.frame(dt);
         let t1 = now();
         lab.time(0, t1 - t0);
-        // A diagnosis runs a few milliseconds a frame: the page stays live.
+        // A diagnosis and a Monte Carlo run a few milliseconds a frame: the
+        // page stays live.
         let diagnosing = self.diag_panel.tick(10.0);
+        let flying_mc = lab.mc.is_some();
+        lab.mc_step(12.0, &now);
         if let Some(cpu) = frame.info().cpu_usage {
             lab.cpu_ms += 0.05 * (cpu as f64 * 1000.0 - lab.cpu_ms);
         }
@@ -494,7 +522,12 @@ impl eframe::App for App {
             .size_range(160.0..=600.0)
             .show(ui, |ui| {
                 let t0 = now();
-                plots::ui(ui, &lab.flight, &mut self.plot_prefs);
+                plots::ui(
+                    ui,
+                    &lab.flight,
+                    lab.mc_result.as_ref(),
+                    &mut self.plot_prefs,
+                );
                 lab.time(2, now() - t0);
             });
         egui::CentralPanel::default().show(ui, |ui| {
@@ -517,7 +550,7 @@ impl eframe::App for App {
                 egui::Color32::WHITE,
             );
         }
-        if lab.running || diagnosing {
+        if lab.running || diagnosing || flying_mc {
             ui.ctx().request_repaint();
         } else {
             // Keep polling the gamepad and keep the status fresh.

@@ -377,7 +377,83 @@ try {
       }, null, 2) + '\n');
     }
   }
+  // 11. Monte Carlo from a bench fit: a thrust-speed fit of the bundled
+  // RCbenchmark export, the step-z scenario flown N times with k drawn from
+  // the fit's covariance, a few runs a frame; the bands through the hook.
+  console.log('monte carlo');
+  {
+    await page.evaluate(() => { window.quadlab.set_scenario('step-z'); window.quadlab.show('bench'); });
+    const real = readFileSync(new URL('../../web/examples/rcbenchmark-a1_11.csv', import.meta.url), 'utf8');
+    const fitJson = await page.evaluate(([c]) => window.quadlab.fit(c, 'thrust-speed'), [real]);
+    const fk = JSON.parse(fitJson);
+    check(fk.params.k > 0 && Array.isArray(fk.covariance), `a thrust-speed fit with a covariance (k ${fk.params.k})`);
+    const badMc = await page.evaluate(() => {
+      try { window.quadlab.monte_carlo('{"kind":"thrust-pwm","params":{"kHa":1,"kHb":0},"stderr":{"kHa":0,"kHb":0}}', 5); return null; } catch (e) { return e.message; }
+    });
+    check(badMc && /thrust-pwm/.test(badMc) && /thrust-speed/.test(badMc), `a fit that does not map onto the vehicle is refused (${badMc})`);
+    const badN = await page.evaluate((f) => { try { window.quadlab.monte_carlo(f, 'many'); return null; } catch (e) { return e.message; } }, fitJson);
+    check(badN && /number of runs/.test(badN), `a bad number of runs is refused (${badN})`);
+    const RUNS = 8;
+    const f0 = (await status(page)).frames;
+    const t0 = Date.now();
+    await page.evaluate(([f, n]) => window.quadlab.monte_carlo(f, n), [fitJson, RUNS]);
+    const during = await status(page);
+    check(during.monte_carlo.running === true && during.monte_carlo.runs === RUNS, `the Monte Carlo starts (${JSON.stringify(during.monte_carlo)})`);
+    await page.waitForFunction(() => { const m = JSON.parse(window.quadlab.status()).monte_carlo; return !m.running; }, null, { timeout: 120000, polling: 200 }).catch(() => {});
+    const took = Date.now() - t0;
+    const s = await status(page);
+    const drawn = s.frames - f0;
+    notes.push(`Monte Carlo of ${RUNS} step-z runs: ${took} ms over ${drawn} frames`);
+    check(s.monte_carlo.result && s.monte_carlo.result.runs === RUNS && !s.notice.error, `it finishes with ${RUNS} runs (${s.notice && s.notice.text})`);
+    check(drawn >= 2, `the page kept drawing while it flew (${drawn} frames)`);
+    const b = JSON.parse(await page.evaluate(() => window.quadlab.bands()));
+    const n = b.t.length;
+    const z = b.bands.z;
+    const ordered = z && z.p05.length === n && z.p95.length === n
+      && z.p05.every((lo, i) => lo <= z.p50[i] + 1e-12 && z.p50[i] <= z.p95[i] + 1e-12);
+    check(n > 10 && ordered, `bands of z: ${n} points, p05 <= p50 <= p95`);
+    const width = z ? Math.max(...z.p95.map((h, i) => h - z.p05[i])) : 0;
+    const zEnd = z ? z.p50[n - 1] : NaN;
+    check(width > 1e-5 && Math.abs(zEnd - 2) < 0.2, `the z band opens after the step (width ${width.toExponential(2)} m, median end ${zEnd && zEnd.toFixed(3)} m)`);
+    check(['x', 'vz', 'roll', 'w1'].every((c) => b.bands[c] && b.bands[c].p50.length === n), 'every channel has its bands');
+    await page.evaluate(() => window.quadlab.show('flight'));
+    await page.waitForTimeout(1500);
+    if (process.env.E2E_SHOTS) writeFileSync(join(process.env.E2E_SHOTS, 'monte-carlo.png'), await page.screenshot());
+    // A new model drops the bands.
+    await page.evaluate(() => window.quadlab.set_params(window.quadlab.params()));
+    const after = await status(page);
+    check(after.monte_carlo.result === null, 'a new model drops the bands');
+  }
   await ctx1.close();
+
+  // 12. Memory: ten minutes of flight (manual, sticks centred) after a
+  // minute's warm-up, drawn frame by frame in between, must not grow the
+  // wasm memory (the records are bounded rings).
+  console.log('memory');
+  {
+    const { ctx, page: pm } = await newPage('memory');
+    await pm.goto(BASE + '#preset=luukkonen-450', { waitUntil: 'load' });
+    await ready(pm);
+    await pm.evaluate(() => { window.quadlab.set_scenario('manual'); window.quadlab.show('flight'); });
+    const flyFor = async (seconds) => {
+      let t = 0;
+      for (let left = seconds; left > 0; left -= 20) {
+        const f = (await status(pm)).frames;
+        t = await pm.evaluate((d) => window.quadlab.fast_forward(d), Math.min(20, left));
+        await pm.waitForFunction((n) => JSON.parse(window.quadlab.status()).frames >= n + 2, f, { timeout: 20000, polling: 50 }).catch(() => {});
+      }
+      return t;
+    };
+    await flyFor(60);
+    const s0 = await status(pm);
+    const t1 = await flyFor(600);
+    const s1 = await status(pm);
+    const grew = s1.wasm_memory_bytes - s0.wasm_memory_bytes;
+    notes.push(`wasm memory: ${(s0.wasm_memory_bytes / 1048576).toFixed(2)} MiB after 60 s of flight, ${(s1.wasm_memory_bytes / 1048576).toFixed(2)} MiB after ${t1.toFixed(0)} s (${s1.frames - s0.frames} frames drawn)`);
+    check(s1.running && t1 >= 659, `ten more minutes flown (t = ${t1.toFixed(1)} s, running ${s1.running})`);
+    check(Number.isFinite(grew) && grew <= 1048576, `the wasm memory does not grow over them (+${grew} bytes, at most 1 MiB)`);
+    await ctx.close();
+  }
 } catch (e) {
   problems.push(`test aborted: ${e.stack || e}`);
 } finally {

@@ -34,6 +34,8 @@ pub struct BenchPanel {
     pub report: Option<FitReport>,
     pub misses: Option<Result<Misses, String>>,
     pub error: Option<String>,
+    /// Runs of the Monte Carlo control.
+    pub mc_runs: usize,
 }
 
 impl Default for BenchPanel {
@@ -45,6 +47,7 @@ impl Default for BenchPanel {
             report: None,
             misses: None,
             error: None,
+            mc_runs: 50,
         }
     }
 }
@@ -245,6 +248,7 @@ impl BenchPanel {
                 egui::RichText::new("(this fit has no parameter of the model to apply)").weak(),
             );
         }
+        monte_carlo_ui(ui, r, lab, &mut self.mc_runs);
         plots(ui, r);
         section(ui, "What the fit misses", true, |ui| match &self.misses {
             Some(Ok(m)) => {
@@ -276,6 +280,57 @@ impl BenchPanel {
             }
             None => {}
         });
+    }
+}
+
+/// "Monte Carlo: N runs": the current scenario flown with the fit's
+/// estimates drawn from its covariance (fits that map onto the vehicle).
+fn monte_carlo_ui(ui: &mut egui::Ui, r: &FitReport, lab: &mut Lab, runs: &mut usize) {
+    if !quadlab_core::montecarlo::KINDS.contains(&r.kind.name()) {
+        return;
+    }
+    ui.horizontal_wrapped(|ui| {
+        let busy = lab.mc.is_some();
+        let clicked = ui
+            .add_enabled(
+                !busy,
+                egui::Button::new(format!("Monte Carlo: {runs} runs")),
+            )
+            .on_hover_text(format!(
+                "Fly the scenario '{}' {runs} times with the fitted parameters drawn from the fit's covariance: the 5–95 % bands on the plots, the runs as ghosts in the 3D view",
+                lab.setup.scenario
+            ))
+            .clicked();
+        ui.add(
+            egui::Slider::new(runs, 10..=super::super::mc::MAX_RUNS)
+                .logarithmic(true)
+                .text("runs"),
+        );
+        if clicked {
+            let started = quadlab_core::montecarlo::Uncertainty::from_report(r)
+                .map_err(|e| e.to_string())
+                .and_then(|u| lab.start_monte_carlo(&u, *runs));
+            if let Err(e) = started {
+                lab.error(e);
+            }
+        }
+    });
+    if let Some(job) = &lab.mc {
+        ui.add(
+            egui::ProgressBar::new(job.done as f32 / job.runs().max(1) as f32).text(format!(
+                "{} of {} runs",
+                job.done,
+                job.runs()
+            )),
+        );
+    } else if let Some(m) = &lab.mc_result {
+        ui.label(
+            egui::RichText::new(format!(
+                "bands of {} runs of {} ({}) on the plots",
+                m.bands.runs, lab.setup.scenario, m.what
+            ))
+            .weak(),
+        );
     }
 }
 
