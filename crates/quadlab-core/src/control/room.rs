@@ -349,11 +349,11 @@ impl Room {
     /// the least of p_a + (R·r_b)_a is p_a − e_a with the box's extent along
     /// world axis a, e_a = Σ_j |R_aj|·h_j (a linear function on a box takes
     /// its extremes at corners, and the corners are among the 26 points), so
-    /// their clearance is closed form. An obstacle is at distance ≥
-    /// dist(centre, box) − |h| from every point (the distance to a box is
-    /// 1-Lipschitz and every point lies within |h| of the centre): only one
-    /// that could beat the best so far is measured point by point. Equal to
-    /// the point-wise answer up to rounding (tested).
+    /// their clearance is closed form. Every point lies in the world box
+    /// centre ± e, so an obstacle is no nearer to any point than to that
+    /// box: only an obstacle whose gap to it could beat the best so far is
+    /// measured point by point. Equal to the point-wise answer up to
+    /// rounding (tested).
     pub fn clearance_of(&self, body: &Body, centre: [f64; 3], r: &DMat3) -> (f64, Surface) {
         let (lo, hi) = (self.bounds.min, self.bounds.max);
         let h = DVec3::from_array(body.half);
