@@ -409,14 +409,14 @@ mod tests {
         let p = Params::preset("luukkonen-450").unwrap();
         let sc = Scenario::builtin("hover").unwrap();
         let g = ControllerConfig::for_vehicle(&p);
-        // k around zero: most draws leave the domain.
-        let u = Uncertainty::new("thrust-speed", &["k"], &[1e-12], vec![vec![1e-6]]).unwrap();
-        assert!(McJob::new(&p, &u, &g, &sc, 10, 1).is_err());
+        // A negative k: the estimates themselves leave the domain.
+        let u = Uncertainty::new("thrust-speed", &["k"], &[-1e-6], vec![vec![1e-14]]).unwrap();
+        let e = McJob::new(&p, &u, &g, &sc, 10, 1).err().unwrap();
+        assert!(e.contains("not > 0"), "{e}");
         // An estimate the fit kind does not name.
         let u = Uncertainty::new("inertia-step", &["I"], &[0.01], vec![vec![1e-8]]).unwrap();
-        assert!(McJob::new(&p, &u, &g, &sc, 10, 1)
-            .unwrap_err()
-            .contains("axis"));
+        let e = McJob::new(&p, &u, &g, &sc, 10, 1).err().unwrap();
+        assert!(e.contains("axis"), "{e}");
         // Zero runs fly one; more than MAX_RUNS fly MAX_RUNS.
         let u = k_fit(&p, 0.01);
         let job = McJob::new(&p, &u, &g, &sc, 0, 1).unwrap();

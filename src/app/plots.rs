@@ -182,16 +182,17 @@ fn plot(
                     .and_then(|r| r.band(band_channel(name)))
                     .filter(|b| !b.t.is_empty())
                 {
-                    let label = format!("{name} 5–95 %");
+                    // The signal's name: one legend entry shows or hides
+                    // the line, its band and its 50 % line.
                     pui.add(
-                        FilledArea::new(label, &b.t, &b.lo, &b.hi)
+                        FilledArea::new(name, &b.t, &b.lo, &b.hi)
                             .fill_color(color.gamma_multiply(0.22))
                             .allow_hover(false),
                     );
                     let mid: Vec<[f64; 2]> =
                         b.t.iter().zip(&b.mid).map(|(&t, &m)| [t, m]).collect();
                     pui.line(
-                        Line::new(format!("{name} 50 %"), PlotPoints::new(mid))
+                        Line::new(name, PlotPoints::new(mid))
                             .color(color.gamma_multiply(0.8))
                             .style(LineStyle::dotted_dense())
                             .width(1.0),

@@ -444,12 +444,19 @@ try {
       }
       return t;
     };
+    const mib = (b) => (b / 1048576).toFixed(2);
+    const m00 = (await status(pm)).wasm_memory_bytes;
     await flyFor(60);
     const s0 = await status(pm);
-    const t1 = await flyFor(600);
+    const marks = [];
+    let t1 = 0;
+    for (let k = 0; k < 6; k++) {
+      t1 = await flyFor(100);
+      marks.push(`${t1.toFixed(0)} s ${mib((await status(pm)).wasm_memory_bytes)}`);
+    }
     const s1 = await status(pm);
     const grew = s1.wasm_memory_bytes - s0.wasm_memory_bytes;
-    notes.push(`wasm memory: ${(s0.wasm_memory_bytes / 1048576).toFixed(2)} MiB after 60 s of flight, ${(s1.wasm_memory_bytes / 1048576).toFixed(2)} MiB after ${t1.toFixed(0)} s (${s1.frames - s0.frames} frames drawn)`);
+    notes.push(`wasm memory (MiB): ${mib(m00)} at load, ${mib(s0.wasm_memory_bytes)} after 60 s of flight, then ${marks.join(', ')} (${s1.frames - s0.frames} frames drawn)`);
     check(s1.running && t1 >= 659, `ten more minutes flown (t = ${t1.toFixed(1)} s, running ${s1.running})`);
     check(Number.isFinite(grew) && grew <= 1048576, `the wasm memory does not grow over them (+${grew} bytes, at most 1 MiB)`);
     await ctx.close();
