@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every check quadlab has, in the order CI runs them: set-up, fmt, clippy
-# (-D warnings), native tests, the numerics as wasm in Node, and the page in
-# headless Chromium. Usage: scripts/check.sh [--quick]  (--quick: no browser test)
+# (-D warnings), native tests, the diagnosis of independently generated logs,
+# the numerics as wasm in Node, and the page in headless Chromium.
+# Usage: scripts/check.sh [--quick]  (--quick: no browser test)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -24,6 +25,11 @@ cargo clippy -p quadlab --target wasm32-unknown-unknown -- -D warnings
 
 step "native tests (numerics, CLI, page logic)"
 cargo test --workspace --features quadlab/desktop
+
+step "diagnosis of logs made independently from CONTRACT.md (tests/independent, Python)"
+target=${CARGO_TARGET_DIR:-target}
+QUADLAB="$target/debug/quadlab" python3 tests/independent/xcheck.py
+python3 tests/independent/run.py --quadlab "$target/debug/quadlab"
 
 step "numerics as wasm in Node (wasm-bindgen-test)"
 CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \

@@ -55,6 +55,13 @@ if [ "$want_browser" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
   apt-get install -y -qq chromium >/dev/null
 fi
 
+if ! command -v python3 >/dev/null 2>&1; then
+  say "installing python3 for the independent diagnosis logs (tests/independent)"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq python3 >/dev/null
+fi
+
 # The page's wasm-opt (npm's binaryen 132) and the browser test's driver
 # (playwright-core): tests/e2e/package.json. Debian's binaryen (wasm-opt 108)
 # breaks the page; Trunk.toml pins version_132, so it is never used.

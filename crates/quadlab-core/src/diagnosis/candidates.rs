@@ -197,7 +197,15 @@ pub fn candidates(
     ));
     let sag_upper = if duration > 0.0 { 0.95 / duration } else { 1.0 };
     specs.push((
-        scalar_spec(BatterySag::NAME, 0.1 * sag_upper, 0.0, sag_upper, vec![0.0]),
+        // Several starts: chosen among by prediction error (see eq_fit), as
+        // the sag also scales every rotor moment.
+        scalar_spec(
+            BatterySag::NAME,
+            0.1 * sag_upper,
+            0.0,
+            sag_upper,
+            vec![0.0, 0.05 * sag_upper, 0.2 * sag_upper],
+        ),
         need(rotors_on, "the rotors are off"),
     ));
     let rig_only = if free_rig {

@@ -18,6 +18,20 @@ use glam::DVec3;
 /// Value, first and second derivative of a local quadratic fit at each sample,
 /// using the samples within `half` seconds (at least `min_side` each side).
 pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
+    local_poly(t, y, half, min_side, false)
+}
+
+/// [`local_quadratic`] with a cubic: value, first and second derivative.
+/// On a symmetric window the cubic's slope carries no bias from the third
+/// derivative (a quadratic's does, ∝ y‴·half²), so a wider window can beat
+/// the noise: for a velocity from positions at 100 Hz with 2 mm of noise,
+/// ±0.15 s gives 10 mm/s (±0.03 s of a quadratic: 38 mm/s) and loses 2.5 %
+/// of the slope of a 2 Hz motion.
+pub fn local_cubic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
+    local_poly(t, y, half, min_side, true)
+}
+
+fn local_poly(t: &[f64], y: &[f64], half: f64, min_side: usize, cubic: bool) -> Vec<[f64; 3]> {
     let n = t.len();
     let mut out = vec![[0.0; 3]; n];
     if n == 0 {
@@ -51,8 +65,8 @@ pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<
         // Normal equations of a 3-parameter fit in scaled time: tiny and well
         // conditioned (τ in [−1, 1]).
         let scale = (t[b] - t[i]).abs().fmax((t[i] - t[a]).abs()).fmax(1e-12);
-        let mut s = [0.0f64; 5];
-        let mut r = [0.0f64; 3];
+        let mut s = [0.0f64; 7];
+        let mut r = [0.0f64; 4];
         for j in a..=b {
             let x = (t[j] - t[i]) / scale;
             let mut p = 1.0;
@@ -63,12 +77,20 @@ pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<
             r[0] += y[j];
             r[1] += y[j] * x;
             r[2] += y[j] * x * x;
+            r[3] += y[j] * x * x * x;
         }
-        let m = nalgebra::Matrix3::new(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
-        let c = m
-            .lu()
-            .solve(&nalgebra::Vector3::new(r[0], r[1], r[2]))
-            .unwrap_or_else(|| nalgebra::Vector3::new(y[i], 0.0, 0.0));
+        let c = if cubic && b - a >= 5 {
+            let m = nalgebra::Matrix4::from_fn(|u, v| s[u + v]);
+            m.lu()
+                .solve(&nalgebra::Vector4::new(r[0], r[1], r[2], r[3]))
+                .map(|c| [c[0], c[1], c[2]])
+        } else {
+            let m = nalgebra::Matrix3::from_fn(|u, v| s[u + v]);
+            m.lu()
+                .solve(&nalgebra::Vector3::new(r[0], r[1], r[2]))
+                .map(|c| [c[0], c[1], c[2]])
+        }
+        .unwrap_or([y[i], 0.0, 0.0]);
         out[i] = [c[0], c[1] / scale, 2.0 * c[2] / (scale * scale)];
     }
     out
@@ -156,6 +178,15 @@ impl Series {
             (0..12).map(|c| channel_fit(log, c, half_d)).collect();
         let get =
             |f: &Option<Vec<[f64; 3]>>, i: usize, k: usize| f.as_ref().map_or(0.0, |v| v[i][k]);
+        // Velocities not logged: the slope of a local cubic over ±0.15 s
+        // (at least 6 samples a side) of the positions (see local_cubic).
+        let half_v = (6.0 * dt).fmax(0.15);
+        let vel_from_pos: Vec<Option<Vec<[f64; 3]>>> = (0..3)
+            .map(|ax| match (&log.meas[3 + ax], &log.meas[ax]) {
+                (None, Some(y)) => Some(local_cubic(&log.t, y, half_v, 6)),
+                _ => None,
+            })
+            .collect();
         let mut p = vec![DVec3::ZERO; n];
         let mut v = vec![DVec3::ZERO; n];
         let mut acc = vec![DVec3::ZERO; n];
@@ -169,23 +200,33 @@ impl Series {
                 if fits[vc].is_some() {
                     v[i][ax] = get(&fits[vc], i, 0);
                     acc[i][ax] = get(&fits_d[vc], i, 1);
-                } else if fits[pc].is_some() {
-                    v[i][ax] = get(&fits[pc], i, 1);
+                } else if let Some(fv) = &vel_from_pos[ax] {
+                    v[i][ax] = fv[i][1];
                     acc[i][ax] = get(&fits_d[pc], i, 2);
                 }
             }
         }
+        let rates_logged = (9..12).any(|c| fits[c].is_some());
+        // Rates not logged: the angles' slopes from a local cubic over
+        // ±0.1 s (at least 6 samples a side; see local_cubic).
+        let half_r = (6.0 * dt).fmax(0.1);
         let mut eta = vec![DVec3::ZERO; n];
         let mut eta_dot = vec![DVec3::ZERO; n];
         for ax in 0..3 {
             let c = 6 + ax;
             known[c] = fits[c].is_some();
+            let slope = match &log.meas[c] {
+                Some(y) if !rates_logged => Some(local_cubic(&log.t, y, half_r, 6)),
+                _ => None,
+            };
             for i in 0..n {
                 eta[i][ax] = get(&fits[c], i, 0);
-                eta_dot[i][ax] = get(&fits[c], i, 1);
+                eta_dot[i][ax] = match &slope {
+                    Some(f) => f[i][1],
+                    None => get(&fits[c], i, 1),
+                };
             }
         }
-        let rates_logged = (9..12).any(|c| fits[c].is_some());
         let mut nu = vec![DVec3::ZERO; n];
         let mut alpha = vec![DVec3::ZERO; n];
         if rates_logged {

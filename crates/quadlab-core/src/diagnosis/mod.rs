@@ -336,17 +336,46 @@ impl<'a> Job<'a> {
 
     /// Equation-error fit of `cand` on top of `base` on the training samples
     /// of `fold` (all samples for None), from each start.
+    ///
+    /// With several starts (a law non-linear in its parameter: the motor's
+    /// time constant, the propeller radius of the ground effect) the answer
+    /// is chosen among the fits and the starts themselves by the prediction
+    /// error on the training windows, not by equation error: the measured
+    /// accelerations are smoothed derivatives of noisy data, and a law that
+    /// also scales the rotor moments (the ground effect) can look worse in
+    /// the roll and pitch accelerations at its true value than without it,
+    /// where the predictions say plainly otherwise.
     fn eq_fit(&self, cand: &Candidate, base: &Params, fold: Option<usize>) -> Option<Vec<f64>> {
         let eng = &self.eng;
-        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
         for start in &cand.starts {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
             let r = lm::minimize(f, start, &cand.scale, &cand.lower, &cand.upper, 25);
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
-            if best.as_ref().is_none_or(|(c, _)| r.cost < *c) {
-                best = Some((r.cost, r.theta));
+            fits.push((r.cost, r.theta));
+        }
+        if fits.len() < 2 {
+            return fits.pop().map(|(_, t)| t);
+        }
+        let part = fold.map_or(Part::All, Part::Train);
+        let budget = eng.windows_for(3000);
+        let pred_cost = |th: &[f64]| -> f64 {
+            eng.window_residuals(&cand.apply(base, th), part, budget)
+                .iter()
+                .map(|v| v * v)
+                .sum()
+        };
+        let tries = fits
+            .into_iter()
+            .map(|(_, t)| t)
+            .chain(cand.starts.iter().cloned());
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for th in tries {
+            let c = pred_cost(&th);
+            if c.is_finite() && best.as_ref().is_none_or(|(b, _)| c < *b) {
+                best = Some((c, th));
             }
         }
         best.map(|(_, t)| t)
