@@ -36,6 +36,9 @@ pub struct BenchPanel {
     pub error: Option<String>,
     /// Runs of the Monte Carlo control.
     pub mc_runs: usize,
+    /// The fit's standard errors are multiplied by this for the Monte Carlo
+    /// (1: the fit as it is; 10: as if it had 1 % of its data).
+    pub mc_scale: f64,
 }
 
 impl Default for BenchPanel {
@@ -48,6 +51,7 @@ impl Default for BenchPanel {
             misses: None,
             error: None,
             mc_runs: 50,
+            mc_scale: 1.0,
         }
     }
 }
@@ -248,7 +252,7 @@ impl BenchPanel {
                 egui::RichText::new("(this fit has no parameter of the model to apply)").weak(),
             );
         }
-        monte_carlo_ui(ui, r, lab, &mut self.mc_runs);
+        monte_carlo_ui(ui, r, lab, &mut self.mc_runs, &mut self.mc_scale);
         plots(ui, r);
         section(ui, "What the fit misses", true, |ui| match &self.misses {
             Some(Ok(m)) => {
@@ -285,7 +289,13 @@ impl BenchPanel {
 
 /// "Monte Carlo: N runs": the current scenario flown with the fit's
 /// estimates drawn from its covariance (fits that map onto the vehicle).
-fn monte_carlo_ui(ui: &mut egui::Ui, r: &FitReport, lab: &mut Lab, runs: &mut usize) {
+fn monte_carlo_ui(
+    ui: &mut egui::Ui,
+    r: &FitReport,
+    lab: &mut Lab,
+    runs: &mut usize,
+    scale: &mut f64,
+) {
     if !quadlab_core::montecarlo::KINDS.contains(&r.kind.name()) {
         return;
     }
@@ -306,10 +316,19 @@ fn monte_carlo_ui(ui: &mut egui::Ui, r: &FitReport, lab: &mut Lab, runs: &mut us
                 .logarithmic(true)
                 .text("runs"),
         );
+        ui.add(
+            egui::Slider::new(scale, 1.0..=100.0)
+                .logarithmic(true)
+                .text("× standard errors"),
+        )
+        .on_hover_text(
+            "Widen the fit's uncertainty: ×10 is what a fit of 1 % of these data would give (standard errors shrink as 1/√n)",
+        );
         if clicked {
+            let f = if scale.is_finite() && *scale >= 1.0 { *scale } else { 1.0 };
             let started = quadlab_core::montecarlo::Uncertainty::from_report(r)
                 .map_err(|e| e.to_string())
-                .and_then(|u| lab.start_monte_carlo(&u, *runs));
+                .and_then(|u| lab.start_monte_carlo(&u.scaled(f), *runs));
             if let Err(e) = started {
                 lab.error(e);
             }
