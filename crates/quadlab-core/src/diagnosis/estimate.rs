@@ -25,8 +25,8 @@ pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<
 /// On a symmetric window the cubic's slope carries no bias from the third
 /// derivative (a quadratic's does, ∝ y‴·half²), so a wider window can beat
 /// the noise: for a velocity from positions at 100 Hz with 2 mm of noise,
-/// ±0.15 s gives 10 mm/s (±0.03 s of a quadratic: 38 mm/s) and loses 2.5 %
-/// of the slope of a 2 Hz motion.
+/// ±0.15 s gives 10 mm/s (±0.03 s of a quadratic: 57 mm/s; tested) and
+/// loses 2.5 % of the slope of a 2 Hz motion.
 pub fn local_cubic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
     local_poly(t, y, half, min_side, true)
 }
@@ -62,8 +62,8 @@ fn local_poly(t: &[f64], y: &[f64], half: f64, min_side: usize, cubic: bool) -> 
                 break;
             }
         }
-        // Normal equations of a 3-parameter fit in scaled time: tiny and well
-        // conditioned (τ in [−1, 1]).
+        // Normal equations of a 3- or 4-parameter fit in scaled time: tiny
+        // and well conditioned (τ in [−1, 1]).
         let scale = (t[b] - t[i]).abs().fmax((t[i] - t[a]).abs()).fmax(1e-12);
         let mut s = [0.0f64; 7];
         let mut r = [0.0f64; 4];
@@ -327,6 +327,45 @@ mod tests {
             assert!((f[i][1] - (2.0 - 6.0 * ti)).abs() < 1e-7);
             assert!((f[i][2] + 6.0).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn cubics_are_recovered_exactly_and_their_slope_beats_the_quadratics_noise() {
+        let t: Vec<f64> = (0..200)
+            .map(|i| i as f64 * 0.01 + 0.003 * ((i * 7) % 3) as f64)
+            .collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| 1.0 + 2.0 * t - 3.0 * t * t + 4.0 * t * t * t)
+            .collect();
+        let f = local_cubic(&t, &y, 0.15, 6);
+        for (i, &ti) in t.iter().enumerate() {
+            assert!((f[i][0] - y[i]).abs() < 1e-9);
+            assert!((f[i][1] - (2.0 - 6.0 * ti + 12.0 * ti * ti)).abs() < 1e-6);
+        }
+        // White noise of 2 mm on a line at 100 Hz: the least-squares slope's
+        // scatter is ~10 mm/s for a cubic over ±0.15 s, ~57 mm/s for a
+        // quadratic over ±0.03 s (which takes ±2 samples here: the third is
+        // a rounding beyond 0.03 s).
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let noise = Normal::new(0.0, 2e-3).unwrap();
+        let t: Vec<f64> = (0..2000).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&t| 0.5 * t + noise.sample(&mut rng))
+            .collect();
+        let sd = |f: &[[f64; 3]]| {
+            let e: Vec<f64> = f[50..1950].iter().map(|v| v[1] - 0.5).collect();
+            (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+        };
+        let (cubic, quad) = (
+            sd(&local_cubic(&t, &y, 0.15, 6)),
+            sd(&local_quadratic(&t, &y, 0.03, 2)),
+        );
+        assert!((0.008..0.012).contains(&cubic), "{cubic}");
+        assert!((0.045..0.07).contains(&quad), "{quad}");
     }
 
     #[test]
