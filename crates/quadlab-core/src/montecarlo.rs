@@ -503,14 +503,20 @@ fn run_parts<T: Send>(n: usize, threads: usize, f: impl Fn(usize, usize) -> T + 
     let bounds: Vec<(usize, usize)> = (0..threads)
         .map(|k| (k * n / threads, (k + 1) * n / threads))
         .collect();
+    run_scoped(bounds, |(a, b)| f(a, b))
+}
+
+/// `job` on every item, each on its own scoped thread natively (one after
+/// the other on wasm, or for a single item), results in order.
+fn run_scoped<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
     #[cfg(not(target_arch = "wasm32"))]
-    if threads > 1 {
+    if items.len() > 1 {
         return std::thread::scope(|s| {
-            let handles: Vec<_> = bounds
-                .iter()
-                .map(|&(a, b)| {
-                    let f = &f;
-                    s.spawn(move || f(a, b))
+            let handles: Vec<_> = items
+                .into_iter()
+                .map(|item| {
+                    let job = &job;
+                    s.spawn(move || job(item))
                 })
                 .collect();
             handles
@@ -519,7 +525,7 @@ fn run_parts<T: Send>(n: usize, threads: usize, f: impl Fn(usize, usize) -> T + 
                 .collect()
         });
     }
-    bounds.into_iter().map(|(a, b)| f(a, b)).collect()
+    items.into_iter().map(job).collect()
 }
 
 /// How to run a Monte Carlo.
@@ -788,28 +794,7 @@ fn run_chunks<T: Send>(
     chunks: Vec<&mut [f64]>,
     job: impl Fn((usize, usize), &mut [f64]) -> T + Sync,
 ) -> Vec<T> {
-    #[cfg(not(target_arch = "wasm32"))]
-    if bounds.len() > 1 {
-        return std::thread::scope(|s| {
-            let handles: Vec<_> = bounds
-                .into_iter()
-                .zip(chunks)
-                .map(|(b, c)| {
-                    let job = &job;
-                    s.spawn(move || job(b, c))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a Monte Carlo thread panicked"))
-                .collect()
-        });
-    }
-    bounds
-        .into_iter()
-        .zip(chunks)
-        .map(|(b, c)| job(b, c))
-        .collect()
+    run_scoped(bounds.into_iter().zip(chunks).collect(), |(b, c)| job(b, c))
 }
 
 #[cfg(test)]
