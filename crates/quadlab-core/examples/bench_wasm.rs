@@ -66,97 +66,78 @@ struct Row {
     check: String,
 }
 
+/// A row: `f` timed (median of at least `min_reps`, for `budget` seconds),
+/// divided by `per` (the repetitions of the unit inside one call); `f`
+/// returns the check value, formatted.
+fn measure(
+    name: &'static str,
+    unit: &'static str,
+    per: usize,
+    (min_reps, budget): (usize, f64),
+    f: impl FnMut() -> String,
+) -> Row {
+    let (s, reps, check) = time(min_reps, budget, f);
+    Row {
+        name,
+        unit,
+        seconds: s / per as f64,
+        reps,
+        check,
+    }
+}
+
 /// Run the workloads named in `which` (all when empty); the JSON document.
 pub fn run_json(which: &str) -> String {
     let want = |n: &str| which.is_empty() || which.split(',').any(|w| w.trim() == n);
     let mut rows = Vec::new();
     if want("rk4_step") {
         const N: usize = workloads::RK4_STEPS;
-        let (s, reps, z) = time(20, 2.0, || workloads::rk4_steps(N));
-        rows.push(Row {
-            name: "rk4_step",
-            unit: "step",
-            seconds: s / N as f64,
-            reps,
-            check: format!("{z}"),
-        });
+        rows.push(measure("rk4_step", "step", N, (20, 2.0), || {
+            workloads::rk4_steps(N).to_string()
+        }));
     }
     if want("simulate_10s") {
-        let (s, reps, x) = time(5, 2.0, workloads::simulate_10s);
-        rows.push(Row {
-            name: "simulate_10s",
-            unit: "run",
-            seconds: s,
-            reps,
-            check: format!("{x}"),
-        });
+        rows.push(measure("simulate_10s", "run", 1, (5, 2.0), || {
+            workloads::simulate_10s().to_string()
+        }));
     }
     if want("fly_10s") {
-        let (s, reps, z) = time(5, 2.0, workloads::fly_10s);
-        rows.push(Row {
-            name: "fly_10s",
-            unit: "run",
-            seconds: s,
-            reps,
-            check: format!("{z}"),
-        });
+        rows.push(measure("fly_10s", "run", 1, (5, 2.0), || {
+            workloads::fly_10s().to_string()
+        }));
     }
     if want("fit_parse_1m") || want("fit_1m") {
         let text = workloads::bench_csv(workloads::FIT_ROWS);
         if want("fit_parse_1m") {
-            let (s, reps, n) = time(3, 3.0, || workloads::parse_bench(&text).rows());
-            rows.push(Row {
-                name: "fit_parse_1m",
-                unit: "run",
-                seconds: s,
-                reps,
-                check: format!("{n}"),
-            });
+            rows.push(measure("fit_parse_1m", "run", 1, (3, 3.0), || {
+                workloads::parse_bench(&text).rows().to_string()
+            }));
         }
         if want("fit_1m") {
             let data = workloads::parse_bench(&text);
             drop(text);
-            let (s, reps, k) = time(3, 3.0, || workloads::fit_thrust_speed(&data));
-            rows.push(Row {
-                name: "fit_1m",
-                unit: "run",
-                seconds: s,
-                reps,
-                check: format!("{k}"),
-            });
+            rows.push(measure("fit_1m", "run", 1, (3, 3.0), || {
+                workloads::fit_thrust_speed(&data).to_string()
+            }));
         }
     }
     if want("diagnose_30s") {
         let text = workloads::diagnosis_log();
-        let (s, reps, (verdict, gain)) = time(3, 4.0, || workloads::diagnose_log(&text));
-        rows.push(Row {
-            name: "diagnose_30s",
-            unit: "run",
-            seconds: s,
-            reps,
-            check: format!("{verdict} {gain:.4}"),
-        });
+        rows.push(measure("diagnose_30s", "run", 1, (3, 4.0), || {
+            let (verdict, gain) = workloads::diagnose_log(&text);
+            format!("{verdict} {gain:.4}")
+        }));
     }
     if want("montecarlo_1000") {
-        let (s, reps, w) = time(3, 3.0, workloads::montecarlo_1000);
-        rows.push(Row {
-            name: "montecarlo_1000",
-            unit: "run",
-            seconds: s,
-            reps,
-            check: format!("{w:.6e}"),
-        });
+        rows.push(measure("montecarlo_1000", "run", 1, (3, 3.0), || {
+            format!("{:.6e}", workloads::montecarlo_1000())
+        }));
     }
     #[cfg(not(target_arch = "wasm32"))]
     if want("montecarlo_1000_1t") {
-        let (s, reps, w) = time(3, 3.0, || workloads::montecarlo_1000_on(1));
-        rows.push(Row {
-            name: "montecarlo_1000_1t",
-            unit: "run",
-            seconds: s,
-            reps,
-            check: format!("{w:.6e}"),
-        });
+        rows.push(measure("montecarlo_1000_1t", "run", 1, (3, 3.0), || {
+            format!("{:.6e}", workloads::montecarlo_1000_on(1))
+        }));
     }
     let items: Vec<String> = rows
         .iter()
