@@ -48,6 +48,7 @@ const dir = process.argv[2];
 // criterion id -> runner name, and the divisor to one repetition's unit.
 const map = [
   ["sim/rk4_steps", "rk4_step", 10000],
+  ["sim/rk4_batch_steps", "rk4_batch_step", 10000],
   ["sim/simulate_10s", "simulate_10s", 1],
   ["sim/fly_10s", "fly_10s", 1],
   ["fit_1M_rows/parse_csv", "fit_parse_1m", 1],
@@ -115,6 +116,7 @@ const nat = JSON.parse(fs.readFileSync(nf, "utf8"));
 const wasm = JSON.parse(fs.readFileSync(wf, "utf8"));
 const label = {
   rk4_step: "RK4 step, full model (every effect)",
+  rk4_batch_step: "  the same, 4 vehicles in lockstep, per step",
   simulate_10s: "simulate 10 s at 1 kHz (open loop)",
   fly_10s: "fly 10 s, controller and RK4 at 1 kHz",
   fit_parse_1m: "bench CSV parse, 1 M rows",
@@ -136,7 +138,7 @@ const rows = [["workload", "native", "wasm (Node)", "wasm/native speed"]];
 for (const k of Object.keys(label)) {
   if (n[k] === undefined && w[k] === undefined) continue;
   let extra = "";
-  if (k === "rk4_step" && n[k]) extra = ` (${(1 / n[k] / 1e6).toFixed(1)} M/s)`;
+  if (k.startsWith("rk4_") && n[k]) extra = ` (${(1 / n[k] / 1e6).toFixed(1)} M/s)`;
   const wk = k in wasmOf ? (wasmOf[k] ? w[wasmOf[k]] : undefined) : w[k];
   rows.push([label[k], fmt(n[k]) + extra, fmt(wk), n[k] && wk ? (n[k] / wk).toFixed(2) : "-"]);
 }

@@ -651,7 +651,10 @@ mod tests {
             lab.mc_step(0.0, &|| 0.0);
             slices += 1;
         }
-        assert_eq!(slices, 6, "one run per zero-budget slice");
+        // One group of LANES runs (the last one shorter) per zero-budget
+        // slice.
+        let lanes = quadlab_core::integrator::batch::LANES;
+        assert_eq!(slices, 6usize.div_ceil(lanes), "slices of {lanes} runs");
         let r = lab.mc_result.as_ref().expect("bands");
         assert_eq!(r.bands.runs, 6);
         assert_eq!(lab.ghosts_len(), 6);

@@ -12,7 +12,8 @@
 //! below checks it against [`montecarlo::fly_bands`]).
 
 use quadlab_core::control::{ControllerConfig, Flight, FlyOptions, Scenario};
-use quadlab_core::montecarlo::{self, Bands, Uncertainty, CHANNELS};
+use quadlab_core::integrator::batch::LANES;
+use quadlab_core::montecarlo::{self, Bands, RunSpec, Uncertainty, CHANNELS};
 use quadlab_core::Params;
 
 /// Most runs the page flies.
@@ -21,6 +22,17 @@ pub const MAX_RUNS: usize = 200;
 pub const MAX_POINTS: usize = 400;
 /// Longest flight (s): a longer scenario (the manual one) is cut.
 pub const MAX_DURATION: f64 = 60.0;
+
+/// Every channel of [`CHANNELS`], in order.
+const ALL_CHANNELS: [usize; CHANNELS.len()] = {
+    let mut a = [0; CHANNELS.len()];
+    let mut i = 0;
+    while i < a.len() {
+        a[i] = i;
+        i += 1;
+    }
+    a
+};
 
 /// A Monte Carlo being flown.
 pub struct McJob {
@@ -57,16 +69,6 @@ pub struct McResult {
     pub step: f64,
     pub stopped_early: usize,
     pub redrawn: usize,
-}
-
-/// The channel value of a flight now (`row` before the tick, commands
-/// after it, as in `fly_bands`).
-fn channel_value(f: &Flight, row: &[f64; 12], c: usize) -> f64 {
-    if c < 12 {
-        row[c]
-    } else {
-        f.commands()[c - 12]
-    }
 }
 
 impl McJob {
@@ -139,7 +141,7 @@ impl McJob {
             redrawn,
         };
         let mut nominal = std::mem::take(&mut job.nominal);
-        job.fly(&nominal_params, &mut nominal)?;
+        job.spec().fly(&nominal_params, &mut nominal).map_err(e)?;
         job.nominal = nominal;
         Ok(job)
     }
@@ -154,54 +156,33 @@ impl McJob {
         self.done >= self.plants.len()
     }
 
-    /// Fly one plant on the grid into `out` (`points` rows of the channels,
-    /// the last state held after an early stop); whether it flew to the end.
-    fn fly(&self, plant: &Params, out: &mut [f64]) -> Result<bool, String> {
-        let mut f = Flight::new(
-            plant,
-            &self.controller_model,
-            &self.gains,
-            &self.scenario,
-            &self.opts,
-        )
-        .map_err(|e| format!("Monte Carlo: {e}"))?;
-        let nc = CHANNELS.len();
-        let (mut k, mut i) = (0usize, 0usize);
-        while i < self.points {
-            let row = f.state();
-            let going = f.tick();
-            if k.is_multiple_of(self.every) {
-                for (c, o) in out[i * nc..(i + 1) * nc].iter_mut().enumerate() {
-                    *o = channel_value(&f, &row, c);
-                }
-                i += 1;
-            }
-            k += 1;
-            if !going {
-                break;
-            }
+    /// The runs' shared part, as the core flies them.
+    fn spec(&self) -> RunSpec<'_> {
+        RunSpec {
+            controller_model: &self.controller_model,
+            gains: &self.gains,
+            scenario: &self.scenario,
+            opts: &self.opts,
+            idx: &ALL_CHANNELS,
+            every: self.every,
+            points: self.points,
         }
-        if i > 0 {
-            for i2 in i..self.points {
-                out.copy_within((i - 1) * nc..i * nc, i2 * nc);
-            }
-        }
-        Ok(i == self.points)
     }
 
-    /// Fly runs for about `budget_ms` (at least one); true once all have.
+    /// Fly runs for about `budget_ms` (at least one group of [`LANES`],
+    /// flown in lockstep as the core does); true once all have.
     pub fn step_for(&mut self, budget_ms: f64, now: &dyn Fn() -> f64) -> Result<bool, String> {
         let t0 = now();
-        let stride = self.points * CHANNELS.len();
+        let stride = self.spec().stride();
         while !self.finished() {
-            let r = self.done;
+            let (r0, r1) = (self.done, (self.done + LANES).min(self.plants.len()));
             let mut out = std::mem::take(&mut self.values);
-            let res = self.fly(&self.plants[r], &mut out[r * stride..(r + 1) * stride]);
+            let res = self
+                .spec()
+                .fly_runs(&self.plants[r0..r1], &mut out[r0 * stride..r1 * stride]);
             self.values = out;
-            if !res? {
-                self.stopped_early += 1;
-            }
-            self.done += 1;
+            self.stopped_early += res.map_err(|e| format!("Monte Carlo: {e}"))?;
+            self.done = r1;
             if now() - t0 >= budget_ms {
                 break;
             }
@@ -364,17 +345,18 @@ mod tests {
         let sc = Scenario::builtin("step-z").unwrap();
         let g = ControllerConfig::for_vehicle(&p);
         let u = k_fit(&p, 0.03);
-        let mut job = McJob::new(&p, &u, &g, &sc, 12, 5).unwrap();
+        // 11 runs: two groups flown in lockstep, then three one by one.
+        let mut job = McJob::new(&p, &u, &g, &sc, 11, 5).unwrap();
         assert!(job.result().is_none());
         let mut calls = 0;
-        // A zero budget: one run per call.
+        // A zero budget: one group of LANES runs per call.
         while !job.step_for(0.0, &|| 0.0).unwrap() {
             calls += 1;
         }
-        assert_eq!(calls + 1, 12);
+        assert_eq!(calls + 1, 11usize.div_ceil(LANES));
         let r = job.result().unwrap();
         let mc = McOptions {
-            runs: 12,
+            runs: 11,
             seed: 5,
             channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
             max_points: MAX_POINTS,
@@ -389,18 +371,18 @@ mod tests {
         assert_eq!(r.bands, core.bands);
         assert_eq!(r.nominal, core.nominal);
         let n = r.bands.t.len();
-        assert_eq!(r.positions.len(), 12 * n);
+        assert_eq!(r.positions.len(), 11 * n);
         let z = r.bands.channel("z").unwrap();
         // The z band opens after the step.
         let w = (0..n)
             .map(|i| r.bands.p95[z][i] - r.bands.p05[z][i])
             .fold(0.0, f64::max);
         assert!(w > 1e-4, "{w}");
-        let at = positions_at(&r.positions, 12, n, n - 1);
-        assert_eq!(at.len(), 12);
+        let at = positions_at(&r.positions, 11, n, n - 1);
+        assert_eq!(at.len(), 11);
         assert!(at.iter().all(|q| (q[2] - 2.0).abs() < 0.2), "{at:?}");
         let s = r.summary(true);
-        assert_eq!(s["runs"], 12);
+        assert_eq!(s["runs"], 11);
         assert_eq!(s["bands"]["z"]["p50"].as_array().unwrap().len(), n);
     }
 

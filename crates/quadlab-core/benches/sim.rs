@@ -1,5 +1,5 @@
 //! Simulation speed: one RK4 step of the full model (every free-flight effect
-//! on), a 10 s, 1 kHz open-loop simulation, a 10 s closed-loop flight at
+//! on), alone and four vehicles in lockstep, a 10 s, 1 kHz open-loop simulation, a 10 s closed-loop flight at
 //! 1 kHz, and the Monte Carlo of 1000 closed-loop flights of 5 s.
 //! `scripts/bench.sh` runs the same workloads (`quadlab_core::workloads`)
 //! in wasm under Node and prints both side by side.
@@ -13,6 +13,10 @@ fn sim(c: &mut Criterion) {
     g.throughput(Throughput::Elements(workloads::RK4_STEPS as u64));
     g.bench_function("rk4_steps", |b| {
         b.iter(|| black_box(workloads::rk4_steps(black_box(workloads::RK4_STEPS))))
+    });
+    // The same steps taken by four vehicles in lockstep (the Monte Carlo's).
+    g.bench_function("rk4_batch_steps", |b| {
+        b.iter(|| black_box(workloads::rk4_batch_steps(black_box(workloads::RK4_STEPS))))
     });
     g.throughput(Throughput::Elements(1));
     g.bench_function("simulate_10s", |b| {

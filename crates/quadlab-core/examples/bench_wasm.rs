@@ -10,9 +10,9 @@
 //!
 //! Output: one JSON object `{"runner": .., "results": [{"name", "unit",
 //! "seconds", "reps", "check"}]}`; `seconds` is the median time of one
-//! repetition of the workload (for `rk4_step`, of one step), `check` a
-//! value that depends on the whole computation (and stops the optimiser
-//! from dropping it). An argument (comma-separated names) picks workloads.
+//! repetition of the workload (for `rk4_step` and `rk4_batch_step`, of one
+//! vehicle's step), `check` a value that depends on the whole computation
+//! (and stops the optimiser from dropping it). An argument (comma-separated names) picks workloads.
 
 use quadlab_core::workloads;
 
@@ -94,6 +94,12 @@ pub fn run_json(which: &str) -> String {
         const N: usize = workloads::RK4_STEPS;
         rows.push(measure("rk4_step", "step", N, (20, 2.0), || {
             workloads::rk4_steps(N).to_string()
+        }));
+    }
+    if want("rk4_batch_step") {
+        const N: usize = workloads::RK4_STEPS;
+        rows.push(measure("rk4_batch_step", "step", N, (20, 2.0), || {
+            workloads::rk4_batch_steps(N).to_string()
         }));
     }
     if want("simulate_10s") {

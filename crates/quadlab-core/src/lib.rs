@@ -19,6 +19,7 @@ pub mod error;
 pub mod identification;
 pub mod integrator;
 pub mod io;
+pub mod lanes;
 pub mod model;
 pub mod montecarlo;
 pub mod num;

@@ -29,6 +29,7 @@
 use crate::control::{ControllerConfig, Flight, FlyOptions, Scenario};
 use crate::error::{Error, Result};
 use crate::identification::FitReport;
+use crate::integrator::batch::{Batch, LANES};
 use crate::integrator::TRAJ_COLS;
 use crate::io::json::{parse_text, Obj};
 use crate::num::{fmin, MinMax};
@@ -599,22 +600,55 @@ fn channel_value(f: &Flight, row: &[f64; 12], c: usize) -> f64 {
     }
 }
 
-/// What every run shares: the controller, the scenario, the options and
-/// the grid (every `every`-th update, `points` of them, channels `idx`).
-struct RunSpec<'a> {
-    controller_model: &'a Params,
-    gains: &'a ControllerConfig,
-    scenario: &'a Scenario,
-    opts: &'a FlyOptions,
-    idx: &'a [usize],
-    every: usize,
-    points: usize,
+/// What every run of a Monte Carlo shares: the controller (designed on
+/// `controller_model` with `gains`), the scenario, the options and the grid
+/// (every `every`-th update, `points` of them, the channels `idx` of
+/// [`CHANNELS`]). [`fly_bands`] flies its runs through it, and so does the
+/// page, a few runs per frame.
+pub struct RunSpec<'a> {
+    pub controller_model: &'a Params,
+    pub gains: &'a ControllerConfig,
+    pub scenario: &'a Scenario,
+    pub opts: &'a FlyOptions,
+    pub idx: &'a [usize],
+    pub every: usize,
+    pub points: usize,
 }
 
 impl RunSpec<'_> {
+    /// Numbers per run: `points` rows of the channels.
+    pub fn stride(&self) -> usize {
+        self.points * self.idx.len()
+    }
+
+    /// Fly `plants`, [`LANES`] at a time in lockstep ([`RunSpec::fly_batch`])
+    /// and the rest one by one, into `out` ([`RunSpec::stride`] numbers per
+    /// plant, in order); returns how many stopped before the last point.
+    pub fn fly_runs(&self, plants: &[Params], out: &mut [f64]) -> Result<usize> {
+        let stride = self.stride();
+        if stride == 0 {
+            return Ok(0);
+        }
+        let mut early = 0;
+        let mut outs = out.chunks_mut(stride);
+        let mut groups = plants.chunks_exact(LANES);
+        for group in groups.by_ref() {
+            let o: [&mut [f64]; LANES] =
+                std::array::from_fn(|_| outs.next().expect("a block of rows per run"));
+            let complete = self.fly_batch(std::array::from_fn(|l| &group[l]), o)?;
+            early += complete.iter().filter(|&&c| !c).count();
+        }
+        for (p, o) in groups.remainder().iter().zip(outs) {
+            if !self.fly(p, o)? {
+                early += 1;
+            }
+        }
+        Ok(early)
+    }
+
     /// Fly one plant on the grid: `out` gets `points` rows of the channels;
     /// returns whether it flew to the last point.
-    fn fly(&self, plant: &Params, out: &mut [f64]) -> Result<bool> {
+    pub fn fly(&self, plant: &Params, out: &mut [f64]) -> Result<bool> {
         let mut f = Flight::new(
             plant,
             self.controller_model,
@@ -639,14 +673,72 @@ impl RunSpec<'_> {
                 break;
             }
         }
-        let complete = i == self.points;
-        // Hold the last state over the rest of the grid.
+        Ok(self.hold(i, out))
+    }
+
+    /// Hold the last of the `i` rows flown over the rest of the grid;
+    /// returns whether the run flew to the last point.
+    fn hold(&self, i: usize, out: &mut [f64]) -> bool {
+        let nc = self.idx.len();
         if i > 0 {
             for i2 in i..self.points {
                 out.copy_within((i - 1) * nc..i * nc, i2 * nc);
             }
         }
-        Ok(complete)
+        i == self.points
+    }
+
+    /// [`RunSpec::fly`] of [`LANES`] plants at once, their plants stepped
+    /// in lockstep ([`Flight::tick_batch`]): the same rows, bit for bit.
+    /// Plants with different effects fly one by one.
+    pub fn fly_batch(
+        &self,
+        plants: [&Params; LANES],
+        mut outs: [&mut [f64]; LANES],
+    ) -> Result<[bool; LANES]> {
+        let mut flights = Vec::with_capacity(LANES);
+        for p in plants {
+            flights.push(Flight::new(
+                p,
+                self.controller_model,
+                self.gains,
+                self.scenario,
+                self.opts,
+            )?);
+        }
+        let Some(batch) = Batch::new(std::array::from_fn(|l| flights[l].model())) else {
+            let mut complete = [false; LANES];
+            for ((c, p), out) in complete.iter_mut().zip(plants).zip(outs) {
+                *c = self.fly(p, out)?;
+            }
+            return Ok(complete);
+        };
+        let mut flights: [&mut Flight; LANES] = {
+            let mut it = flights.iter_mut();
+            std::array::from_fn(|_| it.next().expect("LANES flights"))
+        };
+        let nc = self.idx.len();
+        let mut k = 0usize;
+        let mut i = [0usize; LANES];
+        let mut active = [true; LANES];
+        while active.iter().any(|&a| a) {
+            let rows: [[f64; 12]; LANES] = std::array::from_fn(|l| flights[l].state());
+            let going = Flight::tick_batch(&mut flights, &batch);
+            for l in 0..LANES {
+                if !active[l] {
+                    continue;
+                }
+                if k.is_multiple_of(self.every) {
+                    for (j, &c) in self.idx.iter().enumerate() {
+                        outs[l][i[l] * nc + j] = channel_value(flights[l], &rows[l], c);
+                    }
+                    i[l] += 1;
+                }
+                active[l] = going[l] && i[l] < self.points;
+            }
+            k += 1;
+        }
+        Ok(std::array::from_fn(|l| self.hold(i[l], outs[l])))
     }
 }
 
@@ -757,14 +849,7 @@ pub fn fly_bands(
             rest = tail;
         }
         let job = |(a, b): (usize, usize), chunk: &mut [f64]| -> Result<usize> {
-            let mut early = 0;
-            for (r, out) in (a..b).zip(chunk.chunks_mut(stride.max(1))) {
-                let complete = spec.fly(&plants[r], out)?;
-                if !complete {
-                    early += 1;
-                }
-            }
-            Ok(early)
+            spec.fly_runs(&plants[a..b], chunk)
         };
         run_chunks(bounds, chunks, job)
     };
@@ -981,6 +1066,60 @@ mod tests {
         let csv = b.csv();
         assert!(csv.starts_with("t,z_p05,z_p50,z_p95,vz_p05,vz_p50,vz_p95,w1_p05,w1_p50,w1_p95\n"));
         assert_eq!(csv.lines().count(), b.t.len() + 1);
+    }
+
+    #[test]
+    fn runs_flown_in_lockstep_are_the_runs_flown_alone() {
+        let p = Params::preset("luukkonen-450").unwrap();
+        let sc = Scenario::builtin("step-z").unwrap();
+        let opts = FlyOptions {
+            duration: Some(1.5),
+            continue_on_collision: Some(true),
+            ..Default::default()
+        };
+        let g = ControllerConfig::for_vehicle(&p);
+        let idx: Vec<usize> = (0..CHANNELS.len()).collect();
+        let spec = RunSpec {
+            controller_model: &p,
+            gains: &g,
+            scenario: &sc,
+            opts: &opts,
+            idx: &idx,
+            every: 3,
+            // The updates of 1.5 s, every third.
+            points: ((1.5 / g.dt()).round() as usize + 1).div_ceil(3),
+        };
+        let plants: Vec<Params> = (0..LANES)
+            .map(|i| {
+                let mut q = p.clone();
+                q.k *= 1.0 + 0.05 * i as f64;
+                q.mass *= 1.0 - 0.03 * i as f64;
+                // Run 2 weighs 1 mg under the thrust of a 450-class
+                // vehicle: it leaves the sane bounds early, and its lane
+                // stops while the others go on.
+                if i == 2 {
+                    q.mass = 1e-6;
+                }
+                q
+            })
+            .collect();
+        let stride = spec.points * idx.len();
+        let mut alone = vec![f64::NAN; LANES * stride];
+        let mut complete_alone = [false; LANES];
+        for (i, out) in alone.chunks_mut(stride).enumerate() {
+            complete_alone[i] = spec.fly(&plants[i], out).unwrap();
+        }
+        let mut together = vec![f64::NAN; LANES * stride];
+        let complete = {
+            let mut it = together.chunks_mut(stride);
+            let outs = std::array::from_fn(|_| it.next().unwrap());
+            spec.fly_batch(std::array::from_fn(|i| &plants[i]), outs)
+                .unwrap()
+        };
+        assert_eq!(complete, complete_alone);
+        assert_eq!(complete, [true, true, false, true], "run 2 stops early");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&together), bits(&alone));
     }
 
     #[test]

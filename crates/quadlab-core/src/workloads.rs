@@ -4,8 +4,10 @@
 //! so the optimiser cannot drop it.
 
 use crate::effects::*;
+use crate::integrator::batch::{Batch, LANES};
 use crate::integrator::{rk4, simulate, Init, Inputs, SimOptions};
-use crate::model::dynamics::{AttitudeForm, Command};
+use crate::lanes::Lanes;
+use crate::model::dynamics::{AttitudeForm, Command, NX};
 use crate::{Model, Params, Rig};
 
 /// The 450-class vehicle with every free-flight effect of CONTRACT §4 on.
@@ -56,6 +58,48 @@ pub fn rk4_steps(n: usize) -> f64 {
         }
     }
     s[2]
+}
+
+/// `n` RK4 steps of 1 ms of the full model near hover as in [`rk4_steps`],
+/// taken by [`LANES`] vehicles in lockstep ([`Batch`]): four vehicles with
+/// every effect, each with its own mass, k and drag (as a Monte Carlo's
+/// draws), `n / LANES` steps each; returns the sum of the final heights.
+pub fn rk4_batch_steps(n: usize) -> f64 {
+    let params: Vec<Params> = (0..LANES)
+        .map(|i| {
+            let mut p = full_model_params();
+            p.mass *= 1.0 + 0.01 * i as f64;
+            p.k *= 1.0 + 0.005 * i as f64;
+            p
+        })
+        .collect();
+    let models: Vec<Model> = params.iter().map(|p| Model::new(p, Rig::Free)).collect();
+    let batch = Batch::<LANES>::new(std::array::from_fn(|i| &models[i])).expect("same effects");
+    let cmd = |i: usize| {
+        let wh = params[i].hover_speed();
+        Command {
+            w: [wh * 1.001, wh, wh * 0.999, wh],
+            m: [0.0; 3],
+        }
+    };
+    let mut init = Init::default();
+    init.set("z", 1.0);
+    let s0: [_; LANES] = std::array::from_fn(|i| {
+        crate::integrator::initial_state(&models[i], &init, &cmd(i), AttitudeForm::Quaternion)
+            .expect("state")
+    });
+    let lanes = |f: &dyn Fn(usize) -> f64| Lanes::<LANES>::gather(f);
+    let x0: [Lanes<LANES>; NX] = std::array::from_fn(|j| lanes(&|i| s0[i][j]));
+    let w: [Lanes<LANES>; 4] = std::array::from_fn(|j| lanes(&|i| cmd(i).w[j]));
+    let m = [Lanes::<LANES>([0.0; LANES]); 3];
+    let mut x = x0;
+    for i in 0..n / LANES {
+        batch.step_lanes((i % 1000) as f64 * 1e-3, &mut x, &w, &m, 1e-3);
+        if i % 1000 == 999 {
+            x = x0; // stay near hover: a bounded, representative state
+        }
+    }
+    x[2].0.iter().sum()
 }
 
 /// Inputs of a 10 s open-loop manoeuvre at 1 kHz (a gentle multisine).

@@ -26,6 +26,7 @@ use super::room::{Body, Clearance, Contact, Room};
 use super::scenario::{Plan, Progress, Scenario};
 use crate::effects::Wind;
 use crate::error::{Error, Result};
+use crate::integrator::batch::Batch;
 use crate::integrator::{initial_state, SimOptions, Simulator, Trajectory};
 use crate::model::dynamics::{AttitudeForm, Command, Model};
 use crate::model::params::Params;
@@ -297,6 +298,48 @@ impl Flight {
     /// Run one controller update and advance the plant by one period.
     /// Returns false once the flight has stopped.
     pub fn tick(&mut self) -> bool {
+        if !self.tick_control() {
+            return false;
+        }
+        let advanced = self.sim.advance(&self.cmd, self.dt);
+        self.tick_advanced(advanced)
+    }
+
+    /// [`Flight::tick`] of `L` flights in lockstep, their plants stepped
+    /// together ([`Simulator::advance_batch`]; `batch` holds the flights'
+    /// models, in order): the same as a tick of each. Returns which are
+    /// still going.
+    pub fn tick_batch<const L: usize>(
+        flights: &mut [&mut Flight; L],
+        batch: &Batch<L>,
+    ) -> [bool; L] {
+        let controlled: [bool; L] = std::array::from_fn(|i| flights[i].tick_control());
+        let dt = flights[0].dt;
+        if controlled.iter().all(|&c| c) && flights.iter().all(|f| f.dt == dt) {
+            let cmds: [Command; L] = std::array::from_fn(|i| flights[i].cmd);
+            let mut sims: [&mut Simulator; L] = {
+                let mut it = flights.iter_mut().map(|f| &mut f.sim);
+                std::array::from_fn(|_| it.next().expect("L flights"))
+            };
+            let advanced = Simulator::advance_batch(&mut sims, batch, &cmds, dt);
+            let mut it = advanced.into_iter();
+            return std::array::from_fn(|i| {
+                flights[i].tick_advanced(it.next().expect("L results"))
+            });
+        }
+        std::array::from_fn(|i| {
+            let f = &mut *flights[i];
+            controlled[i] && {
+                let advanced = f.sim.advance(&f.cmd, f.dt);
+                f.tick_advanced(advanced)
+            }
+        })
+    }
+
+    /// The first part of a tick, up to the plant's advance: the room, the
+    /// plan, the controller's update and the log. Returns whether the plant
+    /// is to be advanced (false once the flight has stopped).
+    fn tick_control(&mut self) -> bool {
         if self.stop.is_some() {
             return false;
         }
@@ -376,16 +419,24 @@ impl Flight {
                 log.attitude.push(self.out.attitude);
             }
         }
-        if self.stop.is_some() {
-            return false;
-        }
-        if let Err(m) = self.sim.advance(&self.cmd, self.dt) {
+        self.stop.is_none()
+    }
+
+    /// The rest of a tick, once the plant has advanced (`advanced`: what
+    /// [`Simulator::advance`] returned).
+    fn tick_advanced(&mut self, advanced: std::result::Result<(), String>) -> bool {
+        if let Err(m) = advanced {
             self.stop = Some(StopReason::Diverged(m));
             return false;
         }
         self.k += 1;
-        self.row = self.sim.row(Some(&row));
+        self.row = self.sim.row(Some(&self.row));
         true
+    }
+
+    /// The plant's model.
+    pub fn model(&self) -> &Model {
+        &self.sim.model
     }
 
     /// Advance by `dt_wall` seconds of wall time (at most [`MAX_STEP`]),

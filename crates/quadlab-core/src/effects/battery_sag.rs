@@ -7,7 +7,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
-use crate::num::MinMax;
+use crate::lanes::Real;
 use serde_json::{Map, Value};
 
 /// Parameters of `battery_sag`.
@@ -21,7 +21,13 @@ impl BatterySag {
     /// The factor on k and b at `t` seconds after the start.
     #[inline(always)]
     pub fn factor(&self, t: f64) -> f64 {
-        (1.0 - self.sigma * t).fmax(0.0)
+        Self::factor_of(self.sigma, t)
+    }
+
+    /// [`BatterySag::factor`] for one vehicle or a batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn factor_of<T: Real>(sigma: T, t: T) -> T {
+        (T::splat(1.0) - sigma * t).fmax(T::splat(0.0))
     }
 }
 

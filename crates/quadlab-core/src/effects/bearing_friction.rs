@@ -5,6 +5,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -19,7 +20,13 @@ impl BearingFriction {
     /// The friction moment (body frame, N·m).
     #[inline(always)]
     pub fn torque(&self, nu: DVec3) -> DVec3 {
-        -self.c * nu
+        Self::torque_of(self.c, nu.into()).into()
+    }
+
+    /// τ = −c·ν, for one vehicle or a batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn torque_of<T: Real>(c: T, nu: V3<T>) -> V3<T> {
+        nu.scale(-c)
     }
 }
 

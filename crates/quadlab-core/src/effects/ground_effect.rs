@@ -8,7 +8,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
-use crate::num::MinMax;
+use crate::lanes::Real;
 use serde_json::{Map, Value};
 
 /// Parameters of `ground_effect`.
@@ -22,10 +22,16 @@ impl GroundEffect {
     /// The thrust factor at height `z` (≥ 1, at most 4/3).
     #[inline(always)]
     pub fn factor(&self, z: f64) -> f64 {
+        Self::factor_of(self.r_p, z)
+    }
+
+    /// [`GroundEffect::factor`] for one vehicle or a batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn factor_of<T: Real>(r_p: T, z: T) -> T {
         // 1/(1 − (R_p/4h)²) = (4h)²/((4h)² − R_p²), with one division.
-        let h4 = 4.0 * z.fmax(0.5 * self.r_p);
+        let h4 = T::splat(4.0) * z.fmax(T::splat(0.5) * r_p);
         let h4sq = h4 * h4;
-        h4sq / (h4sq - self.r_p * self.r_p)
+        h4sq / (h4sq - r_p * r_p)
     }
 }
 

@@ -9,6 +9,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -23,9 +24,17 @@ impl Gyroscopic {
     /// The moment (body frame, N·m) for body rates `nu` and Ω = Σ s_i·ω_i.
     #[inline(always)]
     pub fn torque(&self, nu: DVec3, omega_sum: f64) -> DVec3 {
-        // ν × (0,0,Ω) = (q·Ω, −p·Ω, 0)
-        let jo = self.j_r * omega_sum;
-        DVec3::new(-jo * nu.y, jo * nu.x, 0.0)
+        let [x, y] = Self::torque_xy_of(self.j_r, nu.into(), omega_sum);
+        DVec3::new(x, y, 0.0)
+    }
+
+    /// The x and y components of τ = −J_r·ν × (0, 0, Ω) (its z is zero):
+    /// ν × (0,0,Ω) = (q·Ω, −p·Ω, 0); for one vehicle or a batch
+    /// ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn torque_xy_of<T: Real>(j_r: T, nu: V3<T>, omega_sum: T) -> [T; 2] {
+        let jo = j_r * omega_sum;
+        [-jo * nu.y, jo * nu.x]
     }
 }
 

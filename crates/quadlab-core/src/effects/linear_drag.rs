@@ -8,6 +8,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -22,7 +23,13 @@ impl LinearDrag {
     /// F = −A ⊙ v (N).
     #[inline(always)]
     pub fn force(&self, v: DVec3) -> DVec3 {
-        -DVec3::from_array(self.a) * v
+        Self::force_of(V3::splat3(self.a), v.into()).into()
+    }
+
+    /// F = −A ⊙ v, for one vehicle or a batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn force_of<T: Real>(a: V3<T>, v: V3<T>) -> V3<T> {
+        -a * v
     }
 }
 

@@ -11,6 +11,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::lanes::{Real, M3, V3};
 use glam::{DMat3, DVec3};
 use serde_json::{Map, Value};
 
@@ -25,9 +26,17 @@ impl PendulumOffset {
     /// The gravity moment about the pivot (body frame, N·m).
     #[inline(always)]
     pub fn torque(&self, r: &DMat3, mass: f64, g: f64) -> DVec3 {
-        let r_cg = DVec3::new(0.0, 0.0, -self.d);
+        Self::torque_of(self.d, &M3::from(r), mass, g).into()
+    }
+
+    /// τ = r_cg × Rᵀ·(0, 0, −m·g), r_cg = (0, 0, −d), for one vehicle or a
+    /// batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn torque_of<T: Real>(d: T, r: &M3<T>, mass: T, g: T) -> V3<T> {
+        let zero = T::splat(0.0);
+        let r_cg = V3::new(zero, zero, -d);
         // Rᵀ·(0,0,−m g) is −m g times the third row of R.
-        let f_b = -mass * g * r.row(2);
+        let f_b = r.row2().scale(-mass * g);
         r_cg.cross(f_b)
     }
 

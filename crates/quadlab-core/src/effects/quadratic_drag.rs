@@ -7,6 +7,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
+use crate::lanes::{Real, M3, V3};
 use glam::{DMat3, DVec3};
 use serde_json::{Map, Value};
 
@@ -21,9 +22,15 @@ impl QuadraticDrag {
     /// The drag force in the inertial frame (N), for body-to-inertial `r`.
     #[inline(always)]
     pub fn force(&self, r: &DMat3, v: DVec3) -> DVec3 {
-        // v_b = Rᵀ·v as three dot products (no transposed copy of R).
-        let vb = DVec3::new(r.x_axis.dot(v), r.y_axis.dot(v), r.z_axis.dot(v));
-        *r * (-DVec3::from_array(self.k) * vb.abs() * vb)
+        Self::force_of(V3::splat3(self.k), &M3::from(r), v.into()).into()
+    }
+
+    /// F = −R·(K ⊙ |v_b| ⊙ v_b), v_b = Rᵀ·v, for one vehicle or a batch
+    /// ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn force_of<T: Real>(k: V3<T>, r: &M3<T>, v: V3<T>) -> V3<T> {
+        let vb = r.tr_mul_vec(v);
+        r.mul_vec(-k * vb.abs() * vb)
     }
 }
 

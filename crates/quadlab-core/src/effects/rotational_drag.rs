@@ -6,6 +6,7 @@
 use super::EffectParams;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -20,7 +21,13 @@ impl RotationalDrag {
     /// The drag moment in the body frame (N·m).
     #[inline(always)]
     pub fn torque(&self, nu: DVec3) -> DVec3 {
-        -DVec3::from_array(self.k_eta) * nu.abs() * nu
+        Self::torque_of(V3::splat3(self.k_eta), nu.into()).into()
+    }
+
+    /// τ = −K_η ⊙ |ν| ⊙ ν, for one vehicle or a batch ([`crate::lanes`]).
+    #[inline(always)]
+    pub fn torque_of<T: Real>(k_eta: V3<T>, nu: V3<T>) -> V3<T> {
+        -k_eta * nu.abs() * nu
     }
 }
 

@@ -1,6 +1,7 @@
 //! Integration: the fixed-step RK4 of CONTRACT §5, a tight-tolerance
 //! reference, and the simulator that turns an inputs file into a trajectory.
 
+pub mod batch;
 pub mod reference;
 pub mod rk4;
 pub mod simulate;

@@ -6,11 +6,12 @@
 //! k3 = f(t + h/2, x + h/2·k2), k4 = f(t + h, x + h·k3). The quaternion is
 //! renormalised after each step (a projection that keeps the fourth order).
 
-use crate::model::dynamics::{ix, Command, Model, State, NX};
+use crate::lanes::Real;
+use crate::model::dynamics::{ix, Coeffs, Command, Model, State, NX};
 
 #[inline(always)]
-fn axpy(x: &State, h: f64, k: &State) -> State {
-    let mut out = [0.0; NX];
+fn axpy<T: Real>(x: &[T; NX], h: T, k: &[T; NX]) -> [T; NX] {
+    let mut out = *x;
     for i in 0..NX {
         out[i] = x[i] + h * k[i];
     }
@@ -19,30 +20,50 @@ fn axpy(x: &State, h: f64, k: &State) -> State {
 
 /// Renormalise the quaternion part of a state.
 #[inline(always)]
-pub fn normalise(s: &mut State) {
+pub fn normalise<T: Real>(s: &mut [T; NX]) {
     let q = &mut s[ix::ATT..ix::ATT + 4];
     let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
-    if n > 0.0 && n.is_finite() {
-        for x in q.iter_mut() {
-            *x /= n;
-        }
+    for x in q.iter_mut() {
+        *x = x.div_if_positive(n);
     }
 }
 
 /// One RK4 step of length `h` from time `t` (s since the start). Without
 /// `motor_lag` the rotor speeds are the held command, so their thrust and
 /// moments are computed once for the four stages.
-#[inline]
+///
+/// Natively the step is inlined into its loop; in wasm it stays a function
+/// of its own, which V8 compiles to code 1.7 times as fast as the loop
+/// with the step inside (`scripts/bench.sh`: 170 against 287 ns a step).
+#[cfg_attr(not(target_arch = "wasm32"), inline)]
+#[cfg_attr(target_arch = "wasm32", inline(never))]
 pub fn step<const EULER: bool>(model: &Model, t: f64, s: &mut State, u: &Command, h: f64) {
-    let pre = model.rotor_terms_of_command(u);
-    let th = t + 0.5 * h;
-    let k1 = model.derivative_with::<EULER>(t, s, u, pre);
-    let k2 = model.derivative_with::<EULER>(th, &axpy(s, 0.5 * h, &k1), u, pre);
-    let k3 = model.derivative_with::<EULER>(th, &axpy(s, 0.5 * h, &k2), u, pre);
-    let k4 = model.derivative_with::<EULER>(t + h, &axpy(s, h, &k3), u, pre);
-    let h6 = h / 6.0;
+    step_with::<f64, EULER>(&model.c, t, s, &u.w, &u.m, h);
+}
+
+/// [`step`] on the coefficients of one vehicle or of a batch
+/// ([`crate::lanes`]): commanded rotor speeds `w` and external moments `m`
+/// held over the step.
+#[inline(always)]
+pub fn step_with<T: Real, const EULER: bool>(
+    c: &Coeffs<T>,
+    t: T,
+    s: &mut [T; NX],
+    w: &[T; 4],
+    m: &[T; 3],
+    h: T,
+) {
+    let pre = c.rotor_terms_of_command(w);
+    let half = T::splat(0.5) * h;
+    let th = t + half;
+    let k1 = c.derivative_with::<EULER>(t, s, w, m, pre);
+    let k2 = c.derivative_with::<EULER>(th, &axpy(s, half, &k1), w, m, pre);
+    let k3 = c.derivative_with::<EULER>(th, &axpy(s, half, &k2), w, m, pre);
+    let k4 = c.derivative_with::<EULER>(t + h, &axpy(s, h, &k3), w, m, pre);
+    let h6 = h / T::splat(6.0);
+    let two = T::splat(2.0);
     for i in 0..NX {
-        s[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        s[i] += h6 * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
     }
     if !EULER {
         normalise(s);

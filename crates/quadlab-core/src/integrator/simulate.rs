@@ -6,7 +6,7 @@
 //! the run with a message naming the time and the state; the rows computed so
 //! far are kept.
 
-use super::rk4;
+use super::batch::{step_split, Batch};
 use crate::error::{Error, Result};
 use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
 use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
@@ -342,19 +342,7 @@ impl Simulator {
             let t = self.t + i as f64 * h;
             // A step much longer than the fastest time scale is cut
             // (Model::split: 1 in ordinary flight).
-            let k = self.model.split(&self.state, u, h);
-            let hk = h / k as f64;
-            for j in 0..k {
-                let tj = t + j as f64 * hk;
-                match self.opts.form {
-                    AttitudeForm::Quaternion => {
-                        rk4::step_kinks::<false>(&self.model, tj, &mut self.state, u, hk)
-                    }
-                    AttitudeForm::Euler => {
-                        rk4::step_kinks::<true>(&self.model, tj, &mut self.state, u, hk)
-                    }
-                }
-            }
+            step_split(&self.model, self.opts.form, t, &mut self.state, u, h);
             // Checked at every step, so that the time named is when the
             // state left physics, not the end of a long input interval.
             if i + 1 < n {
@@ -369,6 +357,64 @@ impl Simulator {
             Some(m) => Err(m),
             None => Ok(()),
         }
+    }
+
+    /// [`Simulator::advance`] of `L` simulators in lockstep, their steps
+    /// taken together ([`Batch::advance`], whose lanes are `sims`' models
+    /// in order): the same states, times and errors as an advance of each.
+    /// Simulators that are not alike (time, step, attitude form) advance
+    /// one by one.
+    pub fn advance_batch<const L: usize>(
+        sims: &mut [&mut Simulator; L],
+        batch: &Batch<L>,
+        u: &[Command; L],
+        duration: f64,
+    ) -> [std::result::Result<(), String>; L] {
+        let s0 = &sims[0];
+        let alike = sims.iter().all(|s| {
+            s.t == s0.t && s.opts.dt == s0.opts.dt && s.opts.form == AttitudeForm::Quaternion
+        });
+        if !alike || duration <= 0.0 {
+            return std::array::from_fn(|i| sims[i].advance(&u[i], duration));
+        }
+        let (t0, dt) = (s0.t, s0.opts.dt);
+        let n = ((duration / dt) - 1e-9).ceil().fmax(1.0) as usize;
+        let h = duration / n as f64;
+        let mut states: [State; L] = std::array::from_fn(|i| sims[i].state);
+        let mut result: [Option<std::result::Result<(), String>>; L] =
+            std::array::from_fn(|_| None);
+        for i in 0..n {
+            let t = t0 + i as f64 * h;
+            {
+                let models: [&Model; L] = std::array::from_fn(|l| &sims[l].model);
+                batch.advance(models, t, &mut states, u, h);
+            }
+            for (l, sim) in sims.iter_mut().enumerate() {
+                if result[l].is_some() {
+                    continue;
+                }
+                sim.state = states[l];
+                if i + 1 < n {
+                    if let Some(m) = check_state(&sim.state, sim.t0 + t + h) {
+                        sim.t = t + h;
+                        result[l] = Some(Err(m));
+                    }
+                }
+            }
+            if result.iter().all(Option::is_some) {
+                break;
+            }
+        }
+        std::array::from_fn(|l| {
+            result[l].take().unwrap_or_else(|| {
+                let sim = &mut sims[l];
+                sim.t += duration;
+                match check_state(&sim.state, sim.t0 + sim.t) {
+                    Some(m) => Err(m),
+                    None => Ok(()),
+                }
+            })
+        })
     }
 
     /// The trajectory row of the current state.

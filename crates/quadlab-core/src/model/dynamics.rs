@@ -7,15 +7,21 @@
 //! ω̇_i = (ω_cmd,i − ω_i)/tau_m  (with `motor_lag`)
 //!
 //! [`Model`] is built once from [`Params`] and a [`Rig`]: rotor geometry, the
-//! per-rotor thrust coefficients and the effective inertia are precomputed,
-//! and every effect is an `Option` tested with one branch, so a derivative
-//! costs no allocation, no lookup and (in the quaternion form) no
-//! trigonometry.
+//! per-rotor thrust coefficients and the effective inertia are precomputed
+//! into [`Coeffs`], and every effect is an `Option` tested with one branch,
+//! so a derivative costs no allocation, no lookup and (in the quaternion
+//! form) no trigonometry. The derivative is generic over [`Real`]: the same
+//! code steps one vehicle (`f64`) or a batch in lockstep
+//! ([`crate::lanes::Lanes`], [`crate::integrator::batch`]).
 
-use super::frames::{euler_rates, rotation_from_euler, rotation_from_quat, thrust_axis_from_quat};
+use super::frames::{
+    euler_rates_of, rotation_from_euler, rotation_from_quat, rotation_of_euler, rotation_of_quat,
+    thrust_axis_of_quat,
+};
 use super::params::Params;
 use super::rotor::{positions, thrust_coefficients, SPIN};
 use crate::effects::*;
+use crate::lanes::{Lanes, Real, M3, V3};
 use crate::num::MinMax;
 use crate::rigs::Rig;
 use glam::{DMat3, DVec3};
@@ -77,77 +83,79 @@ pub struct Wrench {
 /// The rotor terms of one rotor-speed vector, before the thrust factors of
 /// `battery_sag` and `ground_effect`: constant over a step when rotor speeds
 /// are not states (no `motor_lag`), so [`crate::integrator::rk4`] computes
-/// them once per step then ([`Model::rotor_terms_of_command`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RotorTerms {
+/// them once per step then ([`Coeffs::rotor_terms_of_command`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RotorTerms<T = f64> {
     /// Σ k_i·ω_i² (N).
-    pub thrust: f64,
+    pub thrust: T,
     /// Σ (k_i·y_i, −k_i·x_i, −s_i·b)·ω_i² (body, N·m).
-    pub tau: DVec3,
+    pub tau: V3<T>,
     /// Σ s_i·ω_i, the net rotor speed of the gyroscopic law (rad/s).
-    pub omega_sum: f64,
+    pub omega_sum: T,
 }
 
-/// A vehicle model ready to integrate.
-#[derive(Clone, Debug)]
-pub struct Model {
-    pub params: Params,
-    pub rig: Rig,
-    mass: f64,
-    inv_mass: f64,
-    g: f64,
+/// The numbers the derivative is made of, precomputed from [`Params`] and a
+/// [`Rig`]: for one vehicle (`T = f64`, in every [`Model`]) or for a batch
+/// of vehicles with the same effects stepped in lockstep (`T =`
+/// [`crate::lanes::Lanes`], [`crate::integrator::batch`]). Every effect is an
+/// `Option` tested with one branch, so a derivative costs no allocation and
+/// no lookup.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coeffs<T = f64> {
+    mass: T,
+    inv_mass: T,
+    g: T,
     /// Inertia about the rotation centre (with `pendulum_offset` on a rig).
-    inertia: DVec3,
+    inertia: V3<T>,
     /// 1/I for the rates the rig lets move, 0 for the held ones.
-    inv_inertia_masked: DVec3,
+    inv_inertia_masked: V3<T>,
     /// Per rotor i: (k_i, k_i·y_i, −k_i·x_i, −s_i·b), the thrust and the
     /// roll, pitch and yaw moments per squared rotor speed (one row per
     /// rotor, so that the four sums vectorise without shuffles).
-    rotor_map: [[f64; 4]; 4],
-    /// 1/tau_m of `motor_lag`.
-    inv_tau_m: f64,
+    rotor_map: [[T; 4]; 4],
+    /// Whether the rig lets the vehicle translate.
+    translates: bool,
+    /// 1/tau_m of `motor_lag` (None without it: rotor speeds are then the
+    /// command, not states).
+    inv_tau_m: Option<T>,
     /// Whether an effect needs the whole rotation matrix (the thrust needs
     /// only its third column).
     full_rotation: bool,
     /// The force effects per unit mass (coefficients divided by the mass:
-    /// they give accelerations, and the division is not in the step).
-    linear_drag_pm: Option<LinearDrag>,
-    quadratic_drag_pm: Option<QuadraticDrag>,
-    wind_pm: Option<Wind>,
-    rotational_drag: Option<RotationalDrag>,
-    gyroscopic: Option<Gyroscopic>,
-    motor_lag: Option<MotorLag>,
-    ground_effect: Option<GroundEffect>,
-    battery_sag: Option<BatterySag>,
-    pendulum_offset: Option<PendulumOffset>,
-    bearing_friction: Option<BearingFriction>,
+    /// they give accelerations, and the division is not in the step): A of
+    /// `linear_drag`, F_w of `wind`, K of `quadratic_drag`.
+    linear_drag_pm: Option<V3<T>>,
+    wind_pm: Option<V3<T>>,
+    quadratic_drag_pm: Option<V3<T>>,
+    /// K_η of `rotational_drag`, J_r of `gyroscopic`, R_p of
+    /// `ground_effect`, sigma of `battery_sag`, d of `pendulum_offset`, c of
+    /// `bearing_friction`.
+    rotational_drag: Option<V3<T>>,
+    gyroscopic: Option<T>,
+    ground_effect: Option<T>,
+    battery_sag: Option<T>,
+    pendulum_offset: Option<T>,
+    bearing_friction: Option<T>,
 }
 
-impl Model {
-    /// Precompute a model for `params` on `rig`.
-    pub fn new(params: &Params, rig: Rig) -> Model {
+impl Coeffs<f64> {
+    /// Precompute the coefficients of `params` on `rig`.
+    pub fn new(params: &Params, rig: Rig) -> Coeffs {
         let e = &params.effects;
         let on_rig = rig != Rig::Free;
-        let pendulum_offset = if on_rig {
-            e.pendulum_offset.clone()
-        } else {
-            None
-        };
+        let pendulum_offset = e.pendulum_offset.as_ref().filter(|_| on_rig);
         let inertia0 = DVec3::from_array(params.inertia);
-        let inertia = pendulum_offset
-            .as_ref()
-            .map_or(inertia0, |p| p.inertia(inertia0, params.mass));
+        let inertia = pendulum_offset.map_or(inertia0, |p| p.inertia(inertia0, params.mass));
         let rate_mask = DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 }));
         let r = positions(params.layout, params.arm);
         let ki = thrust_coefficients(params);
-        Model {
-            params: params.clone(),
-            rig,
+        let per_mass = |a: [f64; 3]| V3::splat3(a.map(|a| a / params.mass));
+        Coeffs {
             mass: params.mass,
             inv_mass: 1.0 / params.mass,
             g: params.g,
-            inertia,
-            inv_inertia_masked: inertia.recip() * rate_mask,
+            inertia: inertia.into(),
+            inv_inertia_masked: (inertia.recip() * rate_mask).into(),
             rotor_map: [0, 1, 2, 3].map(|i| {
                 [
                     ki[i],
@@ -156,38 +164,289 @@ impl Model {
                     -SPIN[i] * params.b,
                 ]
             }),
-            inv_tau_m: e.motor_lag.as_ref().map_or(0.0, |l| 1.0 / l.tau_m),
+            translates: rig.translates(),
+            inv_tau_m: e.motor_lag.as_ref().map(|l| 1.0 / l.tau_m),
             full_rotation: e.quadratic_drag.is_some() || pendulum_offset.is_some(),
-            linear_drag_pm: e.linear_drag.as_ref().map(|d| LinearDrag {
-                a: d.a.map(|a| a / params.mass),
+            linear_drag_pm: e.linear_drag.as_ref().map(|d| per_mass(d.a)),
+            wind_pm: e.wind.as_ref().map(|w| per_mass(w.f_w)),
+            quadratic_drag_pm: e.quadratic_drag.as_ref().map(|d| per_mass(d.k)),
+            rotational_drag: e.rotational_drag.as_ref().map(|d| V3::splat3(d.k_eta)),
+            gyroscopic: e.gyroscopic.as_ref().map(|g| g.j_r),
+            ground_effect: e.ground_effect.as_ref().filter(|_| !on_rig).map(|g| g.r_p),
+            battery_sag: e.battery_sag.as_ref().map(|b| b.sigma),
+            pendulum_offset: pendulum_offset.map(|p| p.d),
+            bearing_friction: e.bearing_friction.as_ref().filter(|_| on_rig).map(|b| b.c),
+        }
+    }
+}
+
+impl<const L: usize> Coeffs<Lanes<L>> {
+    /// The coefficients of `L` vehicles side by side, or None unless they
+    /// have the same effects on the same kind of rig (a batch steps every
+    /// lane through the same branches).
+    pub fn gather(c: [&Coeffs; L]) -> Option<Coeffs<Lanes<L>>> {
+        let c0 = c[0];
+        let alike = c.iter().all(|ci| {
+            ci.translates == c0.translates
+                && ci.full_rotation == c0.full_rotation
+                && ci.inv_tau_m.is_some() == c0.inv_tau_m.is_some()
+                && ci.linear_drag_pm.is_some() == c0.linear_drag_pm.is_some()
+                && ci.wind_pm.is_some() == c0.wind_pm.is_some()
+                && ci.quadratic_drag_pm.is_some() == c0.quadratic_drag_pm.is_some()
+                && ci.rotational_drag.is_some() == c0.rotational_drag.is_some()
+                && ci.gyroscopic.is_some() == c0.gyroscopic.is_some()
+                && ci.ground_effect.is_some() == c0.ground_effect.is_some()
+                && ci.battery_sag.is_some() == c0.battery_sag.is_some()
+                && ci.pendulum_offset.is_some() == c0.pendulum_offset.is_some()
+                && ci.bearing_friction.is_some() == c0.bearing_friction.is_some()
+        });
+        if !alike {
+            return None;
+        }
+        let s = |f: &dyn Fn(&Coeffs) -> f64| Lanes::gather(|i| f(c[i]));
+        let v = |f: &dyn Fn(&Coeffs) -> V3<f64>| {
+            V3::new(s(&|ci| f(ci).x), s(&|ci| f(ci).y), s(&|ci| f(ci).z))
+        };
+        let os = |f: &dyn Fn(&Coeffs) -> Option<f64>| f(c0).map(|_| s(&|ci| f(ci).unwrap_or(0.0)));
+        let ov = |f: &dyn Fn(&Coeffs) -> Option<V3<f64>>| {
+            f(c0).map(|_| v(&|ci| f(ci).unwrap_or(V3::zero())))
+        };
+        Some(Coeffs {
+            mass: s(&|ci| ci.mass),
+            inv_mass: s(&|ci| ci.inv_mass),
+            g: s(&|ci| ci.g),
+            inertia: v(&|ci| ci.inertia),
+            inv_inertia_masked: v(&|ci| ci.inv_inertia_masked),
+            rotor_map: std::array::from_fn(|i| {
+                std::array::from_fn(|j| s(&|ci| ci.rotor_map[i][j]))
             }),
-            quadratic_drag_pm: e.quadratic_drag.as_ref().map(|d| QuadraticDrag {
-                k: d.k.map(|k| k / params.mass),
-            }),
-            wind_pm: e.wind.as_ref().map(|w| Wind {
-                f_w: w.f_w.map(|f| f / params.mass),
-            }),
-            rotational_drag: e.rotational_drag.clone(),
-            gyroscopic: e.gyroscopic.clone(),
-            motor_lag: e.motor_lag.clone(),
-            ground_effect: if on_rig {
-                None
+            translates: c0.translates,
+            inv_tau_m: os(&|ci| ci.inv_tau_m),
+            full_rotation: c0.full_rotation,
+            linear_drag_pm: ov(&|ci| ci.linear_drag_pm),
+            wind_pm: ov(&|ci| ci.wind_pm),
+            quadratic_drag_pm: ov(&|ci| ci.quadratic_drag_pm),
+            rotational_drag: ov(&|ci| ci.rotational_drag),
+            gyroscopic: os(&|ci| ci.gyroscopic),
+            ground_effect: os(&|ci| ci.ground_effect),
+            battery_sag: os(&|ci| ci.battery_sag),
+            pendulum_offset: os(&|ci| ci.pendulum_offset),
+            bearing_friction: os(&|ci| ci.bearing_friction),
+        })
+    }
+}
+
+impl<T: Real> Coeffs<T> {
+    /// Whether rotor speeds are states (`motor_lag`).
+    #[inline(always)]
+    pub fn has_rotor_states(&self) -> bool {
+        self.inv_tau_m.is_some()
+    }
+
+    /// The actual rotor speeds at a state under commanded speeds `w`.
+    #[inline(always)]
+    pub fn rotor_speeds(&self, s: &[T; NX], w: &[T; 4]) -> [T; 4] {
+        if self.has_rotor_states() {
+            [
+                s[ix::ROTOR],
+                s[ix::ROTOR + 1],
+                s[ix::ROTOR + 2],
+                s[ix::ROTOR + 3],
+            ]
+        } else {
+            *w
+        }
+    }
+
+    /// Thrust, rotor moments and net rotor speed of rotor speeds `w` (before
+    /// the factors of `battery_sag` and `ground_effect`).
+    #[inline(always)]
+    pub fn rotor_terms(&self, w: &[T; 4]) -> RotorTerms<T> {
+        let m = &self.rotor_map;
+        let w2 = w[0] * w[0];
+        let mut a = [m[0][0] * w2, m[0][1] * w2, m[0][2] * w2, m[0][3] * w2];
+        for i in 1..4 {
+            let w2 = w[i] * w[i];
+            for j in 0..4 {
+                a[j] += m[i][j] * w2;
+            }
+        }
+        RotorTerms {
+            thrust: a[0],
+            tau: V3::new(a[1], a[2], a[3]),
+            // Σ s_i·ω_i with SPIN = (+1, −1, +1, −1).
+            omega_sum: w[0] - w[1] + w[2] - w[3],
+        }
+    }
+
+    /// The rotor terms of commanded speeds when rotor speeds are not states
+    /// (they hold over a step then); None with `motor_lag`.
+    #[inline(always)]
+    pub fn rotor_terms_of_command(&self, w: &[T; 4]) -> Option<RotorTerms<T>> {
+        if self.has_rotor_states() {
+            None
+        } else {
+            Some(self.rotor_terms(w))
+        }
+    }
+
+    /// The factors on thrust (and, for sag, on the yaw moment) at time `t`
+    /// and height `z`: (`battery_sag`, `battery_sag`·`ground_effect`).
+    #[inline(always)]
+    fn thrust_factors(&self, t: T, z: T) -> (T, T) {
+        let one = T::splat(1.0);
+        let sag = self
+            .battery_sag
+            .map_or(one, |sigma| BatterySag::factor_of(sigma, t));
+        let ge = self
+            .ground_effect
+            .map_or(one, |r_p| GroundEffect::factor_of(r_p, z));
+        (sag, sag * ge)
+    }
+
+    /// `a` plus the effect forces per unit mass (inertial, m/s²); `r` is
+    /// the rotation when `full_rotation`. Summed onto `a` rather than onto
+    /// zero (x + 0.0 is not x for the optimiser, so a zero start costs real
+    /// additions), and `quadratic_drag` last: its chain v → Rᵀv → drag → R·
+    /// is the longest of a stage, so nothing else waits for it.
+    #[inline(always)]
+    fn effect_acceleration(&self, mut a: V3<T>, r: Option<&M3<T>>, v: V3<T>) -> V3<T> {
+        if let Some(d) = self.linear_drag_pm {
+            a += LinearDrag::force_of(d, v);
+        }
+        if let Some(f) = self.wind_pm {
+            a += f;
+        }
+        if let (Some(k), Some(r)) = (self.quadratic_drag_pm, r) {
+            a += QuadraticDrag::force_of(k, r, v);
+        }
+        a
+    }
+
+    /// `tau` plus the effect moments (body, N·m).
+    #[inline(always)]
+    fn effect_torque(&self, mut tau: V3<T>, r: Option<&M3<T>>, nu: V3<T>, omega_sum: T) -> V3<T> {
+        if let Some(k) = self.rotational_drag {
+            tau += RotationalDrag::torque_of(k, nu);
+        }
+        if let Some(j_r) = self.gyroscopic {
+            let [x, y] = Gyroscopic::torque_xy_of(j_r, nu, omega_sum);
+            tau.x += x;
+            tau.y += y;
+        }
+        if let Some(c) = self.bearing_friction {
+            tau += BearingFriction::torque_of(c, nu);
+        }
+        if let (Some(d), Some(r)) = (self.pendulum_offset, r) {
+            tau += PendulumOffset::torque_of(d, r, self.mass, self.g);
+        }
+        tau
+    }
+
+    /// The state derivative at `t` (s since the start) under commanded
+    /// rotor speeds `w` and external moments `m`, with the rotor terms of
+    /// the command already computed (`pre`, from
+    /// [`Coeffs::rotor_terms_of_command`]; None with `motor_lag`, when they
+    /// follow the rotor states).
+    ///
+    /// The quaternion form costs no trigonometry and no allocation; the whole
+    /// rotation matrix is formed only for the effects that need it
+    /// (`quadratic_drag`, `pendulum_offset`), the thrust axis otherwise.
+    #[inline(always)]
+    pub fn derivative_with<const EULER: bool>(
+        &self,
+        t: T,
+        s: &[T; NX],
+        w: &[T; 4],
+        m: &[T; 3],
+        pre: Option<RotorTerms<T>>,
+    ) -> [T; NX] {
+        let (z_axis, r) = if EULER {
+            let r = rotation_of_euler(s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]);
+            (r.z_axis, Some(r))
+        } else {
+            let q = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
+            if self.full_rotation {
+                let r = rotation_of_quat(q);
+                (r.z_axis, Some(r))
             } else {
-                e.ground_effect.clone()
-            },
-            battery_sag: e.battery_sag.clone(),
-            pendulum_offset,
-            bearing_friction: if on_rig {
-                e.bearing_friction.clone()
-            } else {
-                None
-            },
+                (thrust_axis_of_quat(q), None)
+            }
+        };
+        let rt = match pre {
+            Some(rt) => rt,
+            None => self.rotor_terms(&self.rotor_speeds(s, w)),
+        };
+        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
+        let v = V3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
+        let nu = V3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let zero = T::splat(0.0);
+        let mut d = [zero; NX];
+        if self.translates {
+            let f = rt.thrust * kf * self.inv_mass;
+            let base = V3::new(z_axis.x * f, z_axis.y * f, z_axis.z * f - self.g);
+            let acc = self.effect_acceleration(base, r.as_ref(), v);
+            d[ix::P] = s[ix::V];
+            d[ix::P + 1] = s[ix::V + 1];
+            d[ix::P + 2] = s[ix::V + 2];
+            d[ix::V] = acc.x;
+            d[ix::V + 1] = acc.y;
+            d[ix::V + 2] = acc.z;
+        }
+        let tau_rotor = V3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag);
+        let base = tau_rotor + V3::new(m[0], m[1], m[2]) - nu.cross(self.inertia * nu);
+        let tau = self.effect_torque(base, r.as_ref(), nu, rt.omega_sum);
+        let nu_dot = tau * self.inv_inertia_masked;
+        d[ix::NU] = nu_dot.x;
+        d[ix::NU + 1] = nu_dot.y;
+        d[ix::NU + 2] = nu_dot.z;
+        if EULER {
+            let e = euler_rates_of(s[ix::ATT], s[ix::ATT + 1], nu);
+            d[ix::ATT] = e.x;
+            d[ix::ATT + 1] = e.y;
+            d[ix::ATT + 2] = e.z;
+        } else {
+            // q̇ = ½ q ⊗ (0, ν)
+            let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
+            let half = T::splat(0.5);
+            let (p, q, rr) = (half * nu.x, half * nu.y, half * nu.z);
+            d[ix::ATT] = -x * p - y * q - z * rr;
+            d[ix::ATT + 1] = w * p + y * rr - z * q;
+            d[ix::ATT + 2] = w * q + z * p - x * rr;
+            d[ix::ATT + 3] = w * rr + x * q - y * p;
+        }
+        if let Some(inv_tau_m) = self.inv_tau_m {
+            // MotorLag::rate with the reciprocal of tau_m precomputed.
+            for i in 0..4 {
+                d[ix::ROTOR + i] = (w[i] - s[ix::ROTOR + i]) * inv_tau_m;
+            }
+        }
+        d
+    }
+}
+
+/// A vehicle model ready to integrate.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub params: Params,
+    pub rig: Rig,
+    /// What the derivative is made of.
+    pub c: Coeffs,
+}
+
+impl Model {
+    /// Precompute a model for `params` on `rig`.
+    pub fn new(params: &Params, rig: Rig) -> Model {
+        Model {
+            params: params.clone(),
+            rig,
+            c: Coeffs::new(params, rig),
         }
     }
 
     /// Whether rotor speeds are states (`motor_lag`).
     pub fn has_rotor_states(&self) -> bool {
-        self.motor_lag.is_some()
+        self.c.has_rotor_states()
     }
 
     /// Where the laws have a kink: the height R_p/2 of the ground-effect clamp
@@ -195,11 +454,8 @@ impl Model {
     #[inline(always)]
     pub fn kinks(&self) -> (Option<f64>, Option<f64>) {
         (
-            self.ground_effect.as_ref().map(|g| 0.5 * g.r_p),
-            self.battery_sag
-                .as_ref()
-                .filter(|b| b.sigma > 0.0)
-                .map(|b| 1.0 / b.sigma),
+            self.c.ground_effect.map(|r_p| 0.5 * r_p),
+            self.c.battery_sag.filter(|&s| s > 0.0).map(|s| 1.0 / s),
         )
     }
 
@@ -221,14 +477,16 @@ impl Model {
     pub fn split(&self, s: &State, u: &Command, h: f64) -> usize {
         let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         let mut osc = 0.5 * nu.length();
-        if let Some(g) = &self.gyroscopic {
+        if let Some(j_r) = self.c.gyroscopic {
             let w = self.rotor_speeds(s, u);
             let omega: f64 = (0..4).map(|i| SPIN[i] * w[i]).sum();
-            osc += g.j_r.abs() * omega.abs() * self.inv_inertia_masked.max_element();
+            let inv_i = DVec3::from(self.c.inv_inertia_masked).max_element();
+            osc += j_r.abs() * omega.abs() * inv_i;
         }
-        let k = (h * osc / MAX_H_OMEGA).fmax(h * self.inv_tau_m / MAX_H_DECAY);
+        let inv_tau_m = self.c.inv_tau_m.unwrap_or(0.0);
+        let k = MinMax::fmax(h * osc / MAX_H_OMEGA, h * inv_tau_m / MAX_H_DECAY);
         if k > 1.0 {
-            k.ceil().fmin(MAX_SPLIT) as usize
+            MinMax::fmin(k.ceil(), MAX_SPLIT) as usize
         } else {
             1
         }
@@ -236,22 +494,13 @@ impl Model {
 
     /// Inertia about the rotation centre, [Ixx, Iyy, Izz].
     pub fn inertia(&self) -> [f64; 3] {
-        self.inertia.to_array()
+        DVec3::from(self.c.inertia).to_array()
     }
 
     /// The actual rotor speeds at a state under a command.
     #[inline(always)]
     pub fn rotor_speeds(&self, s: &State, u: &Command) -> [f64; 4] {
-        if self.motor_lag.is_some() {
-            [
-                s[ix::ROTOR],
-                s[ix::ROTOR + 1],
-                s[ix::ROTOR + 2],
-                s[ix::ROTOR + 3],
-            ]
-        } else {
-            u.w
-        }
+        self.c.rotor_speeds(s, &u.w)
     }
 
     /// Body-to-inertial rotation of a state.
@@ -264,183 +513,30 @@ impl Model {
         }
     }
 
-    /// Thrust, rotor moments and net rotor speed of rotor speeds `w` (before
-    /// the factors of `battery_sag` and `ground_effect`).
-    #[inline(always)]
-    pub fn rotor_terms(&self, w: &[f64; 4]) -> RotorTerms {
-        let m = &self.rotor_map;
-        let mut a = [0.0; 4];
-        let w2 = w[0] * w[0];
-        for j in 0..4 {
-            a[j] = m[0][j] * w2;
-        }
-        for i in 1..4 {
-            let w2 = w[i] * w[i];
-            for j in 0..4 {
-                a[j] += m[i][j] * w2;
-            }
-        }
-        RotorTerms {
-            thrust: a[0],
-            tau: DVec3::new(a[1], a[2], a[3]),
-            omega_sum: SPIN[0] * w[0] + SPIN[1] * w[1] + SPIN[2] * w[2] + SPIN[3] * w[3],
-        }
-    }
-
-    /// The rotor terms of a command when rotor speeds are not states (they
-    /// hold over a step then); None with `motor_lag`.
-    #[inline(always)]
-    pub fn rotor_terms_of_command(&self, u: &Command) -> Option<RotorTerms> {
-        if self.motor_lag.is_some() {
-            None
-        } else {
-            Some(self.rotor_terms(&u.w))
-        }
-    }
-
-    /// The factors on thrust (and, for sag, on the yaw moment) at time `t`
-    /// and height `z`: (`battery_sag`, `battery_sag`·`ground_effect`).
-    #[inline(always)]
-    fn thrust_factors(&self, t: f64, z: f64) -> (f64, f64) {
-        let sag = self.battery_sag.as_ref().map_or(1.0, |b| b.factor(t));
-        let ge = self.ground_effect.as_ref().map_or(1.0, |g| g.factor(z));
-        (sag, sag * ge)
-    }
-
-    /// `a` plus the effect forces per unit mass (inertial, m/s²); `r` is
-    /// the rotation when `full_rotation`. Summed onto `a` rather than onto
-    /// zero (x + 0.0 is not x for the optimiser, so a zero start costs real
-    /// additions), and `quadratic_drag` last: its chain v → Rᵀv → drag → R·
-    /// is the longest of a stage, so nothing else waits for it.
-    #[inline(always)]
-    fn effect_acceleration(&self, mut a: DVec3, r: Option<&DMat3>, v: DVec3) -> DVec3 {
-        if let Some(d) = &self.linear_drag_pm {
-            a += d.force(v);
-        }
-        if let Some(d) = &self.wind_pm {
-            a += d.force();
-        }
-        if let (Some(d), Some(r)) = (&self.quadratic_drag_pm, r) {
-            a += d.force(r, v);
-        }
-        a
-    }
-
-    /// `tau` plus the effect moments (body, N·m).
-    #[inline(always)]
-    fn effect_torque(&self, mut tau: DVec3, r: Option<&DMat3>, nu: DVec3, omega_sum: f64) -> DVec3 {
-        if let Some(d) = &self.rotational_drag {
-            tau += d.torque(nu);
-        }
-        if let Some(d) = &self.gyroscopic {
-            // Its z component is zero: add x and y only.
-            let g = d.torque(nu, omega_sum);
-            tau.x += g.x;
-            tau.y += g.y;
-        }
-        if let Some(d) = &self.bearing_friction {
-            tau += d.torque(nu);
-        }
-        if let (Some(d), Some(r)) = (&self.pendulum_offset, r) {
-            tau += d.torque(r, self.mass, self.g);
-        }
-        tau
-    }
-
     /// Thrust, moments and effect terms at time `t` (s since the start), for
     /// inspection; `r` is the state's rotation.
     pub fn wrench(&self, t: f64, s: &State, u: &Command, r: &DMat3) -> Wrench {
-        let rt = self.rotor_terms(&self.rotor_speeds(s, u));
-        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
-        let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
-        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let c = &self.c;
+        let rt = c.rotor_terms(&self.rotor_speeds(s, u));
+        let (sag, kf) = c.thrust_factors(t, s[ix::P + 2]);
+        let v = V3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
+        let nu = V3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let r = M3::from(r);
         Wrench {
             thrust: rt.thrust * kf,
             tau_rotor: DVec3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag),
-            f_effects: self.effect_acceleration(DVec3::ZERO, Some(r), v) * self.mass,
-            tau_effects: self.effect_torque(DVec3::ZERO, Some(r), nu, rt.omega_sum),
+            f_effects: DVec3::from(c.effect_acceleration(V3::zero(), Some(&r), v)) * c.mass,
+            tau_effects: c
+                .effect_torque(V3::zero(), Some(&r), nu, rt.omega_sum)
+                .into(),
         }
     }
 
     /// The state derivative at `t` (s since the start) under command `u`.
     #[inline(always)]
     pub fn derivative<const EULER: bool>(&self, t: f64, s: &State, u: &Command) -> State {
-        self.derivative_with::<EULER>(t, s, u, self.rotor_terms_of_command(u))
-    }
-
-    /// [`Model::derivative`] with the rotor terms of the command already
-    /// computed (`pre`, from [`Model::rotor_terms_of_command`]; None with
-    /// `motor_lag`, when they follow the rotor states).
-    ///
-    /// The quaternion form costs no trigonometry and no allocation; the whole
-    /// rotation matrix is formed only for the effects that need it
-    /// (`quadratic_drag`, `pendulum_offset`), the thrust axis otherwise.
-    #[inline(always)]
-    pub fn derivative_with<const EULER: bool>(
-        &self,
-        t: f64,
-        s: &State,
-        u: &Command,
-        pre: Option<RotorTerms>,
-    ) -> State {
-        let (z_axis, r) = if EULER {
-            let r = rotation_from_euler(s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]);
-            (r.z_axis, Some(r))
-        } else {
-            let q = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
-            if self.full_rotation {
-                let r = rotation_from_quat(q);
-                (r.z_axis, Some(r))
-            } else {
-                (thrust_axis_from_quat(q), None)
-            }
-        };
-        let rt = match pre {
-            Some(rt) => rt,
-            None => self.rotor_terms(&self.rotor_speeds(s, u)),
-        };
-        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
-        let v = DVec3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
-        let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
-        let mut d = [0.0; NX];
-        if self.rig.translates() {
-            let base = z_axis * (rt.thrust * kf * self.inv_mass) - DVec3::new(0.0, 0.0, self.g);
-            let acc = self.effect_acceleration(base, r.as_ref(), v);
-            d[ix::P] = s[ix::V];
-            d[ix::P + 1] = s[ix::V + 1];
-            d[ix::P + 2] = s[ix::V + 2];
-            d[ix::V] = acc.x;
-            d[ix::V + 1] = acc.y;
-            d[ix::V + 2] = acc.z;
-        }
-        let tau_rotor = DVec3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag);
-        let base = tau_rotor + DVec3::from_array(u.m) - nu.cross(self.inertia * nu);
-        let tau = self.effect_torque(base, r.as_ref(), nu, rt.omega_sum);
-        let nu_dot = tau * self.inv_inertia_masked;
-        d[ix::NU] = nu_dot.x;
-        d[ix::NU + 1] = nu_dot.y;
-        d[ix::NU + 2] = nu_dot.z;
-        if EULER {
-            let e = euler_rates(s[ix::ATT], s[ix::ATT + 1], nu);
-            d[ix::ATT] = e.x;
-            d[ix::ATT + 1] = e.y;
-            d[ix::ATT + 2] = e.z;
-        } else {
-            // q̇ = ½ q ⊗ (0, ν)
-            let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
-            let (p, q, rr) = (0.5 * nu.x, 0.5 * nu.y, 0.5 * nu.z);
-            d[ix::ATT] = -x * p - y * q - z * rr;
-            d[ix::ATT + 1] = w * p + y * rr - z * q;
-            d[ix::ATT + 2] = w * q + z * p - x * rr;
-            d[ix::ATT + 3] = w * rr + x * q - y * p;
-        }
-        if self.motor_lag.is_some() {
-            // MotorLag::rate with the reciprocal of tau_m precomputed.
-            for i in 0..4 {
-                d[ix::ROTOR + i] = (u.w[i] - s[ix::ROTOR + i]) * self.inv_tau_m;
-            }
-        }
-        d
+        let pre = self.c.rotor_terms_of_command(&u.w);
+        self.c.derivative_with::<EULER>(t, s, &u.w, &u.m, pre)
     }
 
     /// Linear and angular accelerations (inertial v̇, body ν̇) at a state in the

@@ -5,18 +5,25 @@
 //! angles obey φ̇ = p + (q·sφ + r·cφ)·tθ, θ̇ = q·cφ − r·sφ,
 //! ψ̇ = (q·sφ + r·cφ)/cθ, singular at θ = ±90°.
 
+use crate::lanes::{Real, M3, V3};
 use glam::{DMat3, DQuat, DVec3, EulerRot};
 
 /// R = Rz(ψ)·Ry(θ)·Rx(φ), written out as in the contract.
 pub fn rotation_from_euler(roll: f64, pitch: f64, yaw: f64) -> DMat3 {
+    rotation_of_euler(roll, pitch, yaw).into()
+}
+
+/// [`rotation_from_euler`] for one vehicle or a batch ([`crate::lanes`]).
+#[inline(always)]
+pub fn rotation_of_euler<T: Real>(roll: T, pitch: T, yaw: T) -> M3<T> {
     let (sf, cf) = roll.sin_cos();
     let (st, ct) = pitch.sin_cos();
     let (sp, cp) = yaw.sin_cos();
-    DMat3::from_cols(
-        DVec3::new(cp * ct, sp * ct, -st),
-        DVec3::new(cp * st * sf - sp * cf, sp * st * sf + cp * cf, ct * sf),
-        DVec3::new(cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf),
-    )
+    M3 {
+        x_axis: V3::new(cp * ct, sp * ct, -st),
+        y_axis: V3::new(cp * st * sf - sp * cf, sp * st * sf + cp * cf, ct * sf),
+        z_axis: V3::new(cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf),
+    }
 }
 
 /// The quaternion of R = Rz(ψ)·Ry(θ)·Rx(φ).
@@ -29,27 +36,44 @@ pub fn quat_from_euler(roll: f64, pitch: f64, yaw: f64) -> DQuat {
 /// into it, which changes no bit).
 #[inline(always)]
 pub fn rotation_from_quat(q: [f64; 4]) -> DMat3 {
+    rotation_of_quat(q).into()
+}
+
+/// [`rotation_from_quat`] for one vehicle or a batch ([`crate::lanes`]).
+#[inline(always)]
+pub fn rotation_of_quat<T: Real>(q: [T; 4]) -> M3<T> {
     let [w, x, y, z] = q;
-    let s = 2.0 / (w * w + x * x + y * y + z * z);
+    let one = T::splat(1.0);
+    let s = T::splat(2.0) / (w * w + x * x + y * y + z * z);
     let (xs, ys, zs) = (x * s, y * s, z * s);
     let (xx, yy, zz) = (x * xs, y * ys, z * zs);
     let (xy, xz, yz) = (x * ys, x * zs, y * zs);
     let (wx, wy, wz) = (w * xs, w * ys, w * zs);
-    DMat3::from_cols(
-        DVec3::new(1.0 - (yy + zz), xy + wz, xz - wy),
-        DVec3::new(xy - wz, 1.0 - (xx + zz), yz + wx),
-        DVec3::new(xz + wy, yz - wx, 1.0 - (xx + yy)),
-    )
+    M3 {
+        x_axis: V3::new(one - (yy + zz), xy + wz, xz - wy),
+        y_axis: V3::new(xy - wz, one - (xx + zz), yz + wx),
+        z_axis: V3::new(xz + wy, yz - wx, one - (xx + yy)),
+    }
 }
 
 /// The third column of [`rotation_from_quat`] (the body z axis in the
 /// inertial frame, the thrust's direction), without the rest of the matrix.
 #[inline(always)]
 pub fn thrust_axis_from_quat(q: [f64; 4]) -> DVec3 {
+    thrust_axis_of_quat(q).into()
+}
+
+/// [`thrust_axis_from_quat`] for one vehicle or a batch ([`crate::lanes`]).
+#[inline(always)]
+pub fn thrust_axis_of_quat<T: Real>(q: [T; 4]) -> V3<T> {
     let [w, x, y, z] = q;
-    let s = 2.0 / (w * w + x * x + y * y + z * z);
+    let s = T::splat(2.0) / (w * w + x * x + y * y + z * z);
     let (xs, ys, zs) = (x * s, y * s, z * s);
-    DVec3::new(x * zs + w * ys, y * zs - w * xs, 1.0 - (x * xs + y * ys))
+    V3::new(
+        x * zs + w * ys,
+        y * zs - w * xs,
+        T::splat(1.0) - (x * xs + y * ys),
+    )
 }
 
 /// (roll, pitch, yaw) of R, each in the principal range (pitch in ±90°).
@@ -65,10 +89,16 @@ pub fn euler_from_rotation(r: &DMat3) -> [f64; 3] {
 /// Euler-angle rates from body rates (singular at θ = ±90°).
 #[inline(always)]
 pub fn euler_rates(roll: f64, pitch: f64, nu: DVec3) -> DVec3 {
+    euler_rates_of(roll, pitch, nu.into()).into()
+}
+
+/// [`euler_rates`] for one vehicle or a batch ([`crate::lanes`]).
+#[inline(always)]
+pub fn euler_rates_of<T: Real>(roll: T, pitch: T, nu: V3<T>) -> V3<T> {
     let (sf, cf) = roll.sin_cos();
     let (st, ct) = pitch.sin_cos();
     let a = nu.y * sf + nu.z * cf;
-    DVec3::new(nu.x + a * st / ct, nu.y * cf - nu.z * sf, a / ct)
+    V3::new(nu.x + a * st / ct, nu.y * cf - nu.z * sf, a / ct)
 }
 
 /// The angle equal to `a` modulo 2π that is closest to `prev`.
