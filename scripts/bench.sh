@@ -49,6 +49,7 @@ const dir = process.argv[2];
 const map = [
   ["sim/rk4_steps", "rk4_step", 10000],
   ["sim/rk4_batch_steps", "rk4_batch_step", 10000],
+  ["sim/rk4_batch_steps_sse2", "rk4_batch_step_sse2", 10000],
   ["sim/simulate_10s", "simulate_10s", 1],
   ["sim/fly_10s", "fly_10s", 1],
   ["fit_1M_rows/parse_csv", "fit_parse_1m", 1],
@@ -116,7 +117,8 @@ const nat = JSON.parse(fs.readFileSync(nf, "utf8"));
 const wasm = JSON.parse(fs.readFileSync(wf, "utf8"));
 const label = {
   rk4_step: "RK4 step, full model (every effect)",
-  rk4_batch_step: "  the same, 4 vehicles in lockstep, per step",
+  rk4_batch_step: "  the same, 4 vehicles in lockstep (AVX2), per step",
+  rk4_batch_step_sse2: "  the same without AVX2 (SSE2, as wide as simd128)",
   simulate_10s: "simulate 10 s at 1 kHz (open loop)",
   fly_10s: "fly 10 s, controller and RK4 at 1 kHz",
   fit_parse_1m: "bench CSV parse, 1 M rows",
@@ -127,7 +129,13 @@ const label = {
 };
 // wasm is single-threaded: its Monte Carlo is compared with one native
 // thread (and the native run on every core has no wasm twin).
-const wasmOf = { montecarlo_1000: null, montecarlo_1000_1t: "montecarlo_1000" };
+// The batch has one code in wasm (simd128, two f64 wide), compared with
+// both native codes (AVX2 is four wide, SSE2 two).
+const wasmOf = {
+  montecarlo_1000: null,
+  montecarlo_1000_1t: "montecarlo_1000",
+  rk4_batch_step_sse2: "rk4_batch_step",
+};
 const fmt = (s) => s === undefined ? "-" :
   s < 1e-6 ? (s * 1e9).toFixed(1) + " ns" :
   s < 1e-3 ? (s * 1e6).toFixed(1) + " us" :

@@ -18,6 +18,15 @@ fn sim(c: &mut Criterion) {
     g.bench_function("rk4_batch_steps", |b| {
         b.iter(|| black_box(workloads::rk4_batch_steps(black_box(workloads::RK4_STEPS))))
     });
+    // And by the baseline x86-64 code (SSE2, as wide as wasm's simd128).
+    g.bench_function("rk4_batch_steps_sse2", |b| {
+        b.iter(|| {
+            black_box(workloads::rk4_batch_steps_on(
+                black_box(workloads::RK4_STEPS),
+                true,
+            ))
+        })
+    });
     g.throughput(Throughput::Elements(1));
     g.bench_function("simulate_10s", |b| {
         b.iter(|| black_box(workloads::simulate_10s()))

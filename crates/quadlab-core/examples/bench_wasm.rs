@@ -102,6 +102,13 @@ pub fn run_json(which: &str) -> String {
             workloads::rk4_batch_steps(N).to_string()
         }));
     }
+    // Natively only: in wasm the batch has one code.
+    if want("rk4_batch_step_sse2") && cfg!(not(target_arch = "wasm32")) {
+        const N: usize = workloads::RK4_STEPS;
+        rows.push(measure("rk4_batch_step_sse2", "step", N, (20, 2.0), || {
+            workloads::rk4_batch_steps_on(N, true).to_string()
+        }));
+    }
     if want("simulate_10s") {
         rows.push(measure("simulate_10s", "run", 1, (5, 2.0), || {
             workloads::simulate_10s().to_string()

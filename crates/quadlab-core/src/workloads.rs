@@ -65,6 +65,12 @@ pub fn rk4_steps(n: usize) -> f64 {
 /// every effect, each with its own mass, k and drag (as a Monte Carlo's
 /// draws), `n / LANES` steps each; returns the sum of the final heights.
 pub fn rk4_batch_steps(n: usize) -> f64 {
+    rk4_batch_steps_on(n, false)
+}
+
+/// [`rk4_batch_steps`], with `baseline`: by the code for any processor of
+/// the target ([`Batch::baseline`]; on x86-64 without AVX2).
+pub fn rk4_batch_steps_on(n: usize, baseline: bool) -> f64 {
     let params: Vec<Params> = (0..LANES)
         .map(|i| {
             let mut p = full_model_params();
@@ -75,6 +81,7 @@ pub fn rk4_batch_steps(n: usize) -> f64 {
         .collect();
     let models: Vec<Model> = params.iter().map(|p| Model::new(p, Rig::Free)).collect();
     let batch = Batch::<LANES>::new(std::array::from_fn(|i| &models[i])).expect("same effects");
+    let batch = if baseline { batch.baseline() } else { batch };
     let cmd = |i: usize| {
         let wh = params[i].hover_speed();
         Command {

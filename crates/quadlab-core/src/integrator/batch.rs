@@ -88,6 +88,16 @@ impl<const L: usize> Batch<L> {
         })
     }
 
+    /// The same batch stepped by the code for any processor of the target
+    /// (on x86-64, SSE2 without AVX2): for comparison.
+    pub fn baseline(self) -> Batch<L> {
+        Batch {
+            #[cfg(target_arch = "x86_64")]
+            avx2: false,
+            ..self
+        }
+    }
+
     /// One plain RK4 step of every lane of a state kept by lanes
     /// (`x[i]` holds component i of the `L` states), under commanded rotor
     /// speeds `w` and external moments `m`.
@@ -261,7 +271,7 @@ mod tests {
     fn the_avx2_code_gives_the_baseline_bits() {
         let ps = fleet();
         let models: Vec<Model> = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
-        let mut batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
+        let batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
         let u: [Command; LANES] = std::array::from_fn(|i| Command {
             w: [ps[i].hover_speed() * (1.0 + 0.02 * i as f64); 4],
             m: [0.0; 3],
@@ -275,8 +285,11 @@ mod tests {
             s.map(|x| x.map(f64::to_bits))
         };
         let native = run(&batch);
-        batch.avx2 = false;
-        assert_eq!(run(&batch), native, "the AVX2 code and the baseline differ");
+        assert_eq!(
+            run(&batch.baseline()),
+            native,
+            "the AVX2 code and the baseline differ"
+        );
     }
 
     #[test]
