@@ -626,6 +626,7 @@ impl RunSpec<'_> {
     /// plant, in order); returns how many stopped before the last point.
     pub fn fly_runs(&self, plants: &[Params], out: &mut [f64]) -> Result<usize> {
         let stride = self.stride();
+        self.check_out(out.len(), plants.len())?;
         if stride == 0 {
             return Ok(0);
         }
@@ -649,6 +650,7 @@ impl RunSpec<'_> {
     /// Fly one plant on the grid: `out` gets `points` rows of the channels;
     /// returns whether it flew to the last point.
     pub fn fly(&self, plant: &Params, out: &mut [f64]) -> Result<bool> {
+        self.check_out(out.len(), 1)?;
         let mut f = Flight::new(
             plant,
             self.controller_model,
@@ -676,6 +678,18 @@ impl RunSpec<'_> {
         Ok(self.hold(i, out))
     }
 
+    /// An error unless `len` numbers are the rows of `runs` runs.
+    fn check_out(&self, len: usize, runs: usize) -> Result<()> {
+        if len == runs * self.stride() {
+            Ok(())
+        } else {
+            Err(Error::msg(format!(
+                "Monte Carlo: {len} numbers for the rows of {runs} runs (want {} each)",
+                self.stride()
+            )))
+        }
+    }
+
     /// Hold the last of the `i` rows flown over the rest of the grid;
     /// returns whether the run flew to the last point.
     fn hold(&self, i: usize, out: &mut [f64]) -> bool {
@@ -696,6 +710,9 @@ impl RunSpec<'_> {
         plants: [&Params; LANES],
         mut outs: [&mut [f64]; LANES],
     ) -> Result<[bool; LANES]> {
+        for o in &outs {
+            self.check_out(o.len(), 1)?;
+        }
         let mut flights = Vec::with_capacity(LANES);
         for p in plants {
             flights.push(Flight::new(
@@ -1120,6 +1137,17 @@ mod tests {
         assert_eq!(complete, [true, true, false, true], "run 2 stops early");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&together), bits(&alone));
+        // Through fly_runs (a group, then one alone), and short rows refused.
+        let mut runs = vec![f64::NAN; (LANES + 1) * stride];
+        let five: Vec<Params> = plants.iter().chain(&plants[..1]).cloned().collect();
+        assert_eq!(spec.fly_runs(&five, &mut runs).unwrap(), 1);
+        assert_eq!(bits(&runs[..LANES * stride]), bits(&alone));
+        assert_eq!(bits(&runs[LANES * stride..]), bits(&alone[..stride]));
+        let e = spec
+            .fly_runs(&five, &mut runs[1..])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rows of 5 runs"), "{e}");
     }
 
     #[test]
