@@ -5,8 +5,9 @@
 //!
 //! The numerics are quadlab-core's [`montecarlo`]: the same draws
 //! ([`Uncertainty::sample`], redrawn outside the domain as `fly_bands`
-//! does), the same runs (the plant drawn, the controller designed on the
-//! estimates, open space, on the grid of the nominal flight) and the same
+//! does), the same runs ([`RunSpec::fly_runs`]: the plant drawn, the
+//! controller designed on the estimates, open space, on the grid of the
+//! nominal flight, four runs stepped in lockstep) and the same
 //! [`montecarlo::bands`]; only the loop is cut into slices here. With the
 //! same seed the page's bands are `quadlab fly --monte-carlo`'s (a test
 //! below checks it against [`montecarlo::fly_bands`]).
