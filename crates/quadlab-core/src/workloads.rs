@@ -7,7 +7,7 @@ use crate::effects::*;
 use crate::integrator::batch::{Batch, LANES};
 use crate::integrator::{rk4, simulate, Init, Inputs, SimOptions};
 use crate::lanes::Lanes;
-use crate::model::dynamics::{AttitudeForm, Command, NX};
+use crate::model::dynamics::{AttitudeForm, Command, State, NX};
 use crate::{Model, Params, Rig};
 
 /// The 450-class vehicle with every free-flight effect of CONTRACT §4 on.
@@ -37,10 +37,10 @@ pub fn full_model_params() -> Params {
 /// Steps per repetition of the RK4 workload.
 pub const RK4_STEPS: usize = 10_000;
 
-/// `n` RK4 steps of 1 ms of the full model near hover; returns the final z.
-pub fn rk4_steps(n: usize) -> f64 {
-    let p = full_model_params();
-    let model = Model::new(&p, Rig::Free);
+/// The RK4 workloads' vehicle near hover: its model, a command of nearly
+/// the hover speeds, and the state at 1 m.
+fn near_hover(p: &Params) -> (Model, Command, State) {
+    let model = Model::new(p, Rig::Free);
     let wh = p.hover_speed();
     let u = Command {
         w: [wh * 1.001, wh, wh * 0.999, wh],
@@ -48,9 +48,15 @@ pub fn rk4_steps(n: usize) -> f64 {
     };
     let mut init = Init::default();
     init.set("z", 1.0);
-    let mut s = crate::integrator::initial_state(&model, &init, &u, AttitudeForm::Quaternion)
+    let s = crate::integrator::initial_state(&model, &init, &u, AttitudeForm::Quaternion)
         .expect("state");
-    let s0 = s;
+    (model, u, s)
+}
+
+/// `n` RK4 steps of 1 ms of the full model near hover; returns the final z.
+pub fn rk4_steps(n: usize) -> f64 {
+    let (model, u, s0) = near_hover(&full_model_params());
+    let mut s = s0;
     for i in 0..n {
         rk4::step::<false>(&model, (i % 1000) as f64 * 1e-3, &mut s, &u, 1e-3);
         if i % 1000 == 999 {
@@ -71,33 +77,19 @@ pub fn rk4_batch_steps(n: usize) -> f64 {
 /// [`rk4_batch_steps`], with `baseline`: by the code for any processor of
 /// the target ([`Batch::baseline`]; on x86-64 without AVX2).
 pub fn rk4_batch_steps_on(n: usize, baseline: bool) -> f64 {
-    let params: Vec<Params> = (0..LANES)
+    let vehicles: Vec<(Model, Command, State)> = (0..LANES)
         .map(|i| {
             let mut p = full_model_params();
             p.mass *= 1.0 + 0.01 * i as f64;
             p.k *= 1.0 + 0.005 * i as f64;
-            p
+            near_hover(&p)
         })
         .collect();
-    let models: Vec<Model> = params.iter().map(|p| Model::new(p, Rig::Free)).collect();
-    let batch = Batch::<LANES>::new(std::array::from_fn(|i| &models[i])).expect("same effects");
+    let batch = Batch::<LANES>::new(std::array::from_fn(|i| &vehicles[i].0)).expect("same effects");
     let batch = if baseline { batch.baseline() } else { batch };
-    let cmd = |i: usize| {
-        let wh = params[i].hover_speed();
-        Command {
-            w: [wh * 1.001, wh, wh * 0.999, wh],
-            m: [0.0; 3],
-        }
-    };
-    let mut init = Init::default();
-    init.set("z", 1.0);
-    let s0: [_; LANES] = std::array::from_fn(|i| {
-        crate::integrator::initial_state(&models[i], &init, &cmd(i), AttitudeForm::Quaternion)
-            .expect("state")
-    });
     let lanes = |f: &dyn Fn(usize) -> f64| Lanes::<LANES>::gather(f);
-    let x0: [Lanes<LANES>; NX] = std::array::from_fn(|j| lanes(&|i| s0[i][j]));
-    let w: [Lanes<LANES>; 4] = std::array::from_fn(|j| lanes(&|i| cmd(i).w[j]));
+    let x0: [Lanes<LANES>; NX] = std::array::from_fn(|j| lanes(&|i| vehicles[i].2[j]));
+    let w: [Lanes<LANES>; 4] = std::array::from_fn(|j| lanes(&|i| vehicles[i].1.w[j]));
     let m = [Lanes::<LANES>([0.0; LANES]); 3];
     let mut x = x0;
     for i in 0..n / LANES {

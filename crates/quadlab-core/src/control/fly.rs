@@ -298,9 +298,12 @@ impl Flight {
     /// Run one controller update and advance the plant by one period.
     /// Returns false once the flight has stopped.
     pub fn tick(&mut self) -> bool {
-        if !self.tick_control() {
-            return false;
-        }
+        self.tick_control() && self.tick_plant()
+    }
+
+    /// The plant's part of a tick, alone: advance one period under the
+    /// command, then [`Flight::tick_advanced`].
+    fn tick_plant(&mut self) -> bool {
         let advanced = self.sim.advance(&self.cmd, self.dt);
         self.tick_advanced(advanced)
     }
@@ -327,13 +330,7 @@ impl Flight {
                 flights[i].tick_advanced(it.next().expect("L results"))
             });
         }
-        std::array::from_fn(|i| {
-            let f = &mut *flights[i];
-            controlled[i] && {
-                let advanced = f.sim.advance(&f.cmd, f.dt);
-                f.tick_advanced(advanced)
-            }
-        })
+        std::array::from_fn(|i| controlled[i] && flights[i].tick_plant())
     }
 
     /// The first part of a tick, up to the plant's advance: the room, the

@@ -336,22 +336,41 @@ impl Simulator {
         if duration <= 0.0 {
             return Ok(());
         }
-        let n = ((duration / self.opts.dt) - 1e-9).ceil().fmax(1.0) as usize;
-        let h = duration / n as f64;
+        let (n, h) = self.pieces(duration);
         for i in 0..n {
             let t = self.t + i as f64 * h;
             // A step much longer than the fastest time scale is cut
             // (Model::split: 1 in ordinary flight).
             step_split(&self.model, self.opts.form, t, &mut self.state, u, h);
-            // Checked at every step, so that the time named is when the
-            // state left physics, not the end of a long input interval.
-            if i + 1 < n {
-                if let Some(m) = check_state(&self.state, self.t0 + t + h) {
-                    self.t = t + h;
-                    return Err(m);
-                }
+            self.check_piece(i, n, t + h)?;
+        }
+        self.finish(duration)
+    }
+
+    /// How an advance of `duration` is cut into steps of at most `dt`:
+    /// their number and length.
+    fn pieces(&self, duration: f64) -> (usize, f64) {
+        let n = ((duration / self.opts.dt) - 1e-9).ceil().fmax(1.0) as usize;
+        (n, duration / n as f64)
+    }
+
+    /// The state after step `i` of `n`, ending at time `t_end`, checked at
+    /// every step but the last ([`Simulator::finish`] checks that one), so
+    /// that the time named is when the state left physics, not the end of
+    /// a long input interval; the time stops there on an error.
+    fn check_piece(&mut self, i: usize, n: usize, t_end: f64) -> std::result::Result<(), String> {
+        if i + 1 < n {
+            if let Some(m) = check_state(&self.state, self.t0 + t_end) {
+                self.t = t_end;
+                return Err(m);
             }
         }
+        Ok(())
+    }
+
+    /// The end of an advance of `duration`: the time moved on and the state
+    /// checked.
+    fn finish(&mut self, duration: f64) -> std::result::Result<(), String> {
         self.t += duration;
         match check_state(&self.state, self.t0 + self.t) {
             Some(m) => Err(m),
@@ -377,9 +396,8 @@ impl Simulator {
         if !alike || duration <= 0.0 {
             return std::array::from_fn(|i| sims[i].advance(&u[i], duration));
         }
-        let (t0, dt) = (s0.t, s0.opts.dt);
-        let n = ((duration / dt) - 1e-9).ceil().fmax(1.0) as usize;
-        let h = duration / n as f64;
+        let t0 = s0.t;
+        let (n, h) = s0.pieces(duration);
         let mut states: [State; L] = std::array::from_fn(|i| sims[i].state);
         let mut result: [Option<std::result::Result<(), String>>; L] =
             std::array::from_fn(|_| None);
@@ -394,27 +412,15 @@ impl Simulator {
                     continue;
                 }
                 sim.state = states[l];
-                if i + 1 < n {
-                    if let Some(m) = check_state(&sim.state, sim.t0 + t + h) {
-                        sim.t = t + h;
-                        result[l] = Some(Err(m));
-                    }
+                if let Err(m) = sim.check_piece(i, n, t + h) {
+                    result[l] = Some(Err(m));
                 }
             }
             if result.iter().all(Option::is_some) {
                 break;
             }
         }
-        std::array::from_fn(|l| {
-            result[l].take().unwrap_or_else(|| {
-                let sim = &mut sims[l];
-                sim.t += duration;
-                match check_state(&sim.state, sim.t0 + sim.t) {
-                    Some(m) => Err(m),
-                    None => Ok(()),
-                }
-            })
-        })
+        std::array::from_fn(|l| result[l].take().unwrap_or_else(|| sims[l].finish(duration)))
     }
 
     /// The trajectory row of the current state.
