@@ -186,20 +186,7 @@ impl<const L: usize> Coeffs<Lanes<L>> {
     /// lane through the same branches).
     pub fn gather(c: [&Coeffs; L]) -> Option<Coeffs<Lanes<L>>> {
         let c0 = c[0];
-        let alike = c.iter().all(|ci| {
-            ci.translates == c0.translates
-                && ci.full_rotation == c0.full_rotation
-                && ci.inv_tau_m.is_some() == c0.inv_tau_m.is_some()
-                && ci.linear_drag_pm.is_some() == c0.linear_drag_pm.is_some()
-                && ci.wind_pm.is_some() == c0.wind_pm.is_some()
-                && ci.quadratic_drag_pm.is_some() == c0.quadratic_drag_pm.is_some()
-                && ci.rotational_drag.is_some() == c0.rotational_drag.is_some()
-                && ci.gyroscopic.is_some() == c0.gyroscopic.is_some()
-                && ci.ground_effect.is_some() == c0.ground_effect.is_some()
-                && ci.battery_sag.is_some() == c0.battery_sag.is_some()
-                && ci.pendulum_offset.is_some() == c0.pendulum_offset.is_some()
-                && ci.bearing_friction.is_some() == c0.bearing_friction.is_some()
-        });
+        let alike = c.iter().all(|ci| ci.shape() == c0.shape());
         if !alike {
             return None;
         }
@@ -237,6 +224,25 @@ impl<const L: usize> Coeffs<Lanes<L>> {
 }
 
 impl<T: Real> Coeffs<T> {
+    /// Which branches the derivative takes: the rig's translation, the whole
+    /// rotation, and which effects are on.
+    fn shape(&self) -> [bool; 12] {
+        [
+            self.translates,
+            self.full_rotation,
+            self.inv_tau_m.is_some(),
+            self.linear_drag_pm.is_some(),
+            self.wind_pm.is_some(),
+            self.quadratic_drag_pm.is_some(),
+            self.rotational_drag.is_some(),
+            self.gyroscopic.is_some(),
+            self.ground_effect.is_some(),
+            self.battery_sag.is_some(),
+            self.pendulum_offset.is_some(),
+            self.bearing_friction.is_some(),
+        ]
+    }
+
     /// Whether rotor speeds are states (`motor_lag`).
     #[inline(always)]
     pub fn has_rotor_states(&self) -> bool {
