@@ -2,7 +2,9 @@
 //! ranges, the equation in the tooltip, and the values an effect starts with
 //! when it is switched on. Plain data; checked against the core in tests.
 
-use serde_json::{json, Value};
+use quadlab_core::effects::{Applies, Key, Shape, CATALOG};
+use quadlab_core::Params;
+use serde_json::Value;
 
 /// One number a slider edits.
 #[derive(Clone, Copy, Debug)]
@@ -97,145 +99,77 @@ pub const BASE: [BaseParam; 6] = [
     },
 ];
 
-/// An effect of CONTRACT §4.
-#[derive(Clone, Copy, Debug)]
+/// An effect of CONTRACT §4, as its file in the core declares it.
+#[derive(Clone, Debug)]
 pub struct EffectInfo {
     pub name: &'static str,
-    /// The equation (tooltip).
+    /// What it is and its equation (tooltip).
     pub help: &'static str,
-    pub knobs: &'static [Knob],
+    pub knobs: Vec<Knob>,
+    /// Each knob's own help, in `knobs` order.
+    pub knob_help: Vec<&'static str>,
     /// Only on a rig / only in free flight.
     pub rig_only: bool,
     pub free_only: bool,
 }
 
-/// Every effect, in the contract's order.
-pub const EFFECTS: [EffectInfo; 11] = [
-    EffectInfo {
-        name: "linear_drag",
-        help: "Linear drag on the inertial velocity.\nF = −A ⊙ v",
-        knobs: &[knob3("A", "A", "kg/s", 0.0, 5.0, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "quadratic_drag",
-        help: "Quadratic drag per body axis.\nF = R·(−K ⊙ |v_b| ⊙ v_b),  v_b = Rᵀ·v",
-        knobs: &[knob3("K", "K", "kg/m", 0.0, 2.0, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "rotational_drag",
-        help: "Aerodynamic drag on the body rates.\nτ = −K_η ⊙ |ν| ⊙ ν",
-        knobs: &[knob3("K_eta", "K_η", "N·m·s²", 0.0, 0.05, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "gyroscopic",
-        help: "Gyroscopic moment of the rotors.\nτ = −J_r · ν × (0, 0, Ω),  Ω = Σ s_i·ω_i",
-        knobs: &[knob("J_r", "J_r", "kg·m²", 0.0, 1e-3, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "motor_lag",
-        help: "First-order motors: rotor speeds become states.\nω̇_i = (ω_cmd,i − ω_i)/τ_m",
-        knobs: &[knob("tau_m", "τ_m", "s", 0.001, 1.0, true)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "ground_effect",
-        help: "More thrust near the ground (free flight only).\nf_i × 1/(1 − (R_p/(4·max(z, R_p/2)))²)",
-        knobs: &[knob("R_p", "R_p", "m", 0.01, 0.6, false)],
-        rig_only: false,
-        free_only: true,
-    },
-    EffectInfo {
-        name: "battery_sag",
-        help: "The battery runs down: k and b shrink with time.\nk, b × max(0, 1 − σ·t)",
-        knobs: &[knob("sigma", "σ", "1/s", 0.0, 0.05, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "wind",
-        help: "A constant force in the inertial frame (unknown to the controller).\nF = F_w",
-        knobs: &[knob3("F_w", "F_w", "N", -5.0, 5.0, false)],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "motor_imbalance",
-        help: "One rotor gives more (or less) thrust.\nk_motor = k·(1 + δ)  (yaw torque unchanged)",
-        knobs: &[
-            Knob { key: "motor", label: "rotor", unit: "", min: 1.0, max: 4.0, log: false, vec3: false, integer: true },
-            knob("delta", "δ", "", -0.5, 1.0, false),
-        ],
-        rig_only: false,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "pendulum_offset",
-        help: "On a rig: the centre of mass a distance d below the pivot.\nτ = r_cg × Rᵀ·(0, 0, −m·g),  r_cg = (0, 0, −d);  I + m·d² about x, y",
-        knobs: &[knob("d", "d", "m", -0.3, 0.3, false)],
-        rig_only: true,
-        free_only: false,
-    },
-    EffectInfo {
-        name: "bearing_friction",
-        help: "On a rig: viscous friction in the bearings.\nτ = −c·ν",
-        knobs: &[knob("c", "c", "N·m·s", 0.0, 0.1, false)],
-        rig_only: true,
-        free_only: false,
-    },
-];
-
-/// The values an effect starts with when switched on (sized for `mass`).
-pub fn default_effect(name: &str, mass: f64, arm: f64) -> Value {
-    let m = mass.max(1e-3);
-    match name {
-        "linear_drag" => json!({"A": [0.25 * m / 0.468, 0.25 * m / 0.468, 0.25 * m / 0.468]}),
-        "quadratic_drag" => json!({"K": [0.05, 0.05, 0.08]}),
-        "rotational_drag" => json!({"K_eta": [1e-4, 1e-4, 1e-4]}),
-        "gyroscopic" => json!({"J_r": 3.357e-5}),
-        "motor_lag" => json!({"tau_m": 0.05}),
-        "ground_effect" => json!({"R_p": (arm * 0.5).clamp(0.02, 0.5)}),
-        "battery_sag" => json!({"sigma": 0.005}),
-        "wind" => json!({"F_w": [0.3 * m / 0.468, 0.0, 0.0]}),
-        "motor_imbalance" => json!({"motor": 1, "delta": 0.05}),
-        "pendulum_offset" => json!({"d": 0.02}),
-        "bearing_friction" => json!({"c": 0.002}),
-        _ => json!({}),
+/// A slider for one key of an effect.
+fn knob_of(k: &Key) -> Knob {
+    Knob {
+        key: k.name,
+        label: k.symbol,
+        unit: k.unit,
+        min: k.slider.0,
+        max: k.slider.1,
+        log: k.log,
+        vec3: matches!(k.shape, Shape::Vec2 | Shape::Vec3),
+        integer: k.shape == Shape::Rotor,
     }
+}
+
+/// Every effect, in the contract's order, read off the core's registry.
+pub fn effects() -> Vec<EffectInfo> {
+    CATALOG
+        .iter()
+        .map(|i| EffectInfo {
+            name: i.name,
+            help: i.summary,
+            knobs: i.keys.iter().map(knob_of).collect(),
+            knob_help: i.keys.iter().map(|k| k.help).collect(),
+            rig_only: i.applies == Applies::Rig,
+            free_only: i.applies == Applies::Free,
+        })
+        .collect()
+}
+
+/// The values an effect starts with when switched on (its typical value for
+/// the vehicle `p`).
+pub fn default_effect(name: &str, p: &Params) -> Option<Value> {
+    quadlab_core::effects::info(name).map(|i| Value::Object((i.typical)(&p.vehicle())))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadlab_core::effects::{Effects, FREE_ONLY, NAMES, RIG_ONLY};
+    use quadlab_core::effects::{Effects, NAMES};
 
     #[test]
-    fn every_contract_effect_is_listed_with_its_keys() {
-        let names: Vec<&str> = EFFECTS.iter().map(|e| e.name).collect();
+    fn every_contract_effect_has_a_slider_for_each_of_its_keys() {
+        let names: Vec<&str> = effects().iter().map(|e| e.name).collect();
         assert_eq!(names, NAMES.to_vec());
-        for e in &EFFECTS {
+        let p = Params::default();
+        for e in effects() {
             let mut fx = Effects::default();
-            let d = default_effect(e.name, 0.468, 0.225);
+            let d = default_effect(e.name, &p).unwrap();
             fx.set_json(e.name, &d)
                 .unwrap_or_else(|err| panic!("{}: {err}", e.name));
             let back = fx.get_json(e.name).unwrap();
-            let keys: Vec<&str> = e.knobs.iter().map(|k| k.key).collect();
             let mut got: Vec<&str> = back.keys().map(|s| s.as_str()).collect();
             got.sort();
-            let mut want = keys.clone();
+            let mut want: Vec<&str> = e.knobs.iter().map(|k| k.key).collect();
             want.sort();
             assert_eq!(got, want, "{}", e.name);
-            assert_eq!(e.rig_only, RIG_ONLY.contains(&e.name), "{}", e.name);
-            assert_eq!(e.free_only, FREE_ONLY.contains(&e.name), "{}", e.name);
-            for k in e.knobs {
+            for k in &e.knobs {
                 assert!(
                     k.min < k.max && (!k.log || k.min > 0.0),
                     "{}.{}",

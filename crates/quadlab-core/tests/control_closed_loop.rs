@@ -370,3 +370,48 @@ fn hover_in_the_room_near_the_floor_reports_the_floor() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn the_controller_flies_a_vehicle_with_rotor_drag_an_offset_centre_of_mass_and_a_delay() {
+    // The three v2 effects in the plant, unknown to the controller: the
+    // step-z flight still settles, the offset centre of mass is held level
+    // by the integral (the rotors on its side work harder, in the
+    // proportion the static balance needs), and the 15 ms delay shows as
+    // the logged commands leading the rotor speeds.
+    let model = preset("luukkonen-450");
+    let mut plant = model.clone();
+    let e = &mut plant.effects;
+    e.set_json("rotor_drag", &serde_json::json!({"k_d": 8e-5, "k_z": 4e-5}))
+        .unwrap();
+    e.set_json("com_offset", &serde_json::json!({"r_c": [0.006, 0.0]}))
+        .unwrap();
+    e.set_json("input_delay", &serde_json::json!({"delay": 0.015}))
+        .unwrap();
+    let sc = Scenario::builtin("step-z").unwrap();
+    let r = fly(
+        &plant,
+        &model,
+        &ControllerConfig::for_params(&model).unwrap(),
+        &sc,
+        &FlyOptions::default(),
+    )
+    .unwrap();
+    assert!(r.completed(), "{:?}", r.stop);
+    let (_, m) = &r.step_metrics(&sc)[0];
+    let m = m.clone().unwrap();
+    eprintln!("step-z with rotor drag, offset centre of mass and delay: {m}");
+    assert!(
+        m.settling_time.unwrap() < 4.0 && m.steady_state_error.abs() < 0.01,
+        "{m:?}"
+    );
+    // In the end, level hover: rotor 1 (at +x, where the mass sits) against
+    // rotor 3, f1/f3 = (1 + 2·dx/L)/(1 − 2·dx/L) in the plus layout.
+    let last = r.log.commands.last().unwrap();
+    let ratio = (last[0] / last[2]).powi(2);
+    let a = 2.0 * 0.006 / 0.225;
+    let want = (1.0 + a) / (1.0 - a);
+    assert!(
+        (ratio - want).abs() < 0.01 * want,
+        "f1/f3 = {ratio}, static balance {want}"
+    );
+}

@@ -440,6 +440,14 @@ fn all_effects(p: &mut Params) {
         motor: 3,
         delta: -0.05,
     });
+    e.rotor_drag = Some(RotorDrag {
+        k_d: 4e-5,
+        k_z: 2e-5,
+    });
+    e.com_offset = Some(ComOffset {
+        r_c: [0.004, -0.003],
+    });
+    e.input_delay = Some(InputDelay { delay: 0.012 });
 }
 
 #[test]
@@ -538,15 +546,30 @@ fn max_position_error(model: &Model, u: &Inputs, init: &Init) -> f64 {
     )
     .unwrap();
     let mut worst: f64 = 0.0;
+    let delay = model
+        .params
+        .effects
+        .input_delay
+        .as_ref()
+        .map_or(0.0, |d| d.delay);
     for i in 0..u.len() {
         if i > 0 {
-            reference::integrate::<false>(
-                model,
-                u.t[i - 1] - u.t[0],
-                u.t[i] - u.t[0],
-                &mut s,
-                &u.command(i - 1),
-                1e-13,
+            // The same zero-order hold, each command acting `delay` later.
+            quadlab_core::effects::input_delay::schedule(
+                &u.t,
+                delay,
+                u.t[i - 1],
+                u.t[i],
+                |a, b, j| {
+                    reference::integrate::<false>(
+                        model,
+                        a - u.t[0],
+                        b - u.t[0],
+                        &mut s,
+                        &u.command(j),
+                        1e-13,
+                    );
+                },
             );
         }
         for j in 0..3 {
@@ -688,4 +711,150 @@ fn divergence_is_reported_with_time_and_state() {
                 .all(|r| r.iter().all(|v| v.is_finite()))
     );
     let _ = NX;
+}
+
+#[test]
+fn a_centre_of_mass_offset_hovers_level_on_the_thrust_split_that_centres_the_thrust() {
+    // Static balance about the centre of mass (CONTRACT §4, com_offset): the
+    // thrusts f_i = m·g/4·(1 + 2(x_i·dx + y_i·dy)/L²) of the x layout put
+    // the thrust centroid over r_c, keep the total m·g and the yaw balance.
+    // Level, at rest, the vehicle must then stay so.
+    let mut p = bare();
+    p.layout = quadlab_core::model::Layout::X;
+    let (dx, dy) = (0.006, -0.004);
+    p.effects.com_offset = Some(ComOffset { r_c: [dx, dy] });
+    let r = quadlab_core::model::rotor::positions(p.layout, p.arm);
+    let w: [f64; 4] = std::array::from_fn(|i| {
+        let f = 0.25 * p.mass * p.g * (1.0 + 2.0 * (r[i][0] * dx + r[i][1] * dy) / (p.arm * p.arm));
+        (f / p.k).sqrt()
+    });
+    let model = Model::new(&p, Rig::Free);
+    let s = state_at(&model, &Init::default(), w);
+    let d = model.derivative::<false>(0.0, &s, &Command { w, m: [0.0; 3] });
+    for (i, v) in d.iter().enumerate() {
+        assert!(v.abs() < 1e-12, "state {i} moves: {v}");
+    }
+    // Centred thrust instead tips it about the axis the offset says.
+    let wh = p.hover_speed();
+    let d = model.derivative::<false>(
+        0.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
+    let t = p.mass * p.g;
+    assert!(
+        (d[ix::NU] - (-dy * t) / p.inertia[0]).abs() < 1e-9,
+        "{}",
+        d[ix::NU]
+    );
+    assert!(
+        (d[ix::NU + 1] - (dx * t) / p.inertia[1]).abs() < 1e-9,
+        "{}",
+        d[ix::NU + 1]
+    );
+}
+
+#[test]
+fn rotor_drag_at_constant_rotor_speed_is_linear_drag_of_four_omega_k_d() {
+    // Level, not turning, equal rotor speeds ω: every hub moves with v, so
+    // the model's acceleration is the hover's plus −4ω·(k_d·vx, k_d·vy,
+    // k_z·vz)/m, the closed form of CONTRACT §4's rotor_drag.
+    let mut p = bare();
+    let (k_d, k_z) = (6e-5, 2e-5);
+    p.effects.rotor_drag = Some(RotorDrag { k_d, k_z });
+    let wh = p.hover_speed();
+    let model = Model::new(&p, Rig::Free);
+    let mut init = Init::default();
+    init.set("vx", 1.5);
+    init.set("vy", -0.8);
+    init.set("vz", 0.4);
+    let s = state_at(&model, &init, [wh; 4]);
+    let d = model.derivative::<false>(
+        0.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
+    let c = -4.0 * wh / p.mass;
+    let want = [c * k_d * 1.5, c * k_d * -0.8, c * k_z * 0.4];
+    for ax in 0..3 {
+        assert!(
+            (d[ix::V + ax] - want[ax]).abs() < 1e-12,
+            "axis {ax}: {} vs {}",
+            d[ix::V + ax],
+            want[ax]
+        );
+    }
+    for ax in 0..3 {
+        assert!(d[ix::NU + ax].abs() < 1e-12, "no moment from equal rotors");
+    }
+    // Yawed by 90°, the same inertial velocity drags through the body's
+    // axes: the in-plane law is isotropic, so the force is the same.
+    init.set("yaw", std::f64::consts::FRAC_PI_2);
+    let s = state_at(&model, &init, [wh; 4]);
+    let d2 = model.derivative::<false>(
+        0.0,
+        &s,
+        &Command {
+            w: [wh; 4],
+            m: [0.0; 3],
+        },
+    );
+    for ax in 0..3 {
+        assert!((d2[ix::V + ax] - want[ax]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn a_delayed_step_is_the_undelayed_step_shifted_by_the_delay() {
+    // input_delay (CONTRACT §4): the command of a row acts `delay` after its
+    // t. A step at t = 1 s with a 30 ms delay must give, at t + 0.03, the
+    // state the undelayed step gives at t; with motor_lag too (the delayed
+    // command drives the lag).
+    for lag in [None, Some(MotorLag { tau_m: 0.04 })] {
+        let mut p = bare();
+        p.effects.motor_lag = lag.clone();
+        let wh = p.hover_speed();
+        let step = |t: f64| {
+            if t < 1.0 - 1e-9 {
+                [wh; 4]
+            } else {
+                [wh * 1.02, wh, wh * 1.01, wh]
+            }
+        };
+        let u = inputs(2.0, 1000.0, step);
+        let plain = simulate(
+            &Model::new(&p, Rig::Free),
+            &u,
+            &Init::default(),
+            SimOptions::default(),
+        )
+        .unwrap();
+        p.effects.input_delay = Some(InputDelay { delay: 0.03 });
+        let delayed = simulate(
+            &Model::new(&p, Rig::Free),
+            &u,
+            &Init::default(),
+            SimOptions::default(),
+        )
+        .unwrap();
+        for k in 0..plain.t.len() - 30 {
+            for c in 0..12 {
+                let (a, b) = (plain.x[k][c], delayed.x[k + 30][c]);
+                assert!(
+                    (a - b).abs() < 1e-9,
+                    "t = {}, channel {c}: {a} vs {b}",
+                    plain.t[k]
+                );
+            }
+        }
+        // And the delay is real: before the shift the runs differ.
+        let k = 1500;
+        assert!((plain.x[k][6] - delayed.x[k][6]).abs() > 1e-4, "{lag:?}");
+    }
 }

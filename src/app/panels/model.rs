@@ -2,7 +2,7 @@
 //! slider with its unit and its equation in the tooltip; the parameters file
 //! as text (load, edit, copy).
 
-use super::super::catalog::{self, BASE, EFFECTS};
+use super::super::catalog::{self, BASE};
 use super::super::lab::Lab;
 use super::{knob_slider, section};
 use eframe::egui;
@@ -115,7 +115,7 @@ impl ModelPanel {
 
         section(ui, "Effects", true, |ui| {
             ui.label(egui::RichText::new("CONTRACT §4: each adds a term to the model").weak());
-            for e in &EFFECTS {
+            for e in &catalog::effects() {
                 self.effect_ui(ui, lab, e);
             }
         });
@@ -179,7 +179,7 @@ impl ModelPanel {
             if r.changed() {
                 let mut p = lab.setup.params.clone();
                 if on {
-                    let d = catalog::default_effect(e.name, p.mass, p.arm);
+                    let d = catalog::default_effect(e.name, &p).unwrap_or_default();
                     if let Err(err) = p.effects.set_json(e.name, &d) {
                         lab.error(err.to_string());
                         return;
@@ -198,19 +198,15 @@ impl ModelPanel {
         };
         let mut changed = false;
         ui.indent(e.name, |ui| {
-            for k in e.knobs {
+            for (k, kh) in e.knobs.iter().zip(&e.knob_help) {
+                let help = format!("{kh}\n{}", e.help);
                 match obj.get_mut(k.key) {
                     Some(Value::Array(a)) if k.vec3 => {
                         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
                             if let Some(x) = a.get_mut(i) {
                                 let mut v = x.as_f64().unwrap_or(0.0);
-                                if knob_slider(
-                                    ui,
-                                    k,
-                                    &format!("{} {axis}", k.label),
-                                    &mut v,
-                                    e.help,
-                                ) {
+                                if knob_slider(ui, k, &format!("{} {axis}", k.label), &mut v, &help)
+                                {
                                     *x = quadlab_core::io::json::num(v);
                                     changed = true;
                                 }
@@ -219,7 +215,7 @@ impl ModelPanel {
                     }
                     Some(x) => {
                         let mut v = x.as_f64().unwrap_or(0.0);
-                        if knob_slider(ui, k, k.label, &mut v, e.help) {
+                        if knob_slider(ui, k, k.label, &mut v, &help) {
                             *x = quadlab_core::io::json::num(if k.integer { v.round() } else { v });
                             changed = true;
                         }

@@ -559,7 +559,7 @@ impl Flight {
         let mut p = self.plant.clone();
         p.effects.wind = None;
         let p = with_wind(&p, f);
-        self.sim.model = Model::new(&p, Rig::Free);
+        self.sim.set_model(Model::new(&p, Rig::Free));
         self.plant = p;
     }
 

@@ -16,6 +16,7 @@
 
 use super::estimate::{lagged_rotors, Series};
 use super::log::{is_angle, Log, CHANNELS};
+use crate::effects::input_delay::schedule;
 use crate::integrator::rk4;
 use crate::integrator::state_to_row;
 use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
@@ -136,6 +137,11 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
     for i in 0..n {
         r[i] -= mr + slope * (t[i] - mt);
     }
+}
+
+/// The `input_delay` of a model (0 without it).
+fn delay_of(p: &Params) -> f64 {
+    p.effects.input_delay.as_ref().map_or(0.0, |d| d.delay)
 }
 
 fn wrap(d: f64) -> f64 {
@@ -275,6 +281,7 @@ impl<'a> Engine<'a> {
             &self.log.t,
             &self.log.w,
             p.effects.motor_lag.as_ref().map(|m| m.tau_m),
+            delay_of(p),
         )
     }
 
@@ -310,6 +317,20 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// The command acting at sample `k` (the row given `delay` before).
+    fn acting_command(&self, k: usize, delay: f64) -> Command {
+        if delay <= 0.0 {
+            return self.command(k);
+        }
+        let tk = self.log.t[k];
+        self.command(
+            self.log
+                .t
+                .partition_point(|&tj| tj + delay <= tk)
+                .saturating_sub(1),
+        )
+    }
+
     /// Whether window `w` belongs to `part`.
     pub fn in_part(&self, w: usize, part: Part) -> bool {
         match part {
@@ -327,10 +348,11 @@ impl<'a> Engine<'a> {
         let model = Model::new(p, self.log.rig);
         let rotors = self.rotors(p);
         let t0 = self.log.t[0];
+        let delay = delay_of(p);
         let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
         for &k in samples {
             let s = self.state_at(k, &rotors);
-            let u = self.command(k);
+            let u = self.acting_command(k, delay);
             let d = model.derivative::<false>(self.log.t[k] - t0, &s, &u);
             for &c in &self.eq_channels {
                 let (meas, pred) = if c < 3 {
@@ -379,14 +401,19 @@ impl<'a> Engine<'a> {
         for ax in 0..3 {
             prev[6 + ax] = self.series.eta[a][ax];
         }
+        let delay = delay_of(&model.params);
         for j in a..b {
-            let u = self.command(j);
-            let dur = t[j + 1] - t[j];
-            let n = (dur / dt_max - 1e-9).ceil().fmax(1.0) as usize;
-            let h = dur / n as f64;
-            for i in 0..n {
-                rk4::step_kinks::<false>(model, t[j] - t0 + i as f64 * h, &mut s, &u, h);
-            }
+            // Each piece of the interval over which one command acts (one
+            // piece without `input_delay`), in RK4 steps of at most dt_max.
+            schedule(t, delay, t[j], t[j + 1], |pa, pb, jj| {
+                let u = self.command(jj);
+                let dur = pb - pa;
+                let n = (dur / dt_max - 1e-9).ceil().fmax(1.0) as usize;
+                let h = dur / n as f64;
+                for i in 0..n {
+                    rk4::step_kinks::<false>(model, pa - t0 + i as f64 * h, &mut s, &u, h);
+                }
+            });
             if s.iter().any(|v| !v.is_finite()) {
                 // A diverged prediction: count it as a large error.
                 let bad = [1e6; 12];

@@ -12,6 +12,7 @@
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
 use super::log::Log;
+use crate::effects::input_delay::schedule;
 use crate::num::MinMax;
 use glam::DVec3;
 
@@ -288,22 +289,36 @@ impl Series {
 }
 
 /// Rotor speeds through a first-order lag of time constant `tau` driven by
-/// the logged commands (held), starting equal to the first command.
-pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>) -> Vec<[f64; 4]> {
+/// the logged commands (held, and acting `delay` after their rows with
+/// `input_delay`), starting equal to the first command; without a lag, the
+/// command acting at each sample.
+pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) -> Vec<[f64; 4]> {
+    let Some(&first) = cmd.first() else {
+        return Vec::new();
+    };
     let Some(tau) = tau else {
-        return cmd.to_vec();
+        if delay <= 0.0 {
+            return cmd.to_vec();
+        }
+        // The command acting at each sample: the last row given `delay`
+        // before it.
+        return t
+            .iter()
+            .map(|&tk| cmd[t.partition_point(|&tj| tj + delay <= tk).saturating_sub(1)])
+            .collect();
     };
     let mut out = Vec::with_capacity(cmd.len());
-    let Some(&first) = cmd.first() else {
-        return out;
-    };
     let mut w = first;
     out.push(w);
     for j in 1..cmd.len() {
-        let a = (-(t[j] - t[j - 1]) / tau).exp();
-        for i in 0..4 {
-            w[i] = cmd[j - 1][i] + (w[i] - cmd[j - 1][i]) * a;
-        }
+        // The exact response of the lag over each piece of the interval
+        // with one command acting.
+        schedule(t, delay, t[j - 1], t[j], |a, b, jj| {
+            let e = (-(b - a) / tau).exp();
+            for i in 0..4 {
+                w[i] = cmd[jj][i] + (w[i] - cmd[jj][i]) * e;
+            }
+        });
         out.push(w);
     }
     out
@@ -388,7 +403,7 @@ mod tests {
         let cmd: Vec<[f64; 4]> = (0..101)
             .map(|i| if i == 0 { [0.0; 4] } else { [1.0; 4] })
             .collect();
-        let w = lagged_rotors(&t, &cmd, Some(0.05));
+        let w = lagged_rotors(&t, &cmd, Some(0.05), 0.0);
         // The step starts after the first interval (zero-order hold of row 0).
         let expect = 1.0 - (-(0.1 - 0.001) / 0.05f64).exp();
         assert!((w[100][0] - expect).abs() < 1e-12);

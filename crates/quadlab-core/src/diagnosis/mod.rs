@@ -348,9 +348,9 @@ impl<'a> Job<'a> {
     fn eq_fit(&self, cand: &Candidate, base: &Params, fold: Option<usize>) -> Option<Vec<f64>> {
         let eng = &self.eng;
         let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
-        for start in &cand.starts {
+        for start in cand.starts() {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
-            let r = lm::minimize(f, start, &cand.scale, &cand.lower, &cand.upper, 25);
+            let r = lm::minimize(f, start, cand.scale(), cand.lower(), cand.upper(), 25);
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
@@ -370,7 +370,7 @@ impl<'a> Job<'a> {
         let tries = fits
             .into_iter()
             .map(|(_, t)| t)
-            .chain(cand.starts.iter().cloned());
+            .chain(cand.starts().iter().cloned());
         let mut best: Option<(f64, Vec<f64>)> = None;
         for th in tries {
             let c = pred_cost(&th);
@@ -401,7 +401,7 @@ impl<'a> Job<'a> {
         let consistency = paired_t(&before, &after);
         let (score, robust_score) = lr_scores(&before, &after);
         let k = thetas.len().max(1) as f64;
-        let mean: Vec<f64> = (0..cand.free.len())
+        let mean: Vec<f64> = (0..cand.spec.free.len())
             .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
             .collect();
         CandidateResult {
@@ -431,7 +431,7 @@ impl<'a> Job<'a> {
             let fun =
                 |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
             let start = &r.thetas[f];
-            let res = lm::minimize(fun, start, &cand.scale, &cand.lower, &cand.upper, 10);
+            let res = lm::minimize(fun, start, cand.scale(), cand.lower(), cand.upper(), 10);
             thetas.push(res.theta);
         }
         self.score(cand, thetas)
@@ -444,7 +444,7 @@ impl<'a> Job<'a> {
         let cand = &r.cand;
         let budget = eng.windows_for(12000);
         let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, budget);
-        lm::minimize(fun, &r.theta, &cand.scale, &cand.lower, &cand.upper, 20).theta
+        lm::minimize(fun, &r.theta, cand.scale(), cand.lower(), cand.upper(), 20).theta
     }
 
     fn significant(&self, r: &CandidateResult) -> bool {
@@ -784,20 +784,7 @@ fn fmt_params(p: &Map<String, Value>) -> String {
 }
 
 fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) -> String {
-    let what = match c.name.as_str() {
-        "linear_drag" => "The vehicle is slowed by a force proportional to its velocity (linear drag)",
-        "quadratic_drag" => "The vehicle is slowed by a force growing with the square of its body-frame speed (quadratic drag)",
-        "rotational_drag" => "The body rates die away faster than the model lets them (rotational drag)",
-        "gyroscopic" => "Roll and pitch are coupled through the spinning rotors (gyroscopic moment of the rotors)",
-        "motor_lag" => "The rotor speeds lag their commands (first-order motor dynamics)",
-        "ground_effect" => "The rotors lift more near the ground (ground effect)",
-        "battery_sag" => "The thrust falls over the run as the battery drains (battery sag)",
-        "wind" => "A constant force pushes the vehicle (wind)",
-        "motor_imbalance" => "One rotor gives a different thrust from the others (motor imbalance)",
-        "pendulum_offset" => "The bench's pivot is not at the centre of mass, so gravity swings the vehicle like a pendulum (pendulum offset)",
-        "bearing_friction" => "The bench's bearings brake the rotation in proportion to its rate (bearing friction)",
-        _ => "An effect",
-    };
+    let what = crate::effects::info(&c.name).map_or("A cause", |i| i.cause);
     let gave = match ev {
         Some((channel, corr)) => format!(
             "; what gave it away: the baseline's {channel} residual follows this effect's signature (correlation {corr:.2})"

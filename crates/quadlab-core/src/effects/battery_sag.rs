@@ -4,10 +4,11 @@
 //! input row (CONTRACT §4). The bench data (the Crazyflie ramps, the
 //! RCbenchmark steps at high signal) show thrust falling with battery voltage.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
 use crate::lanes::Real;
+use crate::rigs::Rig;
 use serde_json::{Map, Value};
 
 /// Parameters of `battery_sag`.
@@ -31,12 +32,25 @@ impl BatterySag {
     }
 }
 
-impl EffectParams for BatterySag {
+impl Effect for BatterySag {
     const NAME: &'static str = "battery_sag";
-    const KEYS: &'static [&'static str] = &["sigma"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "sigma",
+        symbol: "σ",
+        unit: "1/s",
+        shape: Shape::Scalar,
+        slider: (0.0, 0.05),
+        log: false,
+        valid: Valid::NonNegative,
+        help: "Fraction of k and b lost per second as the battery drains.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str =
+        "The battery runs down: k and b shrink with time.\nk, b × max(0, 1 − σ·t)";
+    const CAUSE: &'static str = "The thrust falls over the run as the battery drains (battery sag)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(BatterySag {
-            sigma: o.f64_where("sigma", "finite and >= 0", |x| x >= 0.0)?,
+            sigma: Self::KEYS[0].read_f64(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -49,6 +63,47 @@ impl EffectParams for BatterySag {
     }
     fn from_vec(v: &[f64]) -> Self {
         BatterySag { sigma: v[0] }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(_v: &Vehicle) -> Self {
+        BatterySag { sigma: 0.005 }
+    }
+    /// σ ≤ 0.95/duration: the thrust cannot be gone within the log.
+    /// Several starts, chosen among by prediction error, as the sag also
+    /// scales every rotor moment.
+    fn search(_v: &Vehicle, s: &Sight) -> Search {
+        if !s.rotors_on {
+            return Err("the rotors are off".into());
+        }
+        let up = if s.duration > 0.0 {
+            0.95 / s.duration
+        } else {
+            1.0
+        };
+        Ok(vec![Spec::scalar(
+            0.1 * up,
+            0.0,
+            up,
+            &[0.0, 0.05 * up, 0.2 * up],
+        )])
+    }
+    fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        Some([self.sigma, 0.0, 0.0, 0.0])
+    }
+    /// The end of the sag at t = 1/σ.
+    fn kinks(c: &Pack<f64>) -> Kinks {
+        Kinks {
+            z: None,
+            t: (c[0] > 0.0).then(|| 1.0 / c[0]),
+        }
+    }
+    #[inline(always)]
+    fn factors<T: Real>(c: &Pack<T>, t: T, _z: T, f: &mut Factors<T>) {
+        let sag = Self::factor_of(c[0], t);
+        f.thrust = f.thrust * sag;
+        f.yaw = f.yaw * sag;
     }
 }
 

@@ -5,10 +5,11 @@
 //! centre of mass clamped at R_p/2 where the factor reaches 4/3. Thrust only:
 //! the yaw moment is unchanged. Free flight only.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
 use crate::lanes::Real;
+use crate::rigs::Rig;
 use serde_json::{Map, Value};
 
 /// Parameters of `ground_effect`.
@@ -35,12 +36,25 @@ impl GroundEffect {
     }
 }
 
-impl EffectParams for GroundEffect {
+impl Effect for GroundEffect {
     const NAME: &'static str = "ground_effect";
-    const KEYS: &'static [&'static str] = &["R_p"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "R_p",
+        symbol: "R_p",
+        unit: "m",
+        shape: Shape::Scalar,
+        slider: (0.01, 0.6),
+        log: false,
+        valid: Valid::Positive,
+        help: "Propeller radius.",
+    }];
+    const APPLIES: Applies = Applies::Free;
+    const SUMMARY: &'static str =
+        "More thrust near the ground (free flight only).\nf_i × 1/(1 − (R_p/(4·max(z, R_p/2)))²)";
+    const CAUSE: &'static str = "The rotors lift more near the ground (ground effect)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(GroundEffect {
-            r_p: o.f64_where("R_p", "finite and > 0", |x| x > 0.0)?,
+            r_p: Self::KEYS[0].read_f64(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -53,6 +67,50 @@ impl EffectParams for GroundEffect {
     }
     fn from_vec(v: &[f64]) -> Self {
         GroundEffect { r_p: v[0] }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(v: &Vehicle) -> Self {
+        GroundEffect {
+            r_p: (0.5 * v.arm).clamp(0.02, 0.5),
+        }
+    }
+    /// R_p ≤ 1.5·arm: the propellers of a quadrotor cannot be much longer
+    /// than its arms.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        if s.rig != Rig::Free {
+            return Err(format!("rig {} holds the height", s.rig.name()));
+        }
+        match s.z_min {
+            None => Err("the log measures no height z".into()),
+            Some(z) if z > 0.5 => Err(format!(
+                "the log never comes near the ground (lowest z = {z:.2} m)"
+            )),
+            Some(_) => {
+                let a = v.arm;
+                Ok(vec![Spec::scalar(
+                    0.2 * a,
+                    1e-3,
+                    1.5 * a,
+                    &[0.2 * a, 0.4 * a, 0.8 * a],
+                )])
+            }
+        }
+    }
+    fn pack(&self, _v: &Vehicle, rig: Rig) -> Option<Pack<f64>> {
+        Self::APPLIES.on(rig).then_some([self.r_p, 0.0, 0.0, 0.0])
+    }
+    /// The clamp at z = R_p/2.
+    fn kinks(c: &Pack<f64>) -> Kinks {
+        Kinks {
+            z: Some(0.5 * c[0]),
+            t: None,
+        }
+    }
+    #[inline(always)]
+    fn factors<T: Real>(c: &Pack<T>, _t: T, z: T, f: &mut Factors<T>) {
+        f.thrust = f.thrust * Self::factor_of(c[0], z);
     }
 }
 

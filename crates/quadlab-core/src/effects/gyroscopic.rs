@@ -6,10 +6,11 @@
 //! counter-clockwise, along +z_b. ω_i are the actual rotor speeds (after
 //! `motor_lag` when present).
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
 use crate::lanes::{Real, V3};
+use crate::rigs::Rig;
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -38,12 +39,26 @@ impl Gyroscopic {
     }
 }
 
-impl EffectParams for Gyroscopic {
+impl Effect for Gyroscopic {
     const NAME: &'static str = "gyroscopic";
-    const KEYS: &'static [&'static str] = &["J_r"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "J_r",
+        symbol: "J_r",
+        unit: "kg·m²",
+        shape: Shape::Scalar,
+        slider: (0.0, 1e-3),
+        log: false,
+        valid: Valid::NonNegative,
+        help: "Moment of inertia of one rotor (motor bell and propeller) about its axis.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str =
+        "Gyroscopic moment of the rotors.\nτ = −J_r · ν × (0, 0, Ω),  Ω = Σ s_i·ω_i";
+    const CAUSE: &'static str =
+        "Roll and pitch are coupled through the spinning rotors (gyroscopic moment of the rotors)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(Gyroscopic {
-            j_r: o.f64_where("J_r", "finite and >= 0", |x| x >= 0.0)?,
+            j_r: Self::KEYS[0].read_f64(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -56,6 +71,39 @@ impl EffectParams for Gyroscopic {
     }
     fn from_vec(v: &[f64]) -> Self {
         Gyroscopic { j_r: v[0] }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    /// The VRML paper's 3.357e-5 kg·m² for its 450-class vehicle, scaled by
+    /// the yaw inertia.
+    fn typical(v: &Vehicle) -> Self {
+        Gyroscopic {
+            j_r: 3.357e-5 * v.inertia[2] / 8.801e-3,
+        }
+    }
+    /// J_r ≤ 5 % of Izz: four rotors are a small part of the vehicle.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        if matches!(s.rig, Rig::HingeX | Rig::HingeY) {
+            return Err("on a one-axis hinge the gyroscopic moment acts on a held axis".into());
+        }
+        if !s.rotors_on {
+            return Err("the rotors are off".into());
+        }
+        if !s.turns {
+            return Err("the log measures no angle or rate".into());
+        }
+        let izz = v.inertia[2];
+        Ok(vec![Spec::scalar(0.005 * izz, 0.0, 0.05 * izz, &[0.0])])
+    }
+    fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        Some([self.j_r, 0.0, 0.0, 0.0])
+    }
+    #[inline(always)]
+    fn torque<T: Real>(c: &Pack<T>, x: &Ctx<T>, tau: &mut V3<T>) {
+        let [tx, ty] = Self::torque_xy_of(c[0], x.nu, x.omega_sum);
+        tau.x += tx;
+        tau.y += ty;
     }
 }
 

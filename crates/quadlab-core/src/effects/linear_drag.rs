@@ -5,10 +5,11 @@
 //! course notes (Luukkonen), where Ax = Ay = Az = 0.25 kg/s for the 450-class
 //! vehicle.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
 use crate::lanes::{Real, V3};
+use crate::rigs::Rig;
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -33,12 +34,25 @@ impl LinearDrag {
     }
 }
 
-impl EffectParams for LinearDrag {
+impl Effect for LinearDrag {
     const NAME: &'static str = "linear_drag";
-    const KEYS: &'static [&'static str] = &["A"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "A",
+        symbol: "A",
+        unit: "kg/s",
+        shape: Shape::Vec3,
+        slider: (0.0, 5.0),
+        log: false,
+        valid: Valid::NonNegative,
+        help: "Drag per unit of inertial velocity, per axis.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str = "Linear drag on the inertial velocity.\nF = −A ⊙ v";
+    const CAUSE: &'static str =
+        "The vehicle is slowed by a force proportional to its velocity (linear drag)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(LinearDrag {
-            a: o.vec3_where("A", "finite and >= 0", |x| x >= 0.0)?,
+            a: Self::KEYS[0].read_vec3(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -53,6 +67,28 @@ impl EffectParams for LinearDrag {
         LinearDrag {
             a: [v[0], v[1], v[2]],
         }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    /// The course notes' 0.25 kg/s for the 0.468 kg vehicle, scaled by mass.
+    fn typical(v: &Vehicle) -> Self {
+        LinearDrag {
+            a: [0.25 * v.mass / 0.468; 3],
+        }
+    }
+    /// A ≤ 2·m per axis: a drag that halts the vehicle in less than 0.5 s
+    /// (m/A) is not air.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        translational(s)?;
+        Ok(vec![Spec::uniform(3, 0.5 * v.mass, 0.0, 2.0 * v.mass, 0.0)])
+    }
+    fn pack(&self, v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        Some(per_mass3(self.a, v.mass))
+    }
+    #[inline(always)]
+    fn force<T: Real>(c: &Pack<T>, x: &Ctx<T>, a: &mut V3<T>) {
+        *a += Self::force_of(V3::new(c[0], c[1], c[2]), x.v);
     }
 }
 

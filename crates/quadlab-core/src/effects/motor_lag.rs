@@ -4,9 +4,11 @@
 //! the survey's eq. (21) with unit gain on speed commands. Rotor speeds become
 //! states; logs hold the commands.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
+use crate::lanes::Real;
+use crate::rigs::Rig;
 use serde_json::{Map, Value};
 
 /// Parameters of `motor_lag`.
@@ -17,19 +19,33 @@ pub struct MotorLag {
 }
 
 impl MotorLag {
-    /// dω/dt for one rotor (rad/s²).
+    /// dω/dt of one rotor (rad/s²), with the reciprocal of tau_m
+    /// precomputed ([`Effect::pack`]).
     #[inline(always)]
-    pub fn rate(&self, cmd: f64, w: f64) -> f64 {
-        (cmd - w) / self.tau_m
+    pub fn rate_of<T: Real>(inv_tau_m: T, cmd: T, w: T) -> T {
+        (cmd - w) * inv_tau_m
     }
 }
 
-impl EffectParams for MotorLag {
+impl Effect for MotorLag {
     const NAME: &'static str = "motor_lag";
-    const KEYS: &'static [&'static str] = &["tau_m"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "tau_m",
+        symbol: "τ_m",
+        unit: "s",
+        shape: Shape::Scalar,
+        slider: (0.001, 1.0),
+        log: true,
+        valid: Valid::Positive,
+        help: "Time constant of the motors' first-order response.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str =
+        "First-order motors: rotor speeds become states.\nω̇_i = (ω_cmd,i − ω_i)/τ_m";
+    const CAUSE: &'static str = "The rotor speeds lag their commands (first-order motor dynamics)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(MotorLag {
-            tau_m: o.f64_where("tau_m", "finite and > 0", |x| x > 0.0)?,
+            tau_m: Self::KEYS[0].read_f64(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -42,5 +58,28 @@ impl EffectParams for MotorLag {
     }
     fn from_vec(v: &[f64]) -> Self {
         MotorLag { tau_m: v[0] }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(_v: &Vehicle) -> Self {
+        MotorLag { tau_m: 0.05 }
+    }
+    /// 1 ms ≤ tau_m ≤ 0.3 s: a propeller motor slower than that could not
+    /// hold a vehicle level. Measured rotor speeds leave nothing to lag.
+    fn search(_v: &Vehicle, s: &Sight) -> Search {
+        if !s.rotors_on || !s.commands_vary {
+            return Err("the rotor commands do not change".into());
+        }
+        if s.measured_rotors {
+            return Err(
+                "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
+            );
+        }
+        Ok(vec![Spec::scalar(0.02, 1e-3, 0.3, &[0.01, 0.03, 0.1])])
+    }
+    /// 1/tau_m: the rotor states' rate per unit of speed error.
+    fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        Some([1.0 / self.tau_m, 0.0, 0.0, 0.0])
     }
 }

@@ -8,10 +8,11 @@
 //! the pivot is off the centre of mass. For a hinge about x the small-angle
 //! period is 2π·sqrt((Ixx + m·d²)/(m·g·d)). Rigs only.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{num, Obj};
 use crate::lanes::{Real, M3, V3};
+use crate::rigs::Rig;
 use glam::{DMat3, DVec3};
 use serde_json::{Map, Value};
 
@@ -48,11 +49,26 @@ impl PendulumOffset {
     }
 }
 
-impl EffectParams for PendulumOffset {
+impl Effect for PendulumOffset {
     const NAME: &'static str = "pendulum_offset";
-    const KEYS: &'static [&'static str] = &["d"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "d",
+        symbol: "d",
+        unit: "m",
+        shape: Shape::Scalar,
+        slider: (-0.3, 0.3),
+        log: false,
+        valid: Valid::Finite,
+        help: "Distance of the centre of mass below the pivot (negative: above).",
+    }];
+    const APPLIES: Applies = Applies::Rig;
+    const SUMMARY: &'static str = "On a rig: the centre of mass a distance d below the pivot.\nτ = r_cg × Rᵀ·(0, 0, −m·g),  r_cg = (0, 0, −d);  I + m·d² about x, y";
+    const CAUSE: &'static str = "The bench's pivot is not at the centre of mass, so gravity swings the vehicle like a pendulum (pendulum offset)";
+    const NEEDS_ROTATION: bool = true;
     fn read(o: &Obj) -> Result<Self> {
-        Ok(PendulumOffset { d: o.f64("d")? })
+        Ok(PendulumOffset {
+            d: Self::KEYS[0].read_f64(o)?,
+        })
     }
     fn write(&self) -> Map<String, Value> {
         let mut m = Map::new();
@@ -64,6 +80,27 @@ impl EffectParams for PendulumOffset {
     }
     fn from_vec(v: &[f64]) -> Self {
         PendulumOffset { d: v[0] }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(_v: &Vehicle) -> Self {
+        PendulumOffset { d: 0.02 }
+    }
+    /// |d| ≤ 2·arm: a bench holds the vehicle near its centre.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        on_rig(s)?;
+        Ok(vec![Spec::scalar(0.01, -2.0 * v.arm, 2.0 * v.arm, &[0.0])])
+    }
+    /// d; its inertia term is in the model's inertia about the pivot.
+    fn pack(&self, _v: &Vehicle, rig: Rig) -> Option<Pack<f64>> {
+        Self::APPLIES.on(rig).then_some([self.d, 0.0, 0.0, 0.0])
+    }
+    #[inline(always)]
+    fn torque<T: Real>(c: &Pack<T>, x: &Ctx<T>, tau: &mut V3<T>) {
+        if let Some(r) = x.r {
+            *tau += Self::torque_of(c[0], r, x.mass, x.g);
+        }
     }
 }
 

@@ -4,10 +4,11 @@
 //! axis. The survey's eqs. (8), (12), (17) write K_v·diag(v)·v, which is not
 //! odd in v (ERRATA.md); the |v| form is used here.
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
 use crate::lanes::{Real, M3, V3};
+use crate::rigs::Rig;
 use glam::{DMat3, DVec3};
 use serde_json::{Map, Value};
 
@@ -34,12 +35,26 @@ impl QuadraticDrag {
     }
 }
 
-impl EffectParams for QuadraticDrag {
+impl Effect for QuadraticDrag {
     const NAME: &'static str = "quadratic_drag";
-    const KEYS: &'static [&'static str] = &["K"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "K",
+        symbol: "K",
+        unit: "kg/m",
+        shape: Shape::Vec3,
+        slider: (0.0, 2.0),
+        log: false,
+        valid: Valid::NonNegative,
+        help: "Drag per squared body-frame speed, per body axis.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str =
+        "Quadratic drag per body axis.\nF = R·(−K ⊙ |v_b| ⊙ v_b),  v_b = Rᵀ·v";
+    const CAUSE: &'static str = "The vehicle is slowed by a force growing with the square of its body-frame speed (quadratic drag)";
+    const NEEDS_ROTATION: bool = true;
     fn read(o: &Obj) -> Result<Self> {
         Ok(QuadraticDrag {
-            k: o.vec3_where("K", "finite and >= 0", |x| x >= 0.0)?,
+            k: Self::KEYS[0].read_vec3(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -53,6 +68,36 @@ impl EffectParams for QuadraticDrag {
     fn from_vec(v: &[f64]) -> Self {
         QuadraticDrag {
             k: [v[0], v[1], v[2]],
+        }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(v: &Vehicle) -> Self {
+        let s = v.mass / 0.468;
+        QuadraticDrag {
+            k: [0.05 * s, 0.05 * s, 0.08 * s],
+        }
+    }
+    /// K ≤ m·g/(2 m/s)² per axis: a vehicle whose terminal speed is below
+    /// 2 m/s could not fly.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        translational(s)?;
+        Ok(vec![Spec::uniform(
+            3,
+            0.1 * v.mass,
+            0.0,
+            v.weight() / 4.0,
+            0.0,
+        )])
+    }
+    fn pack(&self, v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        Some(per_mass3(self.k, v.mass))
+    }
+    #[inline(always)]
+    fn force<T: Real>(c: &Pack<T>, x: &Ctx<T>, a: &mut V3<T>) {
+        if let Some(r) = x.r {
+            *a += Self::force_of(V3::new(c[0], c[1], c[2]), r, x.v);
         }
     }
 }

@@ -3,10 +3,11 @@
 //! τ = −K_eta ⊙ |ν| ⊙ ν (CONTRACT §4; the survey's rotational drag, with the
 //! |ν| correction of ERRATA.md so that the moment is odd in ν).
 
-use super::EffectParams;
+use super::effect::*;
 use crate::error::Result;
 use crate::io::json::{nums, Obj};
 use crate::lanes::{Real, V3};
+use crate::rigs::Rig;
 use glam::DVec3;
 use serde_json::{Map, Value};
 
@@ -31,12 +32,25 @@ impl RotationalDrag {
     }
 }
 
-impl EffectParams for RotationalDrag {
+impl Effect for RotationalDrag {
     const NAME: &'static str = "rotational_drag";
-    const KEYS: &'static [&'static str] = &["K_eta"];
+    const KEYS: &'static [Key] = &[Key {
+        name: "K_eta",
+        symbol: "K_η",
+        unit: "N·m·s²",
+        shape: Shape::Vec3,
+        slider: (0.0, 0.05),
+        log: false,
+        valid: Valid::NonNegative,
+        help: "Aerodynamic moment per squared body rate, per body axis.",
+    }];
+    const APPLIES: Applies = Applies::Both;
+    const SUMMARY: &'static str = "Aerodynamic drag on the body rates.\nτ = −K_η ⊙ |ν| ⊙ ν";
+    const CAUSE: &'static str =
+        "The body rates die away faster than the model lets them (rotational drag)";
     fn read(o: &Obj) -> Result<Self> {
         Ok(RotationalDrag {
-            k_eta: o.vec3_where("K_eta", "finite and >= 0", |x| x >= 0.0)?,
+            k_eta: Self::KEYS[0].read_vec3(o)?,
         })
     }
     fn write(&self) -> Map<String, Value> {
@@ -51,6 +65,37 @@ impl EffectParams for RotationalDrag {
         RotationalDrag {
             k_eta: [v[0], v[1], v[2]],
         }
+    }
+    fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
+        None
+    }
+    fn typical(v: &Vehicle) -> Self {
+        RotationalDrag {
+            k_eta: v.inertia.map(|i| 0.2 * i),
+        }
+    }
+    /// K_η ≤ 10·I per axis: at 1 rad/s the rate would die in under 0.1 s.
+    fn search(v: &Vehicle, s: &Sight) -> Search {
+        if !s.turns {
+            return Err("the log measures no angle or rate".into());
+        }
+        let i = v.inertia_mean();
+        Ok(vec![Spec::axes(
+            3,
+            &s.free_axes,
+            0.01 * i,
+            0.0,
+            10.0 * i,
+            0.0,
+        )])
+    }
+    fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
+        let k = self.k_eta;
+        Some([k[0], k[1], k[2], 0.0])
+    }
+    #[inline(always)]
+    fn torque<T: Real>(c: &Pack<T>, x: &Ctx<T>, tau: &mut V3<T>) {
+        *tau += Self::torque_of(V3::new(c[0], c[1], c[2]), x.nu);
     }
 }
 

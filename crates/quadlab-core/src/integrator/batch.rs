@@ -179,8 +179,10 @@ mod tests {
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
-    /// Four different vehicles with every free-flight effect: each lane's
-    /// numbers differ (mass, k, drag, lag, ground effect, sag).
+    /// Four different vehicles with every free-flight effect but the input
+    /// delay (which is in the simulator's schedule, not in a step): each
+    /// lane's numbers differ (mass, k, drag, lag, rotor drag, centre of mass,
+    /// ground effect, sag).
     fn fleet() -> Vec<Params> {
         (0..LANES)
             .map(|i| {
@@ -193,6 +195,13 @@ mod tests {
                     k: [0.02 * f, 0.03, 0.05 / f],
                 });
                 e.motor_lag = Some(MotorLag { tau_m: 0.02 * f });
+                e.rotor_drag = Some(RotorDrag {
+                    k_d: 2e-5 * f,
+                    k_z: 1e-5 / f,
+                });
+                e.com_offset = Some(ComOffset {
+                    r_c: [0.004 * f, -0.002],
+                });
                 e.ground_effect = Some(GroundEffect { r_p: 0.1 * f });
                 // Lane 2's battery runs out at t = 1/3.99 s = 0.2506 s, mid-step.
                 e.battery_sag = Some(BatterySag {

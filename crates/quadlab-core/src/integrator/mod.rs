@@ -2,6 +2,7 @@
 //! reference, and the simulator that turns an inputs file into a trajectory.
 
 pub mod batch;
+pub mod delay;
 pub mod reference;
 pub mod rk4;
 pub mod simulate;

@@ -7,6 +7,7 @@
 //! far are kept.
 
 use super::batch::{step_split, Batch};
+use super::delay::DelayLine;
 use crate::error::{Error, Result};
 use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
 use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
@@ -317,22 +318,62 @@ pub struct Simulator {
     /// The clock at the start (the first input row's t), for messages.
     pub t0: f64,
     pub opts: SimOptions,
+    /// The commands given so far, with `input_delay`.
+    delay: Option<DelayLine>,
 }
 
 impl Simulator {
     /// Start at `state`.
     pub fn new(model: Model, state: State, opts: SimOptions) -> Simulator {
+        let delay = delay_line(&model);
         Simulator {
             model,
             state,
             t: 0.0,
             t0: 0.0,
             opts,
+            delay,
         }
     }
 
-    /// Integrate `duration` seconds under a held command.
+    /// Replace the model (the same vehicle with other numbers: the state,
+    /// the time and the commands given so far are kept).
+    pub fn set_model(&mut self, model: Model) {
+        let same =
+            self.delay.as_ref().map(DelayLine::delay) == delay_line(&model).map(|l| l.delay());
+        if !same {
+            self.delay = delay_line(&model);
+        }
+        self.model = model;
+    }
+
+    /// Integrate `duration` seconds under the command `u` given now: held
+    /// over the advance, or, with `input_delay`, acting `delay` later (the
+    /// commands given before act until then).
     pub fn advance(&mut self, u: &Command, duration: f64) -> std::result::Result<(), String> {
+        if duration <= 0.0 {
+            return Ok(());
+        }
+        let Some(line) = self.delay.as_mut() else {
+            return self.advance_held(u, duration);
+        };
+        line.push(self.t, *u);
+        let (t_start, end) = (self.t, self.t + duration);
+        let pieces = line.pieces(t_start, end);
+        for (a, b, j) in pieces {
+            let cmd = self.delay.as_ref().map_or(*u, |l| l.command(j));
+            self.t = a;
+            self.advance_held(&cmd, b - a)?;
+        }
+        self.t = end;
+        if let Some(line) = self.delay.as_mut() {
+            line.forget_before(end);
+        }
+        Ok(())
+    }
+
+    /// Integrate `duration` seconds under a command held over them.
+    fn advance_held(&mut self, u: &Command, duration: f64) -> std::result::Result<(), String> {
         if duration <= 0.0 {
             return Ok(());
         }
@@ -390,8 +431,13 @@ impl Simulator {
         duration: f64,
     ) -> [std::result::Result<(), String>; L] {
         let s0 = &sims[0];
+        // With `input_delay` each lane's commands act over pieces of the
+        // advance: stepped one by one.
         let alike = sims.iter().all(|s| {
-            s.t == s0.t && s.opts.dt == s0.opts.dt && s.opts.form == AttitudeForm::Quaternion
+            s.t == s0.t
+                && s.opts.dt == s0.opts.dt
+                && s.opts.form == AttitudeForm::Quaternion
+                && s.delay.is_none()
         });
         if !alike || duration <= 0.0 {
             return std::array::from_fn(|i| sims[i].advance(&u[i], duration));
@@ -432,6 +478,17 @@ impl Simulator {
     pub fn rotor(&self, u: &Command) -> [f64; 4] {
         self.model.rotor_speeds(&self.state, u)
     }
+}
+
+/// The delay line of a model with `input_delay`.
+fn delay_line(model: &Model) -> Option<DelayLine> {
+    model
+        .params
+        .effects
+        .input_delay
+        .as_ref()
+        .filter(|d| d.delay > 0.0)
+        .map(|d| DelayLine::new(d.delay))
 }
 
 /// Simulate `inputs` from `init` on `model` (whose rig is `model.rig`).

@@ -20,7 +20,7 @@ use super::frames::{
 };
 use super::params::Params;
 use super::rotor::{positions, thrust_coefficients, SPIN};
-use crate::effects::*;
+use crate::effects::{Ctx, MotorLag, Packs};
 use crate::lanes::{Lanes, Real, M3, V3};
 use crate::num::MinMax;
 use crate::rigs::Rig;
@@ -97,9 +97,8 @@ pub struct RotorTerms<T = f64> {
 /// The numbers the derivative is made of, precomputed from [`Params`] and a
 /// [`Rig`]: for one vehicle (`T = f64`, in every [`Model`]) or for a batch
 /// of vehicles with the same effects stepped in lockstep (`T =`
-/// [`crate::lanes::Lanes`], [`crate::integrator::batch`]). Every effect is an
-/// `Option` tested with one branch, so a derivative costs no allocation and
-/// no lookup.
+/// [`crate::lanes::Lanes`], [`crate::integrator::batch`]). The effects'
+/// numbers are their [`Packs`], each an `Option` tested with one branch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coeffs<T = f64> {
     mass: T,
@@ -113,29 +112,15 @@ pub struct Coeffs<T = f64> {
     /// roll, pitch and yaw moments per squared rotor speed (one row per
     /// rotor, so that the four sums vectorise without shuffles).
     rotor_map: [[T; 4]; 4],
+    /// Rotor positions (x_i, y_i) in the body frame.
+    rotor_xy: [[T; 2]; 4],
     /// Whether the rig lets the vehicle translate.
     translates: bool,
-    /// 1/tau_m of `motor_lag` (None without it: rotor speeds are then the
-    /// command, not states).
-    inv_tau_m: Option<T>,
     /// Whether an effect needs the whole rotation matrix (the thrust needs
     /// only its third column).
     full_rotation: bool,
-    /// The force effects per unit mass (coefficients divided by the mass:
-    /// they give accelerations, and the division is not in the step): A of
-    /// `linear_drag`, F_w of `wind`, K of `quadratic_drag`.
-    linear_drag_pm: Option<V3<T>>,
-    wind_pm: Option<V3<T>>,
-    quadratic_drag_pm: Option<V3<T>>,
-    /// K_η of `rotational_drag`, J_r of `gyroscopic`, R_p of
-    /// `ground_effect`, sigma of `battery_sag`, d of `pendulum_offset`, c of
-    /// `bearing_friction`.
-    rotational_drag: Option<V3<T>>,
-    gyroscopic: Option<T>,
-    ground_effect: Option<T>,
-    battery_sag: Option<T>,
-    pendulum_offset: Option<T>,
-    bearing_friction: Option<T>,
+    /// The effects' numbers.
+    pub(crate) fx: Packs<T>,
 }
 
 impl Coeffs<f64> {
@@ -149,7 +134,7 @@ impl Coeffs<f64> {
         let rate_mask = DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 }));
         let r = positions(params.layout, params.arm);
         let ki = thrust_coefficients(params);
-        let per_mass = |a: [f64; 3]| V3::splat3(a.map(|a| a / params.mass));
+        let fx = Packs::new(e, &params.vehicle(), rig);
         Coeffs {
             mass: params.mass,
             inv_mass: 1.0 / params.mass,
@@ -164,18 +149,10 @@ impl Coeffs<f64> {
                     -SPIN[i] * params.b,
                 ]
             }),
+            rotor_xy: r,
             translates: rig.translates(),
-            inv_tau_m: e.motor_lag.as_ref().map(|l| 1.0 / l.tau_m),
-            full_rotation: e.quadratic_drag.is_some() || pendulum_offset.is_some(),
-            linear_drag_pm: e.linear_drag.as_ref().map(|d| per_mass(d.a)),
-            wind_pm: e.wind.as_ref().map(|w| per_mass(w.f_w)),
-            quadratic_drag_pm: e.quadratic_drag.as_ref().map(|d| per_mass(d.k)),
-            rotational_drag: e.rotational_drag.as_ref().map(|d| V3::splat3(d.k_eta)),
-            gyroscopic: e.gyroscopic.as_ref().map(|g| g.j_r),
-            ground_effect: e.ground_effect.as_ref().filter(|_| !on_rig).map(|g| g.r_p),
-            battery_sag: e.battery_sag.as_ref().map(|b| b.sigma),
-            pendulum_offset: pendulum_offset.map(|p| p.d),
-            bearing_friction: e.bearing_friction.as_ref().filter(|_| on_rig).map(|b| b.c),
+            full_rotation: fx.needs_rotation(),
+            fx,
         }
     }
 }
@@ -194,10 +171,6 @@ impl<const L: usize> Coeffs<Lanes<L>> {
         let v = |f: &dyn Fn(&Coeffs) -> V3<f64>| {
             V3::new(s(&|ci| f(ci).x), s(&|ci| f(ci).y), s(&|ci| f(ci).z))
         };
-        let os = |f: &dyn Fn(&Coeffs) -> Option<f64>| f(c0).map(|_| s(&|ci| f(ci).unwrap_or(0.0)));
-        let ov = |f: &dyn Fn(&Coeffs) -> Option<V3<f64>>| {
-            f(c0).map(|_| v(&|ci| f(ci).unwrap_or(V3::zero())))
-        };
         Some(Coeffs {
             mass: s(&|ci| ci.mass),
             inv_mass: s(&|ci| ci.inv_mass),
@@ -207,46 +180,32 @@ impl<const L: usize> Coeffs<Lanes<L>> {
             rotor_map: std::array::from_fn(|i| {
                 std::array::from_fn(|j| s(&|ci| ci.rotor_map[i][j]))
             }),
+            rotor_xy: std::array::from_fn(|i| std::array::from_fn(|j| s(&|ci| ci.rotor_xy[i][j]))),
             translates: c0.translates,
-            inv_tau_m: os(&|ci| ci.inv_tau_m),
             full_rotation: c0.full_rotation,
-            linear_drag_pm: ov(&|ci| ci.linear_drag_pm),
-            wind_pm: ov(&|ci| ci.wind_pm),
-            quadratic_drag_pm: ov(&|ci| ci.quadratic_drag_pm),
-            rotational_drag: ov(&|ci| ci.rotational_drag),
-            gyroscopic: os(&|ci| ci.gyroscopic),
-            ground_effect: os(&|ci| ci.ground_effect),
-            battery_sag: os(&|ci| ci.battery_sag),
-            pendulum_offset: os(&|ci| ci.pendulum_offset),
-            bearing_friction: os(&|ci| ci.bearing_friction),
+            fx: Packs::gather(c.map(|ci| &ci.fx)),
         })
     }
 }
 
 impl<T: Real> Coeffs<T> {
     /// Which branches the derivative takes: the rig's translation, the whole
-    /// rotation, and which effects are on.
-    fn shape(&self) -> [bool; 12] {
-        [
-            self.translates,
-            self.full_rotation,
-            self.inv_tau_m.is_some(),
-            self.linear_drag_pm.is_some(),
-            self.wind_pm.is_some(),
-            self.quadratic_drag_pm.is_some(),
-            self.rotational_drag.is_some(),
-            self.gyroscopic.is_some(),
-            self.ground_effect.is_some(),
-            self.battery_sag.is_some(),
-            self.pendulum_offset.is_some(),
-            self.bearing_friction.is_some(),
-        ]
+    /// rotation, and which effects have a term.
+    fn shape(&self) -> (bool, bool, Vec<bool>) {
+        (self.translates, self.full_rotation, self.fx.shape())
+    }
+
+    /// 1/tau_m of `motor_lag` (None without it: rotor speeds are then the
+    /// command, not states).
+    #[inline(always)]
+    fn inv_tau_m(&self) -> Option<T> {
+        self.fx.motor_lag.map(|c| c[0])
     }
 
     /// Whether rotor speeds are states (`motor_lag`).
     #[inline(always)]
     pub fn has_rotor_states(&self) -> bool {
-        self.inv_tau_m.is_some()
+        self.fx.motor_lag.is_some()
     }
 
     /// The actual rotor speeds at a state under commanded speeds `w`.
@@ -296,57 +255,31 @@ impl<T: Real> Coeffs<T> {
         }
     }
 
-    /// The factors on thrust (and, for sag, on the yaw moment) at time `t`
-    /// and height `z`: (`battery_sag`, `battery_sag`·`ground_effect`).
+    /// The effects' context at one stage.
     #[inline(always)]
-    fn thrust_factors(&self, t: T, z: T) -> (T, T) {
-        let one = T::splat(1.0);
-        let sag = self
-            .battery_sag
-            .map_or(one, |sigma| BatterySag::factor_of(sigma, t));
-        let ge = self
-            .ground_effect
-            .map_or(one, |r_p| GroundEffect::factor_of(r_p, z));
-        (sag, sag * ge)
-    }
-
-    /// `a` plus the effect forces per unit mass (inertial, m/s²); `r` is
-    /// the rotation when `full_rotation`. Summed onto `a` rather than onto
-    /// zero (x + 0.0 is not x for the optimiser, so a zero start costs real
-    /// additions), and `quadratic_drag` last: its chain v → Rᵀv → drag → R·
-    /// is the longest of a stage, so nothing else waits for it.
-    #[inline(always)]
-    fn effect_acceleration(&self, mut a: V3<T>, r: Option<&M3<T>>, v: V3<T>) -> V3<T> {
-        if let Some(d) = self.linear_drag_pm {
-            a += LinearDrag::force_of(d, v);
+    #[allow(clippy::too_many_arguments)]
+    fn ctx<'c>(
+        &'c self,
+        t: T,
+        s: &[T; NX],
+        r: Option<&'c M3<T>>,
+        w: &'c [T; 4],
+        thrust: T,
+        omega_sum: T,
+    ) -> Ctx<'c, T> {
+        Ctx {
+            t,
+            z: s[ix::P + 2],
+            v: V3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]),
+            nu: V3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]),
+            r,
+            w,
+            rotor_xy: &self.rotor_xy,
+            thrust,
+            omega_sum,
+            mass: self.mass,
+            g: self.g,
         }
-        if let Some(f) = self.wind_pm {
-            a += f;
-        }
-        if let (Some(k), Some(r)) = (self.quadratic_drag_pm, r) {
-            a += QuadraticDrag::force_of(k, r, v);
-        }
-        a
-    }
-
-    /// `tau` plus the effect moments (body, N·m).
-    #[inline(always)]
-    fn effect_torque(&self, mut tau: V3<T>, r: Option<&M3<T>>, nu: V3<T>, omega_sum: T) -> V3<T> {
-        if let Some(k) = self.rotational_drag {
-            tau += RotationalDrag::torque_of(k, nu);
-        }
-        if let Some(j_r) = self.gyroscopic {
-            let [x, y] = Gyroscopic::torque_xy_of(j_r, nu, omega_sum);
-            tau.x += x;
-            tau.y += y;
-        }
-        if let Some(c) = self.bearing_friction {
-            tau += BearingFriction::torque_of(c, nu);
-        }
-        if let (Some(d), Some(r)) = (self.pendulum_offset, r) {
-            tau += PendulumOffset::torque_of(d, r, self.mass, self.g);
-        }
-        tau
     }
 
     /// The state derivative at `t` (s since the start) under commanded
@@ -379,19 +312,20 @@ impl<T: Real> Coeffs<T> {
                 (thrust_axis_of_quat(q), None)
             }
         };
+        let wa = self.rotor_speeds(s, w);
         let rt = match pre {
             Some(rt) => rt,
-            None => self.rotor_terms(&self.rotor_speeds(s, w)),
+            None => self.rotor_terms(&wa),
         };
-        let (sag, kf) = self.thrust_factors(t, s[ix::P + 2]);
-        let v = V3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
-        let nu = V3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let f = self.fx.factors(t, s[ix::P + 2]);
+        let thrust = rt.thrust * f.thrust;
+        let x = self.ctx(t, s, r.as_ref(), &wa, thrust, rt.omega_sum);
         let zero = T::splat(0.0);
         let mut d = [zero; NX];
         if self.translates {
-            let f = rt.thrust * kf * self.inv_mass;
-            let base = V3::new(z_axis.x * f, z_axis.y * f, z_axis.z * f - self.g);
-            let acc = self.effect_acceleration(base, r.as_ref(), v);
+            let fm = thrust * self.inv_mass;
+            let base = V3::new(z_axis.x * fm, z_axis.y * fm, z_axis.z * fm - self.g);
+            let acc = self.fx.force(&x, base);
             d[ix::P] = s[ix::V];
             d[ix::P + 1] = s[ix::V + 1];
             d[ix::P + 2] = s[ix::V + 2];
@@ -399,9 +333,10 @@ impl<T: Real> Coeffs<T> {
             d[ix::V + 1] = acc.y;
             d[ix::V + 2] = acc.z;
         }
-        let tau_rotor = V3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag);
+        let nu = x.nu;
+        let tau_rotor = V3::new(rt.tau.x * f.thrust, rt.tau.y * f.thrust, rt.tau.z * f.yaw);
         let base = tau_rotor + V3::new(m[0], m[1], m[2]) - nu.cross(self.inertia * nu);
-        let tau = self.effect_torque(base, r.as_ref(), nu, rt.omega_sum);
+        let tau = self.fx.torque(&x, base);
         let nu_dot = tau * self.inv_inertia_masked;
         d[ix::NU] = nu_dot.x;
         d[ix::NU + 1] = nu_dot.y;
@@ -421,10 +356,9 @@ impl<T: Real> Coeffs<T> {
             d[ix::ATT + 2] = w * q + z * p - x * rr;
             d[ix::ATT + 3] = w * rr + x * q - y * p;
         }
-        if let Some(inv_tau_m) = self.inv_tau_m {
-            // MotorLag::rate with the reciprocal of tau_m precomputed.
+        if let Some(inv_tau_m) = self.inv_tau_m() {
             for i in 0..4 {
-                d[ix::ROTOR + i] = (w[i] - s[ix::ROTOR + i]) * inv_tau_m;
+                d[ix::ROTOR + i] = MotorLag::rate_of(inv_tau_m, w[i], s[ix::ROTOR + i]);
             }
         }
         d
@@ -459,10 +393,8 @@ impl Model {
     /// and the time 1/sigma at which `battery_sag` reaches zero.
     #[inline(always)]
     pub fn kinks(&self) -> (Option<f64>, Option<f64>) {
-        (
-            self.c.ground_effect.map(|r_p| 0.5 * r_p),
-            self.c.battery_sag.filter(|&s| s > 0.0).map(|s| 1.0 / s),
-        )
+        let k = self.c.fx.kinks();
+        (k.z, k.t)
     }
 
     /// Into how many pieces a step of length `h` from state `s` is cut so
@@ -483,13 +415,13 @@ impl Model {
     pub fn split(&self, s: &State, u: &Command, h: f64) -> usize {
         let nu = DVec3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
         let mut osc = 0.5 * nu.length();
-        if let Some(j_r) = self.c.gyroscopic {
+        if let Some([j_r, ..]) = self.c.fx.gyroscopic {
             let w = self.rotor_speeds(s, u);
             let omega: f64 = (0..4).map(|i| SPIN[i] * w[i]).sum();
             let inv_i = DVec3::from(self.c.inv_inertia_masked).max_element();
             osc += j_r.abs() * omega.abs() * inv_i;
         }
-        let inv_tau_m = self.c.inv_tau_m.unwrap_or(0.0);
+        let inv_tau_m = self.c.inv_tau_m().unwrap_or(0.0);
         let k = MinMax::fmax(h * osc / MAX_H_OMEGA, h * inv_tau_m / MAX_H_DECAY);
         if k > 1.0 {
             MinMax::fmin(k.ceil(), MAX_SPLIT) as usize
@@ -523,18 +455,17 @@ impl Model {
     /// inspection; `r` is the state's rotation.
     pub fn wrench(&self, t: f64, s: &State, u: &Command, r: &DMat3) -> Wrench {
         let c = &self.c;
-        let rt = c.rotor_terms(&self.rotor_speeds(s, u));
-        let (sag, kf) = c.thrust_factors(t, s[ix::P + 2]);
-        let v = V3::new(s[ix::V], s[ix::V + 1], s[ix::V + 2]);
-        let nu = V3::new(s[ix::NU], s[ix::NU + 1], s[ix::NU + 2]);
+        let wa = self.rotor_speeds(s, u);
+        let rt = c.rotor_terms(&wa);
+        let f = c.fx.factors(t, s[ix::P + 2]);
         let r = M3::from(r);
+        let thrust = rt.thrust * f.thrust;
+        let x = c.ctx(t, s, Some(&r), &wa, thrust, rt.omega_sum);
         Wrench {
-            thrust: rt.thrust * kf,
-            tau_rotor: DVec3::new(rt.tau.x * kf, rt.tau.y * kf, rt.tau.z * sag),
-            f_effects: DVec3::from(c.effect_acceleration(V3::zero(), Some(&r), v)) * c.mass,
-            tau_effects: c
-                .effect_torque(V3::zero(), Some(&r), nu, rt.omega_sum)
-                .into(),
+            thrust,
+            tau_rotor: DVec3::new(rt.tau.x * f.thrust, rt.tau.y * f.thrust, rt.tau.z * f.yaw),
+            f_effects: DVec3::from(c.fx.force(&x, V3::zero())) * c.mass,
+            tau_effects: c.fx.torque(&x, V3::zero()).into(),
         }
     }
 

@@ -10,7 +10,7 @@
 //!   of a preset that has it equals R_H·k.
 //! - `"w_max"`: the largest rotor speed (rad/s) the controller may command.
 
-use crate::effects::Effects;
+use crate::effects::{Effects, Vehicle};
 use crate::error::Result;
 use crate::io::json::{num, nums, parse_text, Obj};
 use serde_json::{Map, Value};
@@ -141,7 +141,7 @@ impl Params {
                 extra.insert(key.clone(), val.clone());
             }
         }
-        Ok(Params {
+        let p = Params {
             name,
             g,
             mass,
@@ -155,7 +155,22 @@ impl Params {
             r_h,
             w_max,
             extra,
-        })
+        };
+        p.effects.check(&p.vehicle(), source)?;
+        Ok(p)
+    }
+
+    /// The numbers the effects size themselves by.
+    pub fn vehicle(&self) -> Vehicle {
+        Vehicle {
+            mass: self.mass,
+            g: self.g,
+            arm: self.arm,
+            k: self.k,
+            b: self.b,
+            inertia: self.inertia,
+            hover_w: (self.mass * self.g / (4.0 * self.k)).sqrt(),
+        }
     }
 
     /// The parameters file as a JSON value (round-trips through
