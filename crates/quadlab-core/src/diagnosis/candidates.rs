@@ -3,16 +3,21 @@
 //! each with a parameter vector, its bounds, scales and starting points, as
 //! its own file declares them ([`crate::effects::Effect::search`]).
 
+use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
 use crate::effects::{Effects, Sight, Spec, CATALOG};
+use crate::io::json::{num, nums};
 use crate::model::Params;
 use serde_json::{Map, Value};
 
-/// One candidate: an effect, which of its parameters are fitted, and how.
+/// One candidate: an effect or a baseline parameter, which of its numbers
+/// are fitted, and how.
 #[derive(Clone, Debug)]
 pub struct Candidate {
     pub name: &'static str,
+    /// A baseline parameter that is off, rather than an effect.
+    pub param: Option<Param>,
     /// How the effect was searched: its free components, bounds, starts.
     pub spec: Spec,
 }
@@ -30,12 +35,25 @@ impl Candidate {
     /// `base` with this effect added at `theta`.
     pub fn apply(&self, base: &Params, theta: &[f64]) -> Params {
         let mut p = base.clone();
-        p.effects.set_vec(self.name, &self.full_vec(theta));
+        match self.param {
+            Some(param) => param.set(&mut p, &self.full_vec(theta)),
+            None => {
+                p.effects.set_vec(self.name, &self.full_vec(theta));
+            }
+        }
         p
     }
 
-    /// The effect's parameters as the contract's JSON object.
+    /// The cause's parameters as the contract's JSON object (for a
+    /// parameter cause: its key and fitted value).
     pub fn params_json(&self, theta: &[f64]) -> Map<String, Value> {
+        if let Some(param) = self.param {
+            let v = self.full_vec(theta);
+            let mut m = Map::new();
+            let value = if v.len() == 1 { num(v[0]) } else { nums(&v) };
+            m.insert(param.name().into(), value);
+            return m;
+        }
         let mut e = Effects::default();
         e.set_vec(self.name, &self.full_vec(theta));
         e.get_json(self.name).unwrap_or_default()
@@ -132,9 +150,21 @@ pub fn candidates(
             Ok(specs) => out.extend(specs.into_iter().filter(|spec| !spec.free.is_empty()).map(
                 |spec| Candidate {
                     name: info.name,
+                    param: None,
                     spec,
                 },
             )),
+        }
+    }
+    for param in PARAMS {
+        match param.search(base, &s) {
+            Err(why) => skipped.push((param.name().to_string(), why)),
+            Ok(spec) if spec.free.is_empty() => {}
+            Ok(spec) => out.push(Candidate {
+                name: param.name(),
+                param: Some(param),
+                spec,
+            }),
         }
     }
     (out, skipped)

@@ -15,6 +15,7 @@
 //!   once and no window is scored by parameters fitted to it.
 
 use super::estimate::{lagged_rotors, Series};
+use super::horizon::{self, HorizonChoice};
 use super::log::{is_angle, Log, CHANNELS};
 use crate::effects::input_delay::schedule;
 use crate::integrator::rk4;
@@ -99,6 +100,8 @@ pub struct Engine<'a> {
     pub fold: Vec<usize>,
     pub folds: usize,
     pub horizon: f64,
+    /// How the horizon was chosen.
+    pub choice: HorizonChoice,
     /// Samples used for the equation error, per fold (its training windows)
     /// and, last, of every window.
     pub eq_samples: Vec<Vec<usize>>,
@@ -137,6 +140,27 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
     for i in 0..n {
         r[i] -= mr + slope * (t[i] - mt);
     }
+}
+
+/// Windows of `h` seconds from `edge` after the first sample to `edge`
+/// before the last, each of at least 3 samples.
+fn cut_windows(t: &[f64], h: f64, edge: f64) -> Vec<(usize, usize)> {
+    let n = t.len();
+    let mut windows = Vec::new();
+    let mut k = t.iter().position(|&x| x >= t[0] + edge).unwrap_or(0);
+    while k + 2 < n {
+        let end_t = t[k] + h;
+        let mut e = k + 1;
+        while e + 1 < n && t[e + 1] <= end_t + 1e-12 {
+            e += 1;
+        }
+        if t[e] > t[n - 1] - edge || e - k < 2 {
+            break;
+        }
+        windows.push((k, e));
+        k = e;
+    }
+    windows
 }
 
 /// The `input_delay` of a model (0 without it).
@@ -179,31 +203,73 @@ impl<'a> Engine<'a> {
                 (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
             scale[c] = series.sigma[c].fmax(1e-3 * sd).fmax(1e-9);
         }
+        let n = log.t.len();
+        let known = &series.known;
+        let mut eq_channels = Vec::new();
+        if rig.translates() && (0..6).any(|c| log.meas[c].is_some()) {
+            eq_channels.extend([0, 1, 2]);
+        }
+        let free = rig.free_rates();
+        for ax in 0..3 {
+            if free[ax]
+                && (known[9 + ax] && (log.meas[9 + ax].is_some() || log.meas[6 + ax].is_some()))
+            {
+                eq_channels.push(3 + ax);
+            }
+        }
+        let mut eng = Engine {
+            log,
+            series,
+            channels,
+            scale,
+            windows: Vec::new(),
+            fold: Vec::new(),
+            folds: folds.max(2),
+            horizon: 0.0,
+            choice: HorizonChoice::default(),
+            eq_samples: Vec::new(),
+            eq_channels,
+            eq_scale: [1.0; 6],
+            dt_max: 0.005,
+            states: Vec::new(),
+        };
+        eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
+        eng.choice = horizon::choose(&mut eng, base, horizon);
+        eng.set_windows(eng.choice.chosen);
+        // Equation-error normalisation: the robust spread of the baseline's
+        // residual per channel.
+        let r = eng.eq_raw(base, None);
+        let m = eng.eq_channels.len();
+        for (k, &c) in eng.eq_channels.clone().iter().enumerate() {
+            let mut v: Vec<f64> = r
+                .iter()
+                .skip(k)
+                .step_by(m.max(1))
+                .map(|x| x.abs())
+                .collect();
+            if v.is_empty() {
+                continue;
+            }
+            let mid = v.len() / 2;
+            let (_, med, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+            eng.eq_scale[c] = (*med * 1.4826).fmax(1e-9);
+        }
+        eng
+    }
+
+    /// Cut the log into windows of `h` seconds, deal them into the folds,
+    /// and pick the equation-error samples of each fold.
+    pub fn set_windows(&mut self, h: f64) {
+        let log = self.log;
         let t = &log.t;
         let n = t.len();
         let duration = t[n - 1] - t[0];
-        let mut h = horizon.unwrap_or(1.0);
-        if duration < 10.0 * h {
-            h = duration / 10.0;
-        }
+        let h = h.fmin(duration / 10.0);
         // Windows start after the smoothing edge and hold at least 3 samples.
         let edge = (4.0 * log.median_dt()).fmax(0.02);
-        let mut windows = Vec::new();
-        let mut k = t.iter().position(|&x| x >= t[0] + edge).unwrap_or(0);
-        while k + 2 < n {
-            let end_t = t[k] + h;
-            let mut e = k + 1;
-            while e + 1 < n && t[e + 1] <= end_t + 1e-12 {
-                e += 1;
-            }
-            if t[e] > t[n - 1] - edge || e - k < 2 {
-                break;
-            }
-            windows.push((k, e));
-            k = e;
-        }
+        let windows = cut_windows(t, h, edge);
         let nw = windows.len();
-        let folds = folds.max(2);
+        let folds = self.folds;
         let fold: Vec<usize> = (0..nw).map(|i| i % folds).collect();
         let subsample = |mut v: Vec<usize>| {
             if v.len() > 4000 {
@@ -225,54 +291,38 @@ impl<'a> Engine<'a> {
             })
             .collect();
         eq_samples.push(subsample(windows.iter().flat_map(|&(a, b)| a..b).collect()));
-        let known = &series.known;
-        let mut eq_channels = Vec::new();
-        if rig.translates() && (0..6).any(|c| log.meas[c].is_some()) {
-            eq_channels.extend([0, 1, 2]);
-        }
-        let free = rig.free_rates();
-        for ax in 0..3 {
-            if free[ax]
-                && (known[9 + ax] && (log.meas[9 + ax].is_some() || log.meas[6 + ax].is_some()))
-            {
-                eq_channels.push(3 + ax);
+        self.windows = windows;
+        self.fold = fold;
+        self.eq_samples = eq_samples;
+        self.horizon = h;
+    }
+
+    /// The normalised squared error, summed over every window, of holding
+    /// the state each window starts from: positions and angles moving on at
+    /// their initial rates, velocities and rates constant. What a model
+    /// must beat for its predictions to carry information.
+    pub fn hold_error(&self) -> (f64, usize) {
+        let (mut sse, mut n) = (0.0, 0);
+        for &(a, b) in &self.windows {
+            let s = &self.series;
+            let t0 = self.log.t[a];
+            for k in a + 1..=b {
+                let dt = self.log.t[k] - t0;
+                let mut row = [0.0; 12];
+                for ax in 0..3 {
+                    row[ax] = s.p[a][ax] + s.v[a][ax] * dt;
+                    row[3 + ax] = s.v[a][ax];
+                    row[6 + ax] = s.eta[a][ax] + s.nu[a][ax] * dt;
+                    row[9 + ax] = s.nu[a][ax];
+                }
+                for &c in &self.channels {
+                    let d = self.normalised_residual(c, k, &row);
+                    sse += d * d;
+                    n += 1;
+                }
             }
         }
-        let mut eng = Engine {
-            log,
-            series,
-            channels,
-            scale,
-            windows,
-            fold,
-            folds,
-            horizon: h,
-            eq_samples,
-            eq_channels,
-            eq_scale: [1.0; 6],
-            dt_max: 0.005,
-            states: Vec::new(),
-        };
-        eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
-        // Equation-error normalisation: the robust spread of the baseline's
-        // residual per channel.
-        let r = eng.eq_raw(base, None);
-        let m = eng.eq_channels.len();
-        for (k, &c) in eng.eq_channels.clone().iter().enumerate() {
-            let mut v: Vec<f64> = r
-                .iter()
-                .skip(k)
-                .step_by(m.max(1))
-                .map(|x| x.abs())
-                .collect();
-            if v.is_empty() {
-                continue;
-            }
-            let mid = v.len() / 2;
-            let (_, med, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-            eng.eq_scale[c] = (*med * 1.4826).fmax(1e-9);
-        }
-        eng
+        (sse, n)
     }
 
     /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).

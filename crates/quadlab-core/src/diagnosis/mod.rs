@@ -23,10 +23,13 @@
 //!    window.
 
 pub mod candidates;
+pub mod causes;
 pub mod engine;
 pub mod estimate;
+pub mod horizon;
 pub mod lm;
 pub mod log;
+pub mod residual;
 pub mod synth;
 
 use crate::error::Result;
@@ -81,6 +84,9 @@ pub struct CandidateResult {
     /// The same without the held-out window it improves most: a cause must
     /// show in more than one window.
     pub robust_score: f64,
+    /// Whether the fitted value ended at a bound of its plausible range
+    /// (then it is never the verdict).
+    pub at_bound: bool,
     /// Paired t-statistic of the per-window log error ratios.
     pub consistency: f64,
     pub heldout_error: f64,
@@ -134,14 +140,33 @@ pub struct Report {
     pub residual_t: Vec<f64>,
     pub residuals: Vec<ResidualSeries>,
     pub skipped: Vec<(String, String)>,
+    /// Candidates tried and dropped (a fit that diverged), with the reason.
+    pub dropped: Vec<(String, String)>,
     pub extended_params: Params,
+    /// Where the error sits, when it is well beyond the noise.
+    pub residual: Option<residual::Residual>,
     pub rig: String,
     pub samples: usize,
     pub windows: usize,
+    /// How the prediction horizon was chosen.
+    pub horizon: horizon::HorizonChoice,
 }
 
+/// Whether a candidate names a cause: it beats the noise on held-out data,
+/// even without its best window, and its value is not at a bound of what is
+/// plausible for the vehicle.
+/// A baseline error (in noise units) well beyond the noise: an RMS of
+/// three times the noise over the windows of a log.
+const UNEXPLAINED_NOISE: f64 = 3.0;
+
 fn significant(o: &Options, r: &CandidateResult) -> bool {
-    r.robust_score > o.significance && r.gain > o.min_gain
+    r.robust_score > o.significance && r.gain > o.min_gain && !r.at_bound
+}
+
+/// Whether a candidate's fit left physics: a held-out error that is not a
+/// number, or ten times the error without it.
+fn diverged(r: &CandidateResult) -> bool {
+    !r.heldout_error.is_finite() || r.gain < -9.0
 }
 
 /// n·ln(ΣE_before/ΣE_after) over the held-out windows, and the same without
@@ -232,6 +257,8 @@ pub struct Job<'a> {
     base: Params,
     cands: Vec<Candidate>,
     skipped: Vec<(String, String)>,
+    /// Candidates tried and dropped, with the reason.
+    dropped: Vec<(String, String)>,
     stage: Stage,
     /// The model so far (baseline plus chosen effects), one per fold (the
     /// chosen effects fitted without that fold).
@@ -279,6 +306,7 @@ impl<'a> Job<'a> {
             base: base.clone(),
             cands,
             skipped,
+            dropped: Vec::new(),
             stage: Stage::Baseline,
             current: vec![base.clone(); folds],
             current_cv: Errors::default(),
@@ -412,6 +440,7 @@ impl<'a> Job<'a> {
             score,
             robust_score,
             consistency,
+            at_bound: cand.at_bound(&mean),
             heldout_error: e1,
             evidence: None,
             theta: mean,
@@ -449,6 +478,20 @@ impl<'a> Job<'a> {
 
     fn significant(&self, r: &CandidateResult) -> bool {
         significant(&self.opts, r)
+    }
+
+    /// Whether no cause explains an error well beyond the noise: the
+    /// baseline is at least [`UNEXPLAINED_NOISE`] times the noise, no
+    /// candidate is significant, and the model predicts the log worse than
+    /// holding the state does by more than twice, even over the chosen
+    /// horizon (the shortest at which it could help). A model that merely
+    /// does not beat holding the state (an unstable vehicle whose attitude
+    /// the log does not measure) leaves an error the log cannot resolve, not
+    /// a cause: that is `none`.
+    fn unexplained(&self, base_e: f64) -> bool {
+        let ch = &self.eng.choice;
+        let at = ch.tried.iter().find(|t| t.horizon == ch.chosen);
+        base_e >= UNEXPLAINED_NOISE && at.is_some_and(|t| t.model > 2.0 * t.hold)
     }
 
     fn evidence(&self, r: &CandidateResult) -> Option<(String, f64)> {
@@ -493,8 +536,20 @@ impl<'a> Job<'a> {
             }
             Stage::Candidates => {
                 if let Some(c) = self.cands.get(self.next_cand).cloned() {
-                    if let Some(r) = self.try_candidate(&c) {
-                        self.round.push(r);
+                    match self.try_candidate(&c) {
+                        Some(r) if diverged(&r) => self.dropped.push((
+                            r.label.clone(),
+                            format!(
+                                "its fit diverged: held-out error {:.3e} against {:.3e} without it",
+                                r.heldout_error,
+                                self.current_cv.total()
+                            ),
+                        )),
+                        Some(r) => self.round.push(r),
+                        None => self.dropped.push((
+                            c.label(),
+                            "no fit: the data do not move its parameters".into(),
+                        )),
                     }
                     self.next_cand += 1;
                 } else {
@@ -594,6 +649,7 @@ impl<'a> Job<'a> {
             let mut c = c.clone();
             c.theta = self.fit_all(&c, &extended);
             c.params = c.cand.params_json(&c.theta);
+            c.at_bound = c.cand.at_bound(&c.theta);
             extended = c.cand.apply(&extended, &c.theta);
             c.evidence = self.evidence(&c);
             effects.push(c);
@@ -603,10 +659,12 @@ impl<'a> Job<'a> {
                 effects.push(r.clone());
             }
         }
-        let verdict = self
-            .chosen
-            .first()
-            .map_or("none".to_string(), |c| c.name.clone());
+        let residual = (base_e >= UNEXPLAINED_NOISE).then(|| residual::locate(eng, &extended));
+        let verdict = match self.chosen.first() {
+            Some(c) => c.name.clone(),
+            None if self.unexplained(base_e) => "unexplained".to_string(),
+            None => "none".to_string(),
+        };
         let channels: Vec<ChannelError> = eng
             .channels
             .iter()
@@ -655,7 +713,12 @@ impl<'a> Job<'a> {
             })
             .collect();
         let (residual_t, residuals) = self.residual_plot(&extended);
-        let explanation = self.explain(&effects, base_e, ext_e);
+        let mut explanation = self.explain(&effects, base_e, ext_e);
+        if verdict == "unexplained" {
+            if let Some(r) = &residual {
+                explanation.push_str(&unexplained_sentence(r));
+            }
+        }
         if let Some(n) = &extended.name {
             if !self.chosen.is_empty() {
                 extended.name = Some(format!(
@@ -687,10 +750,13 @@ impl<'a> Job<'a> {
             residual_t,
             residuals,
             skipped: self.skipped.clone(),
+            dropped: self.dropped.clone(),
             extended_params: extended,
+            residual,
             rig: eng.log.rig.name().to_string(),
             samples: eng.log.len(),
             windows: eng.windows.len(),
+            horizon: eng.choice.clone(),
         }
     }
 
@@ -757,6 +823,32 @@ impl<'a> Job<'a> {
     }
 }
 
+/// Where an unexplained error sits, in a sentence.
+fn unexplained_sentence(r: &residual::Residual) -> String {
+    let chans: Vec<String> = r
+        .channels
+        .iter()
+        .take(3)
+        .map(|(c, e)| format!("{c} ({e:.1} noise units)"))
+        .collect();
+    let times: Vec<String> = r
+        .times
+        .iter()
+        .map(|(a, b)| format!("{a:.2}–{b:.2} s"))
+        .collect();
+    let freq = r.frequency.as_ref().map_or(String::new(), |(c, f, a, share)| {
+        format!(
+            "; the strongest rhythm in the acceleration residual is {f:.2} Hz in {c} (amplitude {a:.3}, {:.0} % of its variance)",
+            100.0 * share
+        )
+    });
+    format!(
+        " But the model predicts the log worse than holding the state would, and no cause of the catalogue explains it (unexplained): the error sits in {}, worst at {}{freq}.",
+        chans.join(", "),
+        times.join(", ")
+    )
+}
+
 fn fmt_params(p: &Map<String, Value>) -> String {
     p.iter()
         .map(|(k, v)| {
@@ -784,7 +876,10 @@ fn fmt_params(p: &Map<String, Value>) -> String {
 }
 
 fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) -> String {
-    let what = crate::effects::info(&c.name).map_or("A cause", |i| i.cause);
+    let what = match causes::Param::of(&c.name) {
+        Some(p) => p.cause(),
+        None => crate::effects::info(&c.name).map_or("A cause", |i| i.cause),
+    };
     let gave = match ev {
         Some((channel, corr)) => format!(
             "; what gave it away: the baseline's {channel} residual follows this effect's signature (correlation {corr:.2})"
@@ -819,6 +914,7 @@ impl Report {
                     }),
                 );
                 m.insert("heldout_error".into(), num(e.heldout_error));
+                m.insert("at_bound".into(), Value::Bool(e.at_bound));
                 if let Some((ch, corr)) = &e.evidence {
                     m.insert(
                         "evidence".into(),
@@ -860,6 +956,22 @@ impl Report {
             "channels": channels,
             "worst_windows": worst,
             "not_tried": skipped,
+            "residual": self.residual.as_ref().map(|r| json!({
+                "channels": r.channels.iter().map(|(c, e)| json!({"name": c, "error": num(*e)})).collect::<Vec<_>>(),
+                "times": r.times.iter().map(|(a, b)| json!([num(*a), num(*b)])).collect::<Vec<_>>(),
+                "frequency": r.frequency.as_ref().map(|(c, f, a, share)| json!({
+                    "channel": c, "hz": num(*f), "amplitude": num(*a), "share": num(*share)
+                })),
+            })),
+            "dropped": self.dropped.iter().map(|(n, why)| json!({"name": n, "why": why})).collect::<Vec<_>>(),
+            "horizon": {
+                "chosen": num(self.horizon.chosen),
+                "asked": self.horizon.asked.map(num),
+                "why": self.horizon.why,
+                "tried": self.horizon.tried.iter().map(|t| json!({
+                    "horizon": num(t.horizon), "model": num(t.model), "hold": num(t.hold)
+                })).collect::<Vec<_>>(),
+            },
         })
     }
 
@@ -899,12 +1011,23 @@ impl Report {
         ));
         for e in &self.effects {
             s.push_str(&format!(
-                "  {:<26} {:>8.3} {:>9.1}  {}\n",
+                "  {:<26} {:>8.3} {:>9.1}  {}{}\n",
                 e.label,
                 e.gain,
                 e.score.min(1e9),
-                fmt_params(&e.params)
+                fmt_params(&e.params),
+                if e.at_bound {
+                    "  (at a bound of its plausible range)"
+                } else {
+                    ""
+                }
             ));
+        }
+        if !self.dropped.is_empty() {
+            s.push_str("dropped:\n");
+            for (n, why) in &self.dropped {
+                s.push_str(&format!("  {n}: {why}\n"));
+            }
         }
         if !self.skipped.is_empty() {
             s.push_str("not tried:\n");
@@ -912,7 +1035,11 @@ impl Report {
                 s.push_str(&format!("  {n}: {why}\n"));
             }
         }
-        s.push_str(&format!("\nmetric: {}\n", self.metric));
+        s.push_str(&format!(
+            "\nhorizon: {:.2} s, {}\n",
+            self.horizon.chosen, self.horizon.why
+        ));
+        s.push_str(&format!("metric: {}\n", self.metric));
         s
     }
 }
