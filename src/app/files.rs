@@ -1,6 +1,8 @@
 //! Files the user gives the page: a file picker (an `<input type=file>` in
-//! the page) and drag-and-drop (egui's dropped files), both read as text
-//! into an inbox the panels take from next frame. Nothing leaves the page.
+//! the page) and drag-and-drop (egui's dropped files), both read as bytes
+//! and turned into text by the core's [`quadlab_core::io::file_text`] (so a
+//! gzip-compressed `.csv.gz` reads as its content, as in the CLI) into an
+//! inbox the panels take from next frame. Nothing leaves the page.
 
 use eframe::egui;
 use std::cell::RefCell;
@@ -30,7 +32,7 @@ fn text_of(name: &str, bytes: &[u8]) -> Result<String, String> {
             bytes.len()
         ));
     }
-    Ok(String::from_utf8_lossy(bytes).into_owned())
+    quadlab_core::io::file_text(bytes, name).map_err(|e| e.to_string())
 }
 
 /// Take the files dropped on the page this frame (`purpose` says where
@@ -112,8 +114,8 @@ pub fn pick(purpose: Purpose, accept: &str, inbox: &Inbox, ctx: &egui::Context) 
                     "{name}: {size} bytes is too large (at most {MAX_BYTES} are read)"
                 ))
             } else {
-                match wasm_bindgen_futures::JsFuture::from(file.text()).await {
-                    Ok(v) => v.as_string().ok_or_else(|| format!("{name}: not text")),
+                match wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await {
+                    Ok(buf) => text_of(&name, &js_sys::Uint8Array::new(&buf).to_vec()),
                     Err(_) => Err(format!("{name}: could not be read")),
                 }
             };

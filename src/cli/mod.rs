@@ -126,11 +126,11 @@ impl Args {
     }
 }
 
-/// Read a whole file; the error names it.
+/// Read a whole file as text, decompressed when it is gzip (every command
+/// reads every file through here: CONTRACT v2 §3.3); the error names it.
 pub fn read_file(path: &str) -> Result<String> {
-    std::fs::read(path)
-        .map_err(|e| Error::msg(format!("{path}: cannot read: {e}")))
-        .map(|b| String::from_utf8_lossy(&b).into_owned())
+    let bytes = std::fs::read(path).map_err(|e| Error::msg(format!("{path}: cannot read: {e}")))?;
+    quadlab_core::io::file_text(&bytes, path)
 }
 
 /// Write a whole file; the error names it.

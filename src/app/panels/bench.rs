@@ -145,7 +145,12 @@ impl BenchPanel {
         ui.label("Fit a thrust stand's or a flight log's bench data (RCbenchmark / Flight Stand exports, Crazyflie system-id logs, or the canonical columns pwm, w, thrust, torque, voltage, current, t). Drop a CSV on the page or:");
         ui.horizontal_wrapped(|ui| {
             if files::HAS_PICKER && ui.button("Open CSV…").clicked() {
-                files::pick(Purpose::Bench, ".csv,.txt,text/csv", inbox, ui.ctx());
+                files::pick(
+                    Purpose::Bench,
+                    ".csv,.txt,.gz,text/csv,application/gzip",
+                    inbox,
+                    ui.ctx(),
+                );
             }
             for (label, name, text) in EXAMPLES {
                 if ui

@@ -5,6 +5,8 @@ pub mod bench;
 pub mod inputs;
 pub mod json;
 pub mod table;
+pub mod text;
 pub mod trajectory;
 
 pub use table::Table;
+pub use text::file_text;
