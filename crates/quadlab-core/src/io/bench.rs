@@ -51,7 +51,7 @@
 //! uses the row index as the sample number; see [`BenchData::time_or_index`].
 
 use crate::error::{Error, Result};
-use crate::io::table::Table;
+use crate::io::table::{shown, Table};
 
 /// Standard gravity, for grams- and kilograms-force (CGPM 1901).
 pub const G0: f64 = 9.80665;
@@ -629,6 +629,15 @@ impl BenchData {
             .map(|(_, v)| v.as_str())
     }
 
+    /// The header for a message (see [`Table::header_list`]).
+    pub fn header_list(&self) -> String {
+        let mut names: Vec<String> = self.header.iter().take(20).map(|h| shown(h, 40)).collect();
+        if self.header.len() > 20 {
+            names.push(format!("… {} more", self.header.len() - 20));
+        }
+        names.join(", ")
+    }
+
     /// An error for a fit that needs quantities the file lacks: names what
     /// the file has and what the fit needs.
     pub fn missing(&self, what: &str, needs: &[&str]) -> Error {
@@ -640,7 +649,8 @@ impl BenchData {
         let recognised: Vec<String> = self
             .series
             .iter()
-            .map(|s| format!("'{}' as {}", s.column, s.name))
+            .take(20)
+            .map(|s| format!("'{}' as {}", shown(&s.column, 40), s.name))
             .collect();
         Error::in_file(
             &self.source,
@@ -652,7 +662,7 @@ impl BenchData {
                     .collect::<Vec<_>>()
                     .join(", "),
                 missing.join(", "),
-                self.header.join(", "),
+                self.header_list(),
                 if recognised.is_empty() {
                     "none".into()
                 } else {

@@ -9,6 +9,17 @@
 //!   cell that is not a finite number is remembered with its line and column
 //!   and reported only when a command asks for that column, so a text column
 //!   such as RCbenchmark's `App message` does no harm.
+//! - Every data row has as many fields as the header: one more or one less
+//!   is an error at that line and column, never a row read shifted (issue
+//!   15: `1,620,6,630,620.6,611` under `t,w1,w2,w3,w4` is a decimal comma,
+//!   not w1 = 620, w2 = 6). Empty fields after the last column are allowed
+//!   (RCbenchmark ends every line, its header too or not, with a separator).
+//!   When the extra fields could all be the fractional parts of numbers
+//!   written with a decimal comma, the message says "decimal comma?"; see
+//!   [`looks_like_decimal_comma`].
+//! - Messages quote at most 40 characters of a cell and of the header, with
+//!   control characters escaped, so that garbage (random bytes) gets a
+//!   message of one line.
 
 use crate::error::{Error, Result};
 
@@ -58,7 +69,64 @@ pub fn parse_cell(s: &str) -> std::result::Result<Option<f64>, ()> {
     }
 }
 
+/// How a cell or a column name is quoted in a message: control characters
+/// escaped (a stray carriage return would break the message's line), at
+/// most `max` characters.
+pub fn shown(s: &str, max: usize) -> String {
+    let s = s.trim();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i == max {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn is_digits(s: &[u8]) -> bool {
+    !s.is_empty() && s.iter().all(u8::is_ascii_digit)
+}
+
+/// Whether a `,`-separated row with `extra` fields more than its header
+/// could be numbers written with a decimal comma: at least `extra` pairs of
+/// neighbouring fields, not overlapping, where an integer (`620`, `-3`) is
+/// followed by a field of digits only (`6`), each pair one number cut in
+/// two (`620,6` for 620.6). A row of integers with one stray field also
+/// passes: the message only asks ("decimal comma?").
+pub fn looks_like_decimal_comma(cells: &[&[u8]], extra: usize) -> bool {
+    let trimmed: Vec<&[u8]> = cells.iter().map(|c| c.trim_ascii()).collect();
+    let mut pairs = 0;
+    let mut i = 1;
+    while i < trimmed.len() {
+        let prev = trimmed[i - 1];
+        let int = prev.strip_prefix(b"-").unwrap_or(prev);
+        if is_digits(int) && is_digits(trimmed[i]) {
+            pairs += 1;
+            i += 2;
+        } else {
+            i += 1;
+        }
+    }
+    extra > 0 && pairs >= extra
+}
+
 impl Table {
+    /// The header for a message: its names, comma-separated, each shown as
+    /// [`shown`] does and at most 20 of them.
+    pub fn header_list(&self) -> String {
+        let mut names: Vec<String> = self.header.iter().take(20).map(|h| shown(h, 40)).collect();
+        if self.header.len() > 20 {
+            names.push(format!("… {} more", self.header.len() - 20));
+        }
+        names.join(", ")
+    }
+
     /// Parse `text` (the whole file) named `source`.
     pub fn parse(text: &str, source: &str) -> Result<Table> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -111,7 +179,7 @@ impl Table {
                     source,
                     header_line,
                     i + 1,
-                    format!("column '{h}' appears twice in the header"),
+                    format!("column '{}' appears twice in the header", shown(h, 40)),
                 ));
             }
         }
@@ -128,19 +196,49 @@ impl Table {
         let rest = &text[offset..];
         match sep {
             Sep::Byte(b) => table.read_csv(rest, b, header_line)?,
-            Sep::Whitespace => table.read_ws(rest, header_line),
+            Sep::Whitespace => table.read_ws(rest, header_line)?,
         }
         Ok(table)
     }
 
-    fn push_row<'a>(&mut self, line: usize, cells: impl Iterator<Item = &'a [u8]>) {
+    fn push_row<'a>(
+        &mut self,
+        line: usize,
+        cells: impl Iterator<Item = &'a [u8]>,
+        sep: Option<u8>,
+    ) -> Result<()> {
         let ncol = self.cols.len();
-        let mut n = 0;
-        for (j, cell) in cells.enumerate() {
-            if j >= ncol {
-                break;
-            }
-            n = j + 1;
+        let cells: Vec<&[u8]> = cells.collect();
+        // Empty fields after the last column: trailing separators.
+        let mut nf = cells.len();
+        while nf > ncol && cells[nf - 1].trim_ascii().is_empty() {
+            nf -= 1;
+        }
+        if nf > ncol {
+            let hint = if sep == Some(b',') && looks_like_decimal_comma(&cells[..nf], nf - ncol) {
+                " (decimal comma? numbers must use '.', or the file ';' as its separator)"
+            } else {
+                ""
+            };
+            return Err(Error::at(
+                &self.source,
+                line,
+                ncol + 1,
+                format!("row has {nf} fields, the header {ncol}{hint}"),
+            ));
+        }
+        if nf < ncol {
+            return Err(Error::at(
+                &self.source,
+                line,
+                nf + 1,
+                format!(
+                    "row has {nf} fields, the header {ncol} (column '{}' and after missing)",
+                    shown(&self.header[nf], 40)
+                ),
+            ));
+        }
+        for (j, cell) in cells[..ncol].iter().enumerate() {
             let v = match std::str::from_utf8(cell)
                 .map_err(|_| ())
                 .and_then(parse_cell)
@@ -149,22 +247,15 @@ impl Table {
                 Ok(None) => f64::NAN,
                 Err(()) => {
                     if self.bad[j].is_none() {
-                        let shown = String::from_utf8_lossy(cell)
-                            .trim()
-                            .chars()
-                            .take(40)
-                            .collect();
-                        self.bad[j] = Some((line, shown));
+                        self.bad[j] = Some((line, shown(&String::from_utf8_lossy(cell), 40)));
                     }
                     f64::NAN
                 }
             };
             self.cols[j].push(v);
         }
-        for j in n..ncol {
-            self.cols[j].push(f64::NAN);
-        }
         self.row_lines.push(line);
+        Ok(())
     }
 
     fn read_csv(&mut self, rest: &str, sep: u8, header_line: usize) -> Result<()> {
@@ -186,7 +277,7 @@ impl Table {
                     .trim(csv::Trim::All)
                     .from_reader(t.as_bytes());
                 match rdr.read_byte_record(&mut rec) {
-                    Ok(_) => self.push_row(line, rec.iter()),
+                    Ok(_) => self.push_row(line, rec.iter(), Some(sep))?,
                     Err(e) => {
                         return Err(Error::at_line(
                             &self.source,
@@ -196,20 +287,25 @@ impl Table {
                     }
                 }
             } else {
-                self.push_row(line, t.as_bytes().split(|&c| c == sep));
+                self.push_row(line, t.as_bytes().split(|&c| c == sep), Some(sep))?;
             }
         }
         Ok(())
     }
 
-    fn read_ws(&mut self, rest: &str, header_line: usize) {
+    fn read_ws(&mut self, rest: &str, header_line: usize) -> Result<()> {
         for (i, line) in rest.lines().enumerate() {
             let t = line.trim();
             if t.is_empty() || t.starts_with('#') {
                 continue;
             }
-            self.push_row(header_line + 1 + i, t.split_whitespace().map(str::as_bytes));
+            self.push_row(
+                header_line + 1 + i,
+                t.split_whitespace().map(str::as_bytes),
+                None,
+            )?;
         }
+        Ok(())
     }
 
     /// Number of data rows.
@@ -240,10 +336,7 @@ impl Table {
         let j = self.index(name).ok_or_else(|| {
             Error::in_file(
                 &self.source,
-                format!(
-                    "missing column '{name}' (found: {})",
-                    self.header.join(", ")
-                ),
+                format!("missing column '{name}' (found: {})", self.header_list()),
             )
         })?;
         self.column_at(j)
@@ -361,6 +454,81 @@ mod tests {
             let t = Table::parse(text, "s").unwrap();
             assert_eq!(t.header, vec!["a", "b"], "{text:?}");
             assert_eq!(t.column("b").unwrap(), &[2.0]);
+        }
+    }
+
+    #[test]
+    fn a_decimal_comma_is_an_error_at_its_line_that_asks_about_it() {
+        let e = Table::parse(
+            "t,w1,w2,w3,w4\n0,620,630,620,611\n1,620,6,630,620.6,611\n",
+            "u.csv",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("u.csv:3:6: row has 6 fields, the header 5 (decimal comma?"),
+            "{e}"
+        );
+        // Two numbers cut in two: two extra fields.
+        let e = Table::parse("t,w1,w2\n0,1,2\n0,5,620,6,630,5\n", "v")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("decimal comma?"), "{e}");
+    }
+
+    #[test]
+    fn an_extra_field_that_cannot_be_a_fraction_does_not_suggest_a_decimal_comma() {
+        for row in ["0.5,1.5,2.5,abc", "0.5,1.5,2.5,7", "0.5,1.5,2.5,-1"] {
+            let e = Table::parse(&format!("t,a,b\n{row}\n"), "f.csv")
+                .unwrap_err()
+                .to_string();
+            assert_eq!(e, "f.csv:2:4: row has 4 fields, the header 3", "{row}");
+        }
+        // With ';' as the separator a comma is no separator at all.
+        let e = Table::parse("t;a\n0;1;2\n", "s").unwrap_err().to_string();
+        assert_eq!(e, "s:2:3: row has 3 fields, the header 2");
+    }
+
+    #[test]
+    fn a_row_with_fewer_fields_than_the_header_is_an_error_at_its_line() {
+        let e = Table::parse("t,w1,w2\n0,1,2\n# c\n0.1,1\n", "u.csv")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "u.csv:4:3: row has 2 fields, the header 3 (column 'w2' and after missing)"
+        );
+        let e = Table::parse("t a b\n0 1 2\n1 2\n", "w")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("w:3:3: row has 2 fields"), "{e}");
+    }
+
+    #[test]
+    fn empty_fields_after_the_last_column_are_trailing_separators() {
+        for text in ["a,b,\n1,2,\n", "a,b\n1,2,\n", "a,b,\n1,2\n", "a,b\n1,2,,\n"] {
+            let t = Table::parse(text, "s").unwrap();
+            assert_eq!(t.column("b").unwrap(), &[2.0], "{text:?}");
+        }
+        // An empty cell inside the row is still a cell.
+        let t = Table::parse("a,b,c\n1,,3\n", "s").unwrap();
+        assert!(t.column_sparse("b").unwrap().unwrap()[0].is_nan());
+    }
+
+    #[test]
+    fn garbage_gets_a_one_line_message() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(15);
+        for _ in 0..50 {
+            let bytes: Vec<u8> = (0..2048).map(|_| rng.gen()).collect();
+            let text = String::from_utf8_lossy(&bytes);
+            let msg = match Table::parse(&text, "g.bin") {
+                Err(e) => e.to_string(),
+                Ok(t) => t.column("t").unwrap_err().to_string(),
+            };
+            assert_eq!(msg.lines().count(), 1, "{msg}");
+            assert!(msg.starts_with("g.bin:"), "{msg}");
+            assert!(msg.chars().count() < 1500, "{msg}");
         }
     }
 
