@@ -14,7 +14,7 @@
 //! | `pwm` µs | `pwm`, `esc signal` | µs; the Crazyflie's `pwm` is a 16-bit count 0..65535 |
 //! | `w` rad/s | `w`, `omega`, `rpm`, `speed`, `motor optical speed`, `motor electrical speed`, `rotation speed` | rad/s, RPM (×π/30), Hz (×2π) |
 //! | `w1`.. rad/s | `w1`.., `rpm1`.., `omega1`.. | as `w` |
-//! | `thrust` N | `thrust`, `weight` | N, gf and g (×g0/1000), kgf and kg (×g0), lbf, ozf; g0 = 9.80665 m/s² |
+//! | `thrust` N | `thrust`, `weight` | N, gf and g (×g0/1000), kgf and kg (×g0), lbf, ozf; g0 = 9.80665 m/s²; `thrust` without a unit is N, `weight` without a unit is grams (as Bitcraze's tools write it) |
 //! | `torque` N·m | `torque` | N·m, N·mm, kgf·m, kgf·cm, gf·cm, ozf·in, lbf·in |
 //! | `voltage` V, `current` A, `power` W | `voltage`/`v`, `current`/`i`, `power`/`electrical power`/`p[W]` | V, mV; A, mA; W |
 //! | `vbat` V | `vbat`, `battery voltage` | V |
@@ -267,6 +267,10 @@ fn convert(q: Q, name: &str, unit: &str) -> std::result::Result<(String, f64), &
             canon("thrust"),
             match unit {
                 "" if name == "thrust" => 1.0,
+                // Bitcraze's system-id tools write the load cell's reading
+                // as `weight` in grams (their logs say `weight[g]`; a bare
+                // `weight` from the same tools is grams too).
+                "" if name == "weight" => G0 / 1000.0,
                 "n" => 1.0,
                 "gf" | "g" => G0 / 1000.0,
                 "kgf" | "kg" => G0,
@@ -373,7 +377,9 @@ impl BenchData {
     pub fn from_table(table: &Table) -> Result<BenchData> {
         let src = table.source.as_str();
         let lower: Vec<String> = table.header.iter().map(|h| h.to_lowercase()).collect();
-        let format = if lower.iter().any(|h| h.starts_with("weight[g]"))
+        let format = if lower
+            .iter()
+            .any(|h| h.starts_with("weight[g]") || h == "weight")
             && lower.iter().any(|h| h.starts_with("rpm1"))
         {
             Format::Crazyflie
@@ -418,6 +424,11 @@ impl BenchData {
                     format!("column '{cell}': unit '{unit}' not understood (accepted: {accepted})"),
                 )
             })?;
+            if name == "weight" && unit.is_empty() {
+                notes.push(format!(
+                    "'{cell}' has no unit: read as grams(-force), as Bitcraze's tools write it"
+                ));
+            }
             let raw = match table.column_sparse(cell) {
                 Some(r) => r?,
                 None => continue,
@@ -770,6 +781,29 @@ mod tests {
         );
         let g: f64 = row[0].parse().unwrap();
         assert!((d.get("thrust").unwrap().values[4] - g * 1e-3 * G0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_crazyflie_weight_without_a_unit_is_grams() {
+        // The Crazyflie log with its header's units dropped, as some of
+        // Bitcraze's scripts write it.
+        let bare = CF.replacen("weight[g]", "weight", 1);
+        let d = BenchData::parse(&bare, "cf.csv").unwrap();
+        let with_unit = BenchData::parse(CF, "cf21_stock2.csv").unwrap();
+        assert_eq!(d.format, Format::Crazyflie);
+        assert_eq!(d.rotors, 4);
+        assert_eq!(
+            d.get("thrust").unwrap().values,
+            with_unit.get("thrust").unwrap().values
+        );
+        assert!(
+            d.notes.iter().any(|n| n.contains("read as grams")),
+            "{:?}",
+            d.notes
+        );
+        // `thrust` without a unit stays newtons.
+        let d = BenchData::parse("pwm,thrust\n1100,0.5\n", "n.csv").unwrap();
+        assert_eq!(d.get("thrust").unwrap().values, vec![0.5]);
     }
 
     #[test]
