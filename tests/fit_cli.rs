@@ -58,7 +58,14 @@ fn json_has_the_contract_keys_for_every_kind_on_real_files() {
         (&cf, "thrust-speed", &["k"][..]),
         (&cf, "motor-step", &["K", "T"][..]),
     ] {
-        let v = ok_json(&["fit", file, "--kind", kind, "--json"]);
+        // The Crazyflie log has no time column: motor-step's T (s) needs
+        // the sample period.
+        let dt: &[&str] = if kind == "motor-step" {
+            &["--dt", "0.01"]
+        } else {
+            &[]
+        };
+        let v = ok_json(&[&["fit", file.as_str(), "--kind", kind, "--json"][..], dt].concat());
         assert_eq!(v["kind"], kind);
         for k in keys {
             assert!(v["params"][k].is_number(), "{kind} params.{k}: {v}");

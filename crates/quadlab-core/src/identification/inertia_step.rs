@@ -196,6 +196,11 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     let y = d
         .need(&series.name, kind.name(), &[series.name.as_str()])?
         .to_vec();
+    if d.has("t") {
+        // An empty time cell is an error at its place, not a fall back to
+        // row numbers.
+        d.need("t", kind.name(), &["t"])?;
+    }
     let (t, is_time) = d.time_or_index();
     let t: Vec<f64> = if is_time {
         t
@@ -221,7 +226,9 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     let mut run: Option<(usize, usize)> = None;
     let mut m_col_value = None;
     if let Some(mc) = mcol {
-        let mv = &mc.values;
+        // Every row of the moment column: an empty cell would end the run
+        // of the moment early and silently.
+        let mv = d.need(&mc.name, kind.name(), &[mc.name.as_str()])?;
         let big = mv
             .iter()
             .filter(|v| v.is_finite())
@@ -274,7 +281,7 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
                 format!(
                     "inertia-step needs the constant moment M (N·m): give --moment M, a column mx/my/mz or moment, \
                      or '# moment: M' (columns found: {})",
-                    d.header.join(", ")
+                    d.header_list()
                 ),
             ))
         }
@@ -523,6 +530,31 @@ mod tests {
         assert!((r.value("I") - 0.031).abs() < 1e-9, "{}", r.value("I"));
         assert_eq!(r.extra["method"], "rate line");
         assert_eq!(r.extra["component"], "Iyy");
+    }
+
+    #[test]
+    fn an_empty_moment_cell_is_an_error_naming_its_line_and_column() {
+        let mut text = String::from("t,q,my\n");
+        for i in 0..100 {
+            let t = i as f64 * 0.01;
+            let on = (0.1..0.7).contains(&t);
+            let m = if i == 40 {
+                String::new()
+            } else if on {
+                "0.055".into()
+            } else {
+                "0".into()
+            };
+            text.push_str(&format!("{t},{},{m}\n", t * 0.5));
+        }
+        let d = BenchData::parse(&text, "q.csv").unwrap();
+        let e = inertia_step(&d, &FitOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "q.csv:42:3: column 'my': empty cell (inertia-step needs every row of it)"
+        );
     }
 
     #[test]

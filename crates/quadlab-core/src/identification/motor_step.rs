@@ -22,8 +22,11 @@
 //! a_{j−1} the previous step's final value when that step was fitted, else
 //! s_j (settled before the step). These are listed under `steps`.
 //!
-//! Without a time column (Crazyflie logs) the row index is the time unless
-//! `FitOptions::dt` gives the sample period; T is then in samples.
+//! T is a time constant in seconds (CONTRACT §5: SI units), so the fit needs
+//! the rows' times: a `t` column, or `FitOptions::dt` (`--dt`) for a file
+//! without one whose rows are evenly spaced (Crazyflie logs). Without
+//! either it is an error naming what is missing (it once gave T "in
+//! samples", a number in no unit the contract knows).
 
 use super::lsq::lsq;
 use super::nonlinear::{levenberg_marquardt, NlFit};
@@ -169,11 +172,17 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     let needs = ["pwm", "w"];
     let u = d.need("pwm", kind.name(), &needs)?;
     let w = d.need("w", kind.name(), &needs)?;
-    let (t, is_time) = d.time_or_index();
-    let (t, t_unit) = match (is_time, opts.dt) {
-        (true, _) => (t, "s"),
-        (false, Some(dt)) if dt > 0.0 => (t.iter().map(|i| i * dt).collect(), "s"),
-        (false, _) => (t, "samples"),
+    // The model's T is a time (s): the fit needs the rows' times, from a
+    // `t` column (every cell filled) or from --dt for evenly spaced rows.
+    let (t, t_unit) = match (d.has("t"), opts.dt) {
+        (true, _) => (d.need("t", kind.name(), &["t"])?.to_vec(), "s"),
+        (false, Some(dt)) if dt > 0.0 => ((0..d.rows()).map(|i| i as f64 * dt).collect(), "s"),
+        _ => {
+            return Err(d.missing(
+                "motor-step (the time of each row: a column t, or --dt for evenly spaced rows)",
+                &["pwm", "w", "t"],
+            ))
+        }
     };
     let n = u.len();
     let (umin, umax) = u
@@ -220,10 +229,7 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         unit: unit.into(),
     };
     let params = vec![est(0, "K", &k_unit), est(1, "T", t_unit)];
-    let mut notes = d.notes.clone();
-    if t_unit == "samples" {
-        notes.push("no time column: T is in samples (give --dt for seconds)".into());
-    }
+    let notes = d.notes.clone();
     let mut steps_json = Vec::new();
     let mut text_extra = vec![
         format!(
@@ -369,11 +375,37 @@ mod tests {
             assert!((s["K"].as_f64().unwrap() - k).abs() < 1e-5, "{s}");
         }
         let e = motor_step(
-            &BenchData::parse("pwm,w\n1,2\n1,3\n", "f").unwrap(),
+            &BenchData::parse("t,pwm,w\n0,1,2\n1,1,3\n", "f").unwrap(),
             &FitOptions::default(),
         )
         .unwrap_err()
         .to_string();
         assert!(e.contains("never steps"), "{e}");
+    }
+
+    #[test]
+    fn a_step_response_without_times_is_an_error_unless_dt_gives_them() {
+        let mut text = String::from("pwm,w\n");
+        for i in 0..60 {
+            let (u, w) = if i < 20 { (1100, 0.0) } else { (1300, 180.0) };
+            text.push_str(&format!("{u},{w}\n"));
+        }
+        let d = BenchData::parse(&text, "s.csv").unwrap();
+        let e = motor_step(&d, &FitOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.csv: motor-step"), "{e}");
+        assert!(e.contains("missing: t (s)") && e.contains("--dt"), "{e}");
+        assert!(e.lines().count() <= 3, "{e}");
+        let opts = FitOptions {
+            dt: Some(0.01),
+            ..FitOptions::default()
+        };
+        assert!(motor_step(&d, &opts).is_ok());
+        let e = BenchData::parse("t,pwm,w\n0,1100,0\n,1300,5\n", "e.csv")
+            .and_then(|d| motor_step(&d, &FitOptions::default()))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("e.csv:3:1: column 't': empty cell"), "{e}");
     }
 }
