@@ -32,7 +32,7 @@ impl DiagRun {
         params: &Params,
         rig: Option<Rig>,
     ) -> Result<DiagRun, String> {
-        let log = Log::read(csv, source, rig).map_err(|e| e.to_string())?;
+        let log = Log::read_for(csv, source, rig, Some(params)).map_err(|e| e.to_string())?;
         let ptr = Box::into_raw(Box::new(log));
         // SAFETY: `ptr` stays valid until `drop`, which drops the job (the
         // only borrower) first; the reference never leaves this struct.

@@ -38,7 +38,7 @@ pub fn run(args: &[String]) -> Result<()> {
         opts.folds = k as usize;
     }
     a.finish()?;
-    let log = Log::read(&read_file(log_path)?, log_path, rig)?;
+    let log = Log::read_for(&read_file(log_path)?, log_path, rig, Some(&params))?;
     let report = diagnose(&log, &params, opts)?;
     if let Some(path) = out_params {
         write_file(path, &(report.extended_params.to_json_pretty() + "\n"))?;

@@ -52,7 +52,12 @@ impl DiagPanel {
     /// Take a log; a bad one keeps what was loaded before. Starts the
     /// diagnosis against the current model.
     pub fn load(&mut self, name: &str, text: &str, lab: &mut Lab) {
-        match quadlab_core::diagnosis::log::Log::read(text, name, self.rig) {
+        match quadlab_core::diagnosis::log::Log::read_for(
+            text,
+            name,
+            self.rig,
+            Some(&lab.setup.params),
+        ) {
             Ok(_) => {
                 self.name = Some(name.to_string());
                 self.text = Some(text.to_string());
@@ -105,7 +110,12 @@ impl DiagPanel {
         ui.label("Compare the current model with a measured log (CONTRACT §3.3: t, w1..w4 and/or mx, my, mz, and any measured states), find what it gets wrong, name the cause and extend the model. Drop a log on the page or:");
         ui.horizontal_wrapped(|ui| {
             if files::HAS_PICKER && ui.button("Open log…").clicked() {
-                files::pick(Purpose::Log, ".csv,.txt,text/csv", inbox, ui.ctx());
+                files::pick(
+                    Purpose::Log,
+                    ".csv,.txt,.gz,text/csv,application/gzip",
+                    inbox,
+                    ui.ctx(),
+                );
             }
             ui.label("examples:");
             for rig in Rig::ALL {

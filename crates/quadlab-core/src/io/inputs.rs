@@ -10,6 +10,34 @@ use crate::error::{Error, Result};
 use crate::integrator::Inputs;
 use crate::model::params::Params;
 
+/// Rotor speeds (rad/s) from the `pwm1..pwm4` columns (µs) through the
+/// parameters' pwm map f = kHa·pwm + kHb, ω = sqrt(max(f, 0)/k): the one
+/// conversion `simulate`'s inputs and `diagnose`'s logs share. `what`
+/// starts the message when the map is missing ("inputs give", "the log
+/// gives").
+pub fn pwm_speeds(table: &Table, params: Option<&Params>, what: &str) -> Result<Vec<[f64; 4]>> {
+    let p = params.ok_or_else(|| {
+        Error::in_file(
+            &table.source,
+            format!("{what} pwm1..pwm4, which need a parameters file"),
+        )
+    })?;
+    let line = p.pwm.ok_or_else(|| {
+        Error::in_file(
+            &table.source,
+            format!("{what} pwm1..pwm4 but the parameters have no 'pwm' line (kHa, kHb)"),
+        )
+    })?;
+    let mut w = vec![[0.0; 4]; table.rows()];
+    for i in 0..4 {
+        let col = table.column(&format!("pwm{}", i + 1))?;
+        for (r, &v) in col.iter().enumerate() {
+            w[r][i] = (line.thrust(v) / p.k).sqrt();
+        }
+    }
+    Ok(w)
+}
+
 /// Read an inputs file's text.
 pub fn read_inputs(text: &str, source: &str, params: Option<&Params>) -> Result<Inputs> {
     let table = Table::parse(text, source)?;
@@ -42,21 +70,7 @@ pub fn inputs_from_table(table: &Table, params: Option<&Params>) -> Result<Input
             }
         }
     } else {
-        let p = params.ok_or_else(|| {
-            Error::in_file(&table.source, "pwm1..pwm4 inputs need a parameters file")
-        })?;
-        let line = p.pwm.ok_or_else(|| {
-            Error::in_file(
-                &table.source,
-                "inputs give pwm1..pwm4 but the parameters have no 'pwm' line (kHa, kHb)",
-            )
-        })?;
-        for i in 0..4 {
-            let col = table.column(&format!("pwm{}", i + 1))?;
-            for (r, &v) in col.iter().enumerate() {
-                w[r][i] = (line.thrust(v) / p.k).sqrt();
-            }
-        }
+        w = pwm_speeds(table, params, "inputs give")?;
     }
     let mut m = vec![[0.0; 3]; n];
     for (i, name) in ["mx", "my", "mz"].iter().enumerate() {
