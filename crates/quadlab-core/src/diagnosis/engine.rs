@@ -180,22 +180,11 @@ impl<'a> Engine<'a> {
         if duration < 10.0 * h {
             h = duration / 10.0;
         }
-        // Windows start after the smoothing edge and hold at least 3 samples.
+        // Windows start after the smoothing edge and hold at least 3 samples;
+        // gaps are stepped over, never a stop (see windows.rs).
         let edge = (4.0 * log.median_dt()).fmax(0.02);
-        let mut windows = Vec::new();
-        let mut k = t.iter().position(|&x| x >= t[0] + edge).unwrap_or(0);
-        while k + 2 < n {
-            let end_t = t[k] + h;
-            let mut e = k + 1;
-            while e + 1 < n && t[e + 1] <= end_t + 1e-12 {
-                e += 1;
-            }
-            if t[e] > t[n - 1] - edge || e - k < 2 {
-                break;
-            }
-            windows.push((k, e));
-            k = e;
-        }
+        let windows = super::windows::cut(log, &channels, h, edge);
+        let starts = super::windows::start_rows(log, &channels);
         let nw = windows.len();
         let folds = folds.max(2);
         let fold: Vec<usize> = (0..nw).map(|i| i % folds).collect();
@@ -214,11 +203,18 @@ impl<'a> Engine<'a> {
                         .enumerate()
                         .filter(|(w, _)| fold[*w] != f)
                         .flat_map(|(_, &(a, b))| a..b)
+                        .filter(|&k| starts[k])
                         .collect(),
                 )
             })
             .collect();
-        eq_samples.push(subsample(windows.iter().flat_map(|&(a, b)| a..b).collect()));
+        eq_samples.push(subsample(
+            windows
+                .iter()
+                .flat_map(|&(a, b)| a..b)
+                .filter(|&k| starts[k])
+                .collect(),
+        ));
         let known = &series.known;
         let mut eq_channels = Vec::new();
         if rig.translates() && (0..6).any(|c| log.meas[c].is_some()) {
@@ -401,6 +397,13 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// Whether channel `c` was measured at row `k` (a new measurement, not
+    /// an empty cell or a stale repeat): predictions are compared there only.
+    #[inline]
+    pub fn measured_at(&self, c: usize, k: usize) -> bool {
+        self.log.fresh[c].as_ref().is_none_or(|f| f[k])
+    }
+
     fn residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
         let meas = self.log.meas[c].as_ref().map_or(0.0, |v| v[k]);
         let d = row[c] - meas;
@@ -445,22 +448,24 @@ impl<'a> Engine<'a> {
         let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
         let nc = self.channels.len();
         let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
-        let mut times: Vec<f64> = Vec::new();
+        let mut times: Vec<Vec<f64>> = vec![Vec::new(); nc];
         for &w in ws.iter().step_by(stride) {
-            for b in buf.iter_mut() {
+            for (b, ts) in buf.iter_mut().zip(times.iter_mut()) {
                 b.clear();
+                ts.clear();
             }
-            times.clear();
             let t0 = self.log.t[self.windows[w].0];
             self.simulate_window(&model, &rotors, w, |k, row| {
-                times.push(self.log.t[k] - t0);
                 for (i, &c) in self.channels.iter().enumerate() {
-                    buf[i].push(self.residual(c, k, row) / self.scale[c]);
+                    if self.measured_at(c, k) {
+                        times[i].push(self.log.t[k] - t0);
+                        buf[i].push(self.residual(c, k, row) / self.scale[c]);
+                    }
                 }
             });
             for (i, &c) in self.channels.iter().enumerate() {
                 let ramp = c < 3 || (6..9).contains(&c);
-                project_out(&mut buf[i], &times, ramp);
+                project_out(&mut buf[i], &times[i], ramp);
                 out.extend_from_slice(&buf[i]);
             }
         }
@@ -479,6 +484,9 @@ impl<'a> Engine<'a> {
             let mut sw = 0.0;
             self.simulate_window(&model, &rotors, w, |k, row| {
                 for &c in &self.channels {
+                    if !self.measured_at(c, k) {
+                        continue;
+                    }
                     let d = self.residual(c, k, row);
                     let nd = d / self.scale[c];
                     e.sse[c] += d * d;

@@ -8,6 +8,18 @@
 //!   W = [[1, 0, −sθ], [0, cφ, cθ·sφ], [0, −sφ, cθ·cφ]] (the VRML paper's eq. (6)).
 //! - Noise per channel from the residual of linear interpolation between
 //!   neighbours, a robust (median) estimate.
+//! - Only new measurements count (CONTRACT v2 §3.3; see
+//!   [`Log::fresh`](super::log::Log::fresh)): the fits and the noise use the
+//!   rows where a channel was measured and did not merely repeat, and the
+//!   smoothed values at the other rows come from the fit around them. A
+//!   stale repeat would otherwise pull the noise estimate to zero (the
+//!   interpolation residual of a repeated sample between two equal ones is
+//!   0) and the smoothing toward a staircase.
+//! - A quantised channel (every value a whole multiple of a step q, such as
+//!   motion capture written in whole millimetres) has a noise of at least
+//!   q/√12, the rounding error's standard deviation: the estimate is floored
+//!   there, since a slow motion in steps of q leaves most interpolation
+//!   residuals at exactly 0.
 //! - Rotor speeds under `motor_lag` from the commands alone: with the command
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
@@ -32,19 +44,47 @@ pub fn local_cubic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64
 }
 
 fn local_poly(t: &[f64], y: &[f64], half: f64, min_side: usize, cubic: bool) -> Vec<[f64; 3]> {
+    local_poly_at(t, y, None, half, min_side, cubic)
+}
+
+/// As [`local_quadratic`] (or [`local_cubic`] with `cubic`), evaluated at the
+/// times `tq` (increasing) instead of at the samples: each query takes the
+/// fit around the sample nearest to it, evaluated at its offset. With `tq`
+/// the sample times this is exactly the fit at each sample.
+pub fn local_poly_at(
+    t: &[f64],
+    y: &[f64],
+    tq: Option<&[f64]>,
+    half: f64,
+    min_side: usize,
+    cubic: bool,
+) -> Vec<[f64; 3]> {
     let n = t.len();
-    let mut out = vec![[0.0; 3]; n];
+    let nq = tq.map_or(n, <[f64]>::len);
+    let mut out = vec![[0.0; 3]; nq];
     if n == 0 {
         return out;
     }
+    let nearest = |q: usize, from: usize| -> usize {
+        let Some(tq) = tq else { return q };
+        let mut i = from;
+        while i + 1 < n && (t[i + 1] - tq[q]).abs() <= (t[i] - tq[q]).abs() {
+            i += 1;
+        }
+        i
+    };
     if n < 3 {
-        for (i, o) in out.iter_mut().enumerate() {
+        let mut i = 0;
+        for (q, o) in out.iter_mut().enumerate() {
+            i = nearest(q, i);
             *o = [y[i], 0.0, 0.0];
         }
         return out;
     }
     let (mut lo, mut hi) = (0usize, 0usize);
-    for i in 0..n {
+    let mut i = 0;
+    for q in 0..nq {
+        i = nearest(q, i);
         while t[i] - t[lo] > half && i - lo > min_side {
             lo += 1;
         }
@@ -83,17 +123,58 @@ fn local_poly(t: &[f64], y: &[f64], half: f64, min_side: usize, cubic: bool) -> 
             let m = nalgebra::Matrix4::from_fn(|u, v| s[u + v]);
             m.lu()
                 .solve(&nalgebra::Vector4::new(r[0], r[1], r[2], r[3]))
-                .map(|c| [c[0], c[1], c[2]])
+                .map(|c| [c[0], c[1], c[2], c[3]])
         } else {
             let m = nalgebra::Matrix3::from_fn(|u, v| s[u + v]);
             m.lu()
                 .solve(&nalgebra::Vector3::new(r[0], r[1], r[2]))
-                .map(|c| [c[0], c[1], c[2]])
+                .map(|c| [c[0], c[1], c[2], 0.0])
         }
-        .unwrap_or([y[i], 0.0, 0.0]);
-        out[i] = [c[0], c[1] / scale, 2.0 * c[2] / (scale * scale)];
+        .unwrap_or([y[i], 0.0, 0.0, 0.0]);
+        let x = tq.map_or(0.0, |tq| (tq[q] - t[i]) / scale);
+        out[q] = if x == 0.0 {
+            [c[0], c[1] / scale, 2.0 * c[2] / (scale * scale)]
+        } else {
+            [
+                c[0] + x * (c[1] + x * (c[2] + x * c[3])),
+                (c[1] + x * (2.0 * c[2] + 3.0 * x * c[3])) / scale,
+                (2.0 * c[2] + 6.0 * x * c[3]) / (scale * scale),
+            ]
+        };
     }
     out
+}
+
+/// The quantisation step of `y`, or 0 when its values are not whole
+/// multiples of one step. The step is the smallest gap between its distinct
+/// values (sorted); `y` is quantised when at least 90 % of those gaps are
+/// whole multiples of it (to 5 % of a step): a continuous signal's smallest
+/// gap is a chance value of which the others are not multiples.
+pub fn quantum(y: &[f64]) -> f64 {
+    let mut v: Vec<f64> = y.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    let d: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.len() < 10 {
+        return 0.0;
+    }
+    let scale = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let q = d.iter().cloned().fold(f64::INFINITY, f64::min);
+    if !(q > 1e-12 * scale.max(1e-300)) {
+        return 0.0;
+    }
+    let whole = d
+        .iter()
+        .filter(|&&g| {
+            let k = g / q;
+            (k - k.round()).abs() < 0.05
+        })
+        .count();
+    if whole as f64 >= 0.9 * d.len() as f64 {
+        q
+    } else {
+        0.0
+    }
 }
 
 /// Robust noise standard deviation of a sampled signal.
@@ -142,10 +223,52 @@ pub struct Series {
     pub sigma: [f64; 12],
 }
 
+/// The new measurements of channel `c`: (times, values), or None when every
+/// row is one (then the log's own series serve).
+fn fresh_samples(log: &Log, c: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+    let y = log.meas[c].as_ref()?;
+    let f = log.fresh[c].as_ref()?;
+    if f.iter().all(|&b| b) {
+        return None;
+    }
+    let idx = (0..y.len()).filter(|&i| f[i]);
+    Some((
+        idx.clone().map(|i| log.t[i]).collect(),
+        idx.map(|i| y[i]).collect(),
+    ))
+}
+
+/// A local polynomial fit of channel `c` on its new measurements,
+/// evaluated at every row.
+fn fit_fresh(
+    log: &Log,
+    c: usize,
+    half: f64,
+    min_side: usize,
+    cubic: bool,
+) -> Option<Vec<[f64; 3]>> {
+    let y = log.meas[c].as_ref()?;
+    Some(match fresh_samples(log, c) {
+        None => local_poly(&log.t, y, half, min_side, cubic),
+        Some((tf, yf)) => local_poly_at(&tf, &yf, Some(&log.t), half, min_side, cubic),
+    })
+}
+
 fn channel_fit(log: &Log, c: usize, half: f64) -> Option<Vec<[f64; 3]>> {
-    log.meas[c]
-        .as_ref()
-        .map(|y| local_quadratic(&log.t, y, half, 2))
+    fit_fresh(log, c, half, 2, false)
+}
+
+/// The noise σ of channel `c`: on its new measurements only, and at least
+/// the rounding error q/√12 of a quantised channel (see the module notes).
+pub fn channel_sigma(log: &Log, c: usize) -> f64 {
+    let Some(y) = log.meas[c].as_ref() else {
+        return 0.0;
+    };
+    let (s, q) = match fresh_samples(log, c) {
+        None => (noise_sigma(&log.t, y), quantum(y)),
+        Some((tf, yf)) => (noise_sigma(&tf, &yf), quantum(&yf)),
+    };
+    s.fmax(q / 12f64.sqrt())
 }
 
 /// Body rates from Euler angles and their rates.
@@ -167,10 +290,8 @@ impl Series {
         let half = (3.0 * dt).fmax(0.02);
         let half_d = (5.0 * dt).fmax(0.05);
         let mut sigma = [0.0; 12];
-        for c in 0..12 {
-            if let Some(y) = &log.meas[c] {
-                sigma[c] = noise_sigma(&log.t, y);
-            }
+        for (c, s) in sigma.iter_mut().enumerate() {
+            *s = channel_sigma(log, c);
         }
         let mut known = [false; 12];
         let fits: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half)).collect();
@@ -183,7 +304,7 @@ impl Series {
         let half_v = (6.0 * dt).fmax(0.15);
         let vel_from_pos: Vec<Option<Vec<[f64; 3]>>> = (0..3)
             .map(|ax| match (&log.meas[3 + ax], &log.meas[ax]) {
-                (None, Some(y)) => Some(local_cubic(&log.t, y, half_v, 6)),
+                (None, Some(_)) => fit_fresh(log, ax, half_v, 6, true),
                 _ => None,
             })
             .collect();
@@ -216,7 +337,7 @@ impl Series {
             let c = 6 + ax;
             known[c] = fits[c].is_some();
             let slope = match &log.meas[c] {
-                Some(y) if !rates_logged => Some(local_cubic(&log.t, y, half_r, 6)),
+                Some(_) if !rates_logged => fit_fresh(log, c, half_r, 6, true),
                 _ => None,
             };
             for i in 0..n {
@@ -380,6 +501,62 @@ mod tests {
             .collect();
         let s = noise_sigma(&t, &y);
         assert!((s - sigma).abs() < 0.1 * sigma, "{s}");
+    }
+
+    #[test]
+    fn a_quantised_channel_is_recognised_with_its_step() {
+        let y: Vec<f64> = (0..100)
+            .map(|i| ((i * 7 % 23) as f64) * 0.001 + 0.4)
+            .collect();
+        assert!((quantum(&y) - 0.001).abs() < 1e-9, "{}", quantum(&y));
+        let smooth: Vec<f64> = (0..100).map(|i| (0.1 * i as f64).sin()).collect();
+        assert_eq!(quantum(&smooth), 0.0);
+    }
+
+    #[test]
+    fn noise_of_a_millimetre_quantised_repeated_channel_is_not_at_its_floor() {
+        // A slow hover in z with 0.3 mm of noise, logged in whole millimetres
+        // at 100 Hz: most rows repeat the row before.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let mut text = String::from("t,w1,w2,w3,w4,z\n");
+        for i in 0..3000 {
+            let t = i as f64 * 0.01;
+            let z = 0.5
+                + 0.01 * (0.5 * t).sin()
+                + 3e-4 * rng.sample::<f64, _>(rand_distr::StandardNormal);
+            text.push_str(&format!("{t},1,1,1,1,{:.3}\n", z));
+        }
+        let log = Log::read(&text, "q.csv", None).unwrap();
+        let fresh = log.fresh[2].as_ref().unwrap();
+        assert!(
+            fresh.iter().filter(|&&f| !f).count() > 500,
+            "repeats marked"
+        );
+        let raw = noise_sigma(&log.t, log.meas[2].as_ref().unwrap());
+        let s = channel_sigma(&log, 2);
+        assert!(s >= 1e-3 / 12f64.sqrt() - 1e-12, "{s} (raw {raw})");
+        assert!(s < 1.5e-3, "{s}");
+    }
+
+    #[test]
+    fn smoothing_on_new_measurements_follows_the_signal_through_repeats() {
+        // Rows 50..60 repeat row 49 (a dropped packet): the smoothed value
+        // there follows the line, not the staircase.
+        let mut text = String::from("t,w1,w2,w3,w4,x,y,z\n");
+        for i in 0..200 {
+            let k = if (50..60).contains(&i) { 49 } else { i };
+            let t = i as f64 * 0.01;
+            let v = k as f64 * 0.01;
+            text.push_str(&format!("{t},1,1,1,1,{v},{},{}\n", 2.0 * v, -v));
+        }
+        let log = Log::read(&text, "r.csv", None).unwrap();
+        let s = Series::estimate(&log);
+        for i in 45..65 {
+            let t = i as f64 * 0.01;
+            assert!((s.p[i].x - t).abs() < 1e-9, "{i}: {}", s.p[i].x);
+            assert!((s.v[i].x - 1.0).abs() < 1e-6, "{i}: {}", s.v[i].x);
+        }
     }
 
     #[test]

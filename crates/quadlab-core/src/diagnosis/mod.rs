@@ -28,6 +28,7 @@ pub mod estimate;
 pub mod lm;
 pub mod log;
 pub mod synth;
+pub mod windows;
 
 use crate::error::Result;
 use crate::io::json::num;
@@ -255,11 +256,12 @@ impl<'a> Job<'a> {
             return Err(crate::Error::in_file(
                 &log.source,
                 format!(
-                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least {} needed",
+                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least {} needed{}",
                     log.len(),
                     log.t[log.len() - 1] - log.t[0],
                     eng.windows.len(),
-                    2 * eng.folds
+                    2 * eng.folds,
+                    windows::shortage(log, &eng.channels, &eng.windows)
                 ),
             ));
         }
