@@ -144,10 +144,15 @@ fn crazyflie_logs_fit_and_diagnose() {
             m.to_text()
         );
         assert!(m.gain > 0.5, "{}", m.to_text());
-        let ms = fit(&d, Kind::MotorStep, &opts()).unwrap();
+        // No time column: motor-step's T (s) needs the sample period.
+        let e = fit(&d, Kind::MotorStep, &opts()).unwrap_err().to_string();
+        assert!(e.contains("--dt"), "{e}");
+        let mut o = opts();
+        o.dt = Some(1.0);
+        let ms = fit(&d, Kind::MotorStep, &o).unwrap();
         assert!(
             ms.value("K") > 0.0 && ms.value("T") > 1.0,
-            "T in samples: {}",
+            "T in sample periods: {}",
             ms.value("T")
         );
     }
