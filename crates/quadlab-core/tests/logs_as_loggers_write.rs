@@ -49,7 +49,7 @@ fn as_radio_logged(text: &str) -> String {
             continue;
         }
         // A gap of 3..12 rows (30-120 ms) every 17 rows, one of 30 rows.
-        if row % 17 == 0 {
+        if row.is_multiple_of(17) {
             skip = if row == 17 * 12 { 30 } else { 3 + row % 10 };
             continue;
         }
@@ -157,18 +157,18 @@ fn a_log_whose_gaps_leave_too_little_data_is_one_clear_error() {
     // Two rows, then 80 ms without any: no window holds 3 rows.
     let mut s = String::from("t,w1,w2,w3,w4,z\n");
     let mut t = 0.0;
-    for i in 0..200 {
+    for i in 0..200usize {
         s.push_str(&format!(
             "{t:.3},2000,2000,2000,2000,{}\n",
             0.5 + 1e-3 * i as f64
         ));
-        t += if i % 2 == 0 { 0.01 } else { 0.08 };
+        t += if i.is_multiple_of(2) { 0.01 } else { 0.08 };
     }
     let log = Log::read(&s, "gappy.csv", None).unwrap();
-    let e = diagnosis::diagnose(&log, &e8(), Options::default())
-        .err()
-        .expect("too little data")
-        .to_string();
+    let e = match diagnosis::diagnose(&log, &e8(), Options::default()) {
+        Ok(_) => panic!("too little data to diagnose"),
+        Err(e) => e.to_string(),
+    };
     assert!(e.starts_with("gappy.csv: too short to diagnose"), "{e}");
     assert!(e.contains("row gaps"), "{e}");
     assert_eq!(e.lines().count(), 1, "{e}");
@@ -200,7 +200,7 @@ fn as_logger_writes(text: &str, p: &Params) -> String {
             out.push('\n');
             continue;
         }
-        if i % 23 == 0 || (i % 97 > 90) {
+        if i.is_multiple_of(23) || (i % 97 > 90) {
             continue;
         }
         let mut cells: Vec<String> = l.split(',').map(str::to_string).collect();
@@ -216,7 +216,7 @@ fn as_logger_writes(text: &str, p: &Params) -> String {
         let pos: Vec<usize> = (0..header.len())
             .filter(|&j| ["x", "y", "z"].contains(&header[j].as_str()))
             .collect();
-        if i % 13 == 0 {
+        if i.is_multiple_of(13) {
             if let Some(pp) = &prev_pos {
                 for (k, &j) in pos.iter().enumerate() {
                     cells[j] = pp[k].clone();

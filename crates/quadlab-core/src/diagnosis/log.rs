@@ -600,7 +600,7 @@ mod tests {
         let z = log.meas[2].as_ref().unwrap();
         let fz = log.fresh[2].as_ref().unwrap();
         for i in 0..40 {
-            assert_eq!(fz[i], i % 2 == 0 || i == 0);
+            assert_eq!(fz[i], i.is_multiple_of(2));
             if i < 39 {
                 assert!((z[i] - 0.02 * i as f64).abs() < 1e-12, "{i}: {}", z[i]);
             }
@@ -609,7 +609,7 @@ mod tests {
         assert!(log.fresh[0].as_ref().unwrap().iter().all(|&f| f));
         // A channel measured too rarely is an error naming it.
         let sparse = rows("t,mx,roll", 40, |i| {
-            let r = if i % 8 == 0 {
+            let r = if i.is_multiple_of(8) {
                 format!("{}", i as f64 * 1e-3)
             } else {
                 String::new()
@@ -664,7 +664,7 @@ mod tests {
     fn measured_rotor_speeds_and_battery_voltage_are_kept_with_their_masks() {
         let text = rows("t,w1,w2,w3,w4,z,wm1,wm2,wm3,wm4,vbat", 30, |i| {
             let t = i as f64 * 0.01;
-            let v = if i % 3 == 0 {
+            let v = if i.is_multiple_of(3) {
                 format!("{}", 4.2 - t)
             } else {
                 String::new()
