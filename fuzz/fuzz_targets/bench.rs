@@ -7,7 +7,8 @@ use quadlab_core::identification::{fit_csv_json, Kind};
 use quadlab_core::io::bench::BenchData;
 
 fuzz_target!(|data: &[u8]| {
-    let text = String::from_utf8_lossy(data);
+    // As the CLI and the page read a file: gunzipped when it is gzip.
+    let Ok(text) = quadlab_core::io::file_text(data, "f.csv") else { return };
     let Ok(d) = BenchData::parse(&text, "b.csv") else { return };
     let _ = d.time_or_index();
     for name in ["pwm", "w", "thrust", "torque", "t"] {

@@ -1,12 +1,19 @@
-//! The general CSV reader (CONTRACT §3): any bytes give a table or an error,
-//! and every accessor of a parsed table answers without panicking.
+//! The general CSV reader (CONTRACT §3): any bytes (gzip-compressed or not)
+//! give a table or a one-line error, and every accessor of a parsed table
+//! answers without panicking.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use quadlab_core::io::Table;
 
 fuzz_target!(|data: &[u8]| {
-    let text = String::from_utf8_lossy(data);
-    let Ok(t) = Table::parse(&text, "f.csv") else { return };
+    // As the CLI and the page read a file: gunzipped when it is gzip.
+    let Ok(text) = quadlab_core::io::file_text(data, "f.csv") else { return };
+    let parsed = Table::parse(&text, "f.csv");
+    if let Err(e) = &parsed {
+        // Garbage gets a message of one line (CONTRACT §5 allows three).
+        assert_eq!(e.to_string().lines().count(), 1, "{e}");
+    }
+    let Ok(t) = parsed else { return };
     assert_eq!(t.row_lines.len(), t.rows());
     let _ = t.meta("rig");
     let _ = t.require_rows(2);

@@ -10,7 +10,8 @@ const MAX_ROWS: usize = 100;
 const MAX_SECONDS: f64 = 1.5;
 
 fuzz_target!(|data: &[u8]| {
-    let text = String::from_utf8_lossy(data);
+    // As the CLI and the page read a file: gunzipped when it is gzip.
+    let Ok(text) = quadlab_core::io::file_text(data, "f.csv") else { return };
     let Ok(log) = Log::read(&text, "l.csv", None) else { return };
     if log.len() > MAX_ROWS || log.t[log.len() - 1] - log.t[0] > MAX_SECONDS {
         return;

@@ -6,7 +6,8 @@ use quadlab_core::io::inputs::read_inputs;
 use quadlab_core::Params;
 
 fuzz_target!(|data: &[u8]| {
-    let text = String::from_utf8_lossy(data);
+    // As the CLI and the page read a file: gunzipped when it is gzip.
+    let Ok(text) = quadlab_core::io::file_text(data, "f.csv") else { return };
     let p = Params::preset("testbench-1200").unwrap();
     for params in [None, Some(&p)] {
         if let Ok(u) = read_inputs(&text, "u.csv", params) {

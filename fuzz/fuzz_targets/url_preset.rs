@@ -1,6 +1,6 @@
 //! The page's URL fragment (`#s=<base64url JSON>`, `#preset=NAME`): the
 //! page's own decoder, src/app/share.rs, with the plain-Rust modules it
-//! uses (lab, flight, ring), compiled here as they are (no eframe).
+//! uses (lab, flight, mc, ring), compiled here as they are (no eframe).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
@@ -11,6 +11,9 @@ mod flight;
 #[allow(dead_code, unused_imports, clippy::all)]
 #[path = "../../src/app/lab.rs"]
 mod lab;
+#[allow(dead_code, unused_imports, clippy::all)]
+#[path = "../../src/app/mc.rs"]
+mod mc;
 #[allow(dead_code, unused_imports, clippy::all)]
 #[path = "../../src/app/ring.rs"]
 mod ring;
