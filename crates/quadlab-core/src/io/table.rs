@@ -116,6 +116,19 @@ pub fn looks_like_decimal_comma(cells: &[&[u8]], extra: usize) -> bool {
     extra > 0 && pairs >= extra
 }
 
+/// " (decimal comma?)" for a cell such as `620,6` (a number written with a
+/// decimal comma in a file separated by `;`, tabs or spaces), else "".
+fn comma_hint(cell: &str) -> &'static str {
+    let b = cell.trim().as_bytes();
+    let b = b.strip_prefix(b"-").unwrap_or(b);
+    match b.iter().position(|&c| c == b',') {
+        Some(i) if is_digits(&b[..i]) && is_digits(&b[i + 1..]) => {
+            " (decimal comma? numbers must use '.')"
+        }
+        _ => "",
+    }
+}
+
 impl Table {
     /// The header for a message: its names, comma-separated, each shown as
     /// [`shown`] does and at most 20 of them.
@@ -350,8 +363,9 @@ impl Table {
                 *line,
                 j + 1,
                 format!(
-                    "column '{}': '{text}' is not a finite number",
-                    self.header[j]
+                    "column '{}': '{text}' is not a finite number{}",
+                    self.header[j],
+                    comma_hint(text)
                 ),
             ));
         }
@@ -375,7 +389,10 @@ impl Table {
                 &self.source,
                 *line,
                 j + 1,
-                format!("column '{name}': '{text}' is not a finite number"),
+                format!(
+                    "column '{name}': '{text}' is not a finite number{}",
+                    comma_hint(text)
+                ),
             )));
         }
         Some(Ok(&self.cols[j]))
@@ -474,6 +491,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("decimal comma?"), "{e}");
+    }
+
+    #[test]
+    fn a_decimal_comma_inside_a_cell_is_asked_about() {
+        let t = Table::parse("t;w1\n0;620,6\n", "s.csv").unwrap();
+        let e = t.column("w1").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "s.csv:2:2: column 'w1': '620,6' is not a finite number (decimal comma? numbers must use '.')"
+        );
+        let t = Table::parse("t;w1\n0;6x\n", "s.csv").unwrap();
+        assert!(!t.column("w1").unwrap_err().to_string().contains("comma"));
     }
 
     #[test]
