@@ -8,8 +8,11 @@
 //! 2. [`Uncertainty::sample`]: N parameter sets from the multivariate normal
 //!    N(θ̂, Σ): θ = θ̂ + L·z with L·Lᵀ = Σ (nalgebra's Cholesky; a
 //!    semi-definite Σ, e.g. zero, through its eigen-decomposition) and z
-//!    standard normal (rand_distr, `StdRng::seed_from_u64`: the same seed
-//!    gives the same draws on every platform).
+//!    standard normal (rand_distr's `StandardNormal` on [`Draws`], ChaCha12
+//!    seeded by `--seed`: the same seed gives the same draws on every
+//!    platform and, the generator being fixed by its algorithm rather than
+//!    by rand's choice of `StdRng`, in every version; a test pins the first
+//!    draws).
 //! 3. [`Uncertainty::apply`]: each set mapped onto the vehicle's parameters:
 //!    `thrust-speed` k → `k`; `torque-speed` b → `b`; `torque-thrust` R_H →
 //!    `R_H` and `b = R_H·k` (τ = R_H·f = R_H·k·ω²); `inertia-step` I → the
@@ -35,11 +38,22 @@ use crate::io::json::{parse_text, Obj};
 use crate::num::{fmin, MinMax};
 use crate::Params;
 use nalgebra::DMatrix;
-use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde_json::Value;
 use std::fmt::Write;
+
+/// The generator of the draws: ChaCha with 12 rounds (rand_chacha), whose
+/// stream is fixed by its algorithm and seed. rand's `StdRng` is documented
+/// as free to change between rand versions, which would change what a
+/// `--seed` flies; this one cannot. (rand 0.8's `StdRng` is this very
+/// generator, so the draws of earlier seeds are unchanged.)
+pub type Draws = rand_chacha::ChaCha12Rng;
+
+/// The generator of the draws for `seed` (`fly --monte-carlo --seed S`).
+pub fn draws(seed: u64) -> Draws {
+    Draws::seed_from_u64(seed)
+}
 
 /// The channels a flight's bands can hold: the trajectory columns of
 /// CONTRACT §3.2 (without `t`) and the rotor commands `w1..w4`.
@@ -287,7 +301,7 @@ impl Uncertainty {
     pub fn sample(&self, n: usize, seed: u64) -> Vec<Vec<f64>> {
         let l = self.factor();
         let k = self.names.len();
-        let mut rng = StdRng::seed_from_u64(seed);
+        let mut rng = draws(seed);
         let mut z = vec![0.0; k];
         (0..n)
             .map(|_| {
@@ -909,6 +923,43 @@ mod tests {
         let p = Params::preset("luukkonen-450").unwrap();
         Uncertainty::new("thrust-speed", &["k"], &[p.k], vec![vec![se * se]]).unwrap()
     }
+
+    #[test]
+    fn the_generator_of_the_draws_gives_the_same_first_numbers_in_every_version() {
+        // Measured once: a rand or rand_chacha upgrade that changes the
+        // stream of a seed (and so what `--seed` flies) fails here.
+        use rand::RngCore;
+        let mut g = draws(1);
+        let first: Vec<u64> = (0..4).map(|_| g.next_u64()).collect();
+        assert_eq!(first, PINNED_U64, "{first:?}");
+    }
+
+    #[test]
+    fn the_first_standard_normal_draws_of_a_seed_are_pinned() {
+        // The whole path of a draw, generator and normal law (rand_distr's
+        // ziggurat): the numbers a seed's first run is drawn from.
+        let u = Uncertainty::new("thrust-speed", &["k"], &[0.0], vec![vec![1.0]]).unwrap();
+        // (To 1e-12: the law's exp may differ in the last bit by platform.)
+        let z: Vec<f64> = u.sample(4, 1).into_iter().map(|r| r[0]).collect();
+        for (a, b) in z.iter().zip(PINNED_NORMAL) {
+            assert!((a - b).abs() <= 1e-12 * b.abs(), "{z:?}");
+        }
+    }
+
+    /// `draws(1).next_u64()`, four times.
+    const PINNED_U64: [u64; 4] = [
+        17971643333364160609,
+        12751046405260142922,
+        7894741264938617306,
+        3238990930839348691,
+    ];
+    /// The first four standard normal draws of seed 1.
+    const PINNED_NORMAL: [f64; 4] = [
+        1.6636271298814513,
+        0.740667540660361,
+        -0.12714211781873225,
+        -0.613180441250226,
+    ];
 
     #[test]
     fn draws_have_the_fits_mean_and_covariance() {

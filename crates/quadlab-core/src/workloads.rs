@@ -167,7 +167,7 @@ pub fn bench_csv(rows: usize) -> String {
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
     use std::fmt::Write;
-    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let mut rng = crate::montecarlo::Draws::seed_from_u64(1);
     let noise = Normal::new(0.0, 0.02).expect("sigma > 0");
     let mut s = String::with_capacity(rows * 40);
     s.push_str("t,pwm,w,thrust\n");

@@ -596,7 +596,7 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let room = Room::vrml();
         let body = Body::for_vehicle(&Params::preset("luukkonen-450").unwrap());
-        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut rng = crate::montecarlo::Draws::seed_from_u64(7);
         let (mut near_obstacle, mut contacts) = (0, 0);
         for _ in 0..20_000 {
             let r = row(

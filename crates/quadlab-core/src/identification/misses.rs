@@ -744,14 +744,15 @@ impl Misses {
 mod tests {
     use super::*;
     use crate::identification::{fit, FitOptions};
-    use rand::{rngs::StdRng, Rng, SeedableRng};
+    use crate::montecarlo::Draws;
+    use rand::{Rng, SeedableRng};
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
     fn finds_a_battery_drain_and_nothing_in_clean_data() {
         // Thrust k·ω²·(V/V0) with a draining battery, against a clean file.
-        let mut rng = StdRng::seed_from_u64(7);
+        let mut rng = Draws::seed_from_u64(7);
         let mut drain = String::from("t,w,thrust,vbat\n");
         let mut clean = String::from("t,w,thrust,vbat\n");
         for i in 0..400 {
@@ -780,7 +781,7 @@ mod tests {
     fn finds_a_lag() {
         // Thrust follows a lagged pwm (τ = 0.3 s), steps every 2 s.
         let mut text = String::from("t,pwm,thrust\n");
-        let mut rng = StdRng::seed_from_u64(3);
+        let mut rng = Draws::seed_from_u64(3);
         let mut xf = 1200.0;
         for i in 0..600 {
             let t = i as f64 * 0.02;
