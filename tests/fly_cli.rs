@@ -280,28 +280,29 @@ fn bad_input_is_a_short_message_naming_the_problem() {
     std::fs::write(d.join("c3.json"), r#"{"position": {"ki": "NaN"}}"#).unwrap();
     std::fs::write(d.join("c4.json"), r#"{"altitude": {"gain": 2}}"#).unwrap();
     let base = ["fly", "--params", "luukkonen-450", "--out", "x.csv"];
-    let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["--scenario", "hoover"], "unknown scenario 'hoover' (built-in scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual"),
-        (vec!["--scenario", "s1.json"], "s1.json: key 'setpoints[0].z': expected a finite number"),
-        (vec!["--scenario", "s2.json"], "s2.json:2:"),
-        (vec!["--scenario", "hover", "--controller", "c1.json"], "c1.json: key 'attitude.roll.kp': must be finite and >= 0, found -3"),
-        (vec!["--scenario", "hover", "--controller", "c2.json"], "key 'attitude.yaw.kd'"),
-        (vec!["--scenario", "hover", "--controller", "c3.json"], "c3.json: key 'position.ki': expected a finite number"),
-        (vec!["--scenario", "hover", "--controller", "c4.json"], "c4.json: key 'altitude.gain': unknown key"),
-        (vec!["--scenario", "hover", "--controller", "none.json"], "none.json: cannot read"),
-        (vec!["--scenario", "hover", "--wind", "0,0.3"], "option --wind"),
-        (vec!["--scenario", "hover", "--wind", "a,b,c"], "option --wind"),
-        (vec!["--scenario", "hover", "--rate", "1"], "option --rate"),
-        (vec!["--scenario", "hover", "--duration", "0"], "option --duration"),
-        (vec!["--scenario", "hover", "--speed", "2"], "unknown option --speed"),
-        (vec![], "missing required option --scenario"),
+    // A bad file is bad input (exit 1); a bad option is a usage error (2).
+    let cases: Vec<(Vec<&str>, i32, &str)> = vec![
+        (vec!["--scenario", "hoover"], 2, "unknown scenario 'hoover' (built-in scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual"),
+        (vec!["--scenario", "s1.json"], 1, "s1.json: key 'setpoints[0].z': expected a finite number"),
+        (vec!["--scenario", "s2.json"], 1, "s2.json:2:"),
+        (vec!["--scenario", "hover", "--controller", "c1.json"], 1, "c1.json: key 'attitude.roll.kp': must be finite and >= 0, found -3"),
+        (vec!["--scenario", "hover", "--controller", "c2.json"], 1, "key 'attitude.yaw.kd'"),
+        (vec!["--scenario", "hover", "--controller", "c3.json"], 1, "c3.json: key 'position.ki': expected a finite number"),
+        (vec!["--scenario", "hover", "--controller", "c4.json"], 1, "c4.json: key 'altitude.gain': unknown key"),
+        (vec!["--scenario", "hover", "--controller", "none.json"], 1, "none.json: cannot read"),
+        (vec!["--scenario", "hover", "--wind", "0,0.3"], 2, "option --wind"),
+        (vec!["--scenario", "hover", "--wind", "a,b,c"], 2, "option --wind"),
+        (vec!["--scenario", "hover", "--rate", "1"], 2, "option --rate"),
+        (vec!["--scenario", "hover", "--duration", "0"], 2, "option --duration"),
+        (vec!["--scenario", "hover", "--speed", "2"], 2, "unknown option --speed"),
+        (vec![], 2, "missing required option --scenario"),
     ];
-    for (extra, want) in cases {
+    for (extra, code, want) in cases {
         let mut args: Vec<&str> = base.to_vec();
         args.extend(extra.iter());
         let o = run(&d, &args);
         let (out, err) = text(&o);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {out} {err}");
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {out} {err}");
         assert!(err.contains(want), "{args:?}: {err} / {want}");
         assert!(
             err.lines().count() <= 3 && !err.contains("panicked"),

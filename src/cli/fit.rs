@@ -13,91 +13,159 @@
 //!   `--rho R` (1.225), `--g G` (9.81), `--battery-wh WH` or
 //!   `--battery-mah MAH --battery-voltage V`, `--usable F` (0.8).
 
-use super::{load_params, read_file, write_file, Args};
+use super::{finite, load_params, positive, print_json, read_file, usage, write_file, Outcome};
 use quadlab_core::identification::{fit_files, misses, Axis, FitOptions, FitReport, Kind};
 use quadlab_core::io::bench::{BenchData, PwmUnit};
 use quadlab_core::io::json::{num, parse_text};
 use quadlab_core::{Error, Params, Result};
 use serde_json::{Map, Value};
 
-fn positive(a: &Args, key: &str) -> Result<Option<f64>> {
-    match a.f64_opt(key)? {
-        Some(x) if x <= 0.0 => Err(Error::msg(format!(
-            "option --{key}: must be > 0, found {x}"
-        ))),
-        x => Ok(x),
-    }
+fn kind(s: &str) -> std::result::Result<Kind, String> {
+    Kind::parse(s).map_err(|e| e.to_string())
 }
 
-pub fn run(args: &[String]) -> Result<()> {
-    let a = Args::parse(args, &["json", "diagnose"])?;
-    let kind =
-        Kind::parse(a.req("kind")?).map_err(|e| Error::msg(format!("option --kind: {e}")))?;
-    let json = a.flag("json");
-    let diagnose = a.flag("diagnose");
-    let out_params = a.get("out-params").map(str::to_string);
-    let base = a.get("params").map(str::to_string);
+fn axis(s: &str) -> std::result::Result<Axis, String> {
+    Axis::parse(s).map_err(|e| e.to_string())
+}
+
+fn rotors(s: &str) -> std::result::Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| format!("must be a whole number >= 1, found '{s}'"))
+}
+
+/// Fit a model to bench data: thrust, torque, inertia, motor response,
+/// power.
+#[derive(clap::Args)]
+#[command(
+    override_usage = "quadlab fit FILE.csv... --kind KIND [--json] [--out-params P.json] [--params BASE] [--diagnose] [OPTIONS]",
+    after_help = "KIND and its model:\n  \
+thrust-pwm      f = kHa·pwm + kHb (kHa N/µs, kHb N)\n  \
+thrust-pwm2     f = c2·pwm² + c1·pwm + c0\n  \
+thrust-speed    f = k·ω², per rotor (k N·s²)\n  \
+torque-thrust   τ = R_H·f (R_H m)\n  \
+torque-speed    τ = b·ω², per rotor (b N·m·s²)\n  \
+inertia-step    constant moment M: angle = ½·(M/I)·t² (I kg·m²)\n  \
+motor-step      first order K/(T·s + 1) from a pwm step to ω (K (rad/s)/µs, T s)\n  \
+drag-power      k_D·ω³ = η·V·I (k_D N·m·s², η from --eta)\n  \
+motor-constants V = R·I + ω/Kv, I = I0 + Kv·τ, from several files of one motor\n  \
+power           P = c·f^(3/2) + P0; hover power and flight time with --mass\n\n\
+Bench files: docs/FORMATS.md §3.4 (RCbenchmark / Flight Stand and Crazyflie exports load as they come).\n\n\
+Example:\n  quadlab fit bench.csv --kind thrust-speed --json --out-params p.json --params luukkonen-450"
+)]
+pub struct Opts {
+    /// Bench files (several for motor-constants)
+    #[arg(value_name = "FILE.csv")]
+    files: Vec<String>,
+    /// What to fit (see below)
+    #[arg(long, value_name = "KIND", value_parser = kind)]
+    kind: Kind,
+    /// Print the fit as JSON (kind, params, stderr, covariance, rmse, n) instead of text
+    #[arg(long)]
+    json: bool,
+    /// Also say where the model misses the data (one file only)
+    #[arg(long)]
+    diagnose: bool,
+    /// Write the fitted values into this parameters file (updated in place unless --params gives a base)
+    #[arg(long, value_name = "P.json")]
+    out_params: Option<String>,
+    /// The parameters --out-params starts from: a file or a preset name
+    #[arg(long, value_name = "BASE")]
+    params: Option<String>,
+    /// inertia-step: the constant moment, N·m [default: the file's mx/my/mz or # moment:]
+    #[arg(long, value_name = "N*m", value_parser = finite)]
+    moment: Option<f64>,
+    /// inertia-step: the axis, x, y or z [default: the file's # axis: or # rig:]
+    #[arg(long, value_name = "x|y|z", value_parser = axis)]
+    axis: Option<Axis>,
+    /// Sample period of files without a time column, s
+    #[arg(long, value_name = "S", value_parser = positive)]
+    dt: Option<f64>,
+    /// drag-power: propeller efficiency, a fraction [default: 0.75]
+    #[arg(long, value_name = "E", value_parser = finite)]
+    eta: Option<f64>,
+    /// power: the vehicle's mass, kg
+    #[arg(long, value_name = "KG", value_parser = positive)]
+    mass: Option<f64>,
+    /// power: propeller diameter, m
+    #[arg(long, value_name = "M", value_parser = positive)]
+    prop_diameter: Option<f64>,
+    /// power: air density, kg/m³ [default: 1.225]
+    #[arg(long, value_name = "R", value_parser = positive)]
+    rho: Option<f64>,
+    /// power: gravity, m/s² [default: 9.81]
+    #[arg(long, value_name = "G", value_parser = positive)]
+    g: Option<f64>,
+    /// power: number of rotors [default: 4]
+    #[arg(long, value_name = "N", value_parser = rotors)]
+    rotors: Option<usize>,
+    /// power: usable fraction of the battery's energy [default: 0.8]
+    #[arg(long, value_name = "F", value_parser = finite)]
+    usable: Option<f64>,
+    /// power: battery energy, Wh (or --battery-mah with --battery-voltage)
+    #[arg(long, value_name = "WH", value_parser = positive)]
+    battery_wh: Option<f64>,
+    /// power: battery capacity, mAh (with --battery-voltage)
+    #[arg(long, value_name = "MAH", value_parser = positive)]
+    battery_mah: Option<f64>,
+    /// power: battery voltage, V (with --battery-mah)
+    #[arg(long, value_name = "V", value_parser = positive)]
+    battery_voltage: Option<f64>,
+}
+
+pub fn run(o: Opts) -> Outcome {
+    let (kind, json, diagnose) = (o.kind, o.json, o.diagnose);
+    let out_params = o.out_params.clone();
+    let base = o.params.clone();
     let mut opts = FitOptions {
-        moment: a.f64_opt("moment")?,
-        axis: a
-            .get("axis")
-            .map(|x| Axis::parse(x).map_err(|e| Error::msg(format!("option --axis: {e}"))))
-            .transpose()?,
-        dt: positive(&a, "dt")?,
+        moment: o.moment,
+        axis: o.axis,
+        dt: o.dt,
         ..Default::default()
     };
-    if let Some(eta) = a.f64_opt("eta")? {
+    if let Some(eta) = o.eta {
         opts.eta = eta;
     }
     let h = &mut opts.hover;
-    h.mass = positive(&a, "mass")?;
-    h.prop_diameter = positive(&a, "prop-diameter")?;
-    if let Some(r) = positive(&a, "rho")? {
+    h.mass = o.mass;
+    h.prop_diameter = o.prop_diameter;
+    if let Some(r) = o.rho {
         h.rho = r;
     }
-    if let Some(g) = positive(&a, "g")? {
+    if let Some(g) = o.g {
         h.g = g;
     }
-    if let Some(n) = a.get("rotors") {
-        h.rotors = n.parse::<usize>().ok().filter(|&n| n >= 1).ok_or_else(|| {
-            Error::msg(format!(
-                "option --rotors: must be a whole number >= 1, found '{n}'"
-            ))
-        })?;
+    if let Some(n) = o.rotors {
+        h.rotors = n;
     }
-    if let Some(u) = a.f64_opt("usable")? {
+    if let Some(u) = o.usable {
         h.usable = u;
     }
-    h.battery_wh = positive(&a, "battery-wh")?;
-    let mah = positive(&a, "battery-mah")?;
-    let bv = positive(&a, "battery-voltage")?;
-    match (mah, bv, h.battery_wh) {
+    h.battery_wh = o.battery_wh;
+    match (o.battery_mah, o.battery_voltage, h.battery_wh) {
         (Some(_), _, Some(_)) => {
-            return Err(Error::msg(
-                "fit: give --battery-wh or --battery-mah, not both",
-            ))
+            return Err(usage("fit: give --battery-wh or --battery-mah, not both"))
         }
         (Some(c), Some(v), None) => h.battery_wh = Some(c * v / 1000.0),
-        (Some(_), None, None) => {
-            return Err(Error::msg("fit: --battery-mah needs --battery-voltage"))
-        }
+        (Some(_), None, None) => return Err(usage("fit: --battery-mah needs --battery-voltage")),
         _ => {}
     }
-    a.finish()?;
-    if a.positional.is_empty() {
-        return Err(Error::msg(
+    if o.files.is_empty() {
+        return Err(usage(
             "fit: missing FILE.csv (usage: quadlab fit FILE.csv --kind KIND [--json])",
         ));
     }
     let mut data = Vec::new();
-    for p in &a.positional {
+    for p in &o.files {
         data.push(BenchData::parse(&read_file(p)?, p)?);
     }
     let report = fit_files(&data, kind, &opts)?;
     let misses = if diagnose {
         match data.as_slice() {
             [one] => Some(misses::diagnose(one, &report)?),
-            _ => return Err(Error::msg("fit --diagnose: takes one file")),
+            _ => return Err(usage("fit --diagnose: takes one file")),
         }
     } else {
         None
@@ -118,10 +186,7 @@ pub fn run(args: &[String]) -> Result<()> {
                 Value::Array(keys.iter().map(|k| Value::String(k.clone())).collect()),
             );
         }
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&v).map_err(|e| Error::msg(e.to_string()))?
-        );
+        print_json(&v)?;
     } else {
         print!("{}", report.to_text());
         if let Some(m) = &misses {

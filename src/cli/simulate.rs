@@ -1,40 +1,58 @@
 //! `quadlab simulate --params P.json --inputs U.csv --out X.csv [--rig free]
 //! [--dt 0.001] [--init S.json]` (CONTRACT §5).
 
-use super::{load_params, read_file, write_file, Args};
+use super::{finite, load_params, read_file, rig, usage, write_file, Outcome};
 use quadlab_core::integrator::{initial_state, simulate, Init, SimOptions};
 use quadlab_core::io::inputs::read_inputs;
 use quadlab_core::io::trajectory::write_trajectory;
-use quadlab_core::{Error, Model, Result, Rig};
+use quadlab_core::{Error, Model, Rig};
 
 /// The most RK4 steps a run may take (a day of flight at the default step).
 const MAX_STEPS: f64 = 1e8;
 
-pub fn run(args: &[String]) -> Result<()> {
-    let a = Args::parse(args, &[])?;
-    let params = load_params(a.req("params")?)?;
-    let inputs_path = a.req("inputs")?;
-    let out = a.req("out")?;
-    let rig = Rig::parse(a.get("rig").unwrap_or("free"))
-        .map_err(|e| Error::msg(format!("option --rig: {e}")))?;
-    let dt = a.f64_opt("dt")?.unwrap_or(1e-3);
+/// Integrate the model under held rotor-speed (w1..w4, or pwm1..pwm4) and
+/// moment (mx, my, mz) inputs; writes the trajectory.
+#[derive(clap::Args)]
+#[command(
+    override_usage = "quadlab simulate --params P.json|PRESET --inputs U.csv --out X.csv [--rig free] [--dt 0.001] [--init S.json]",
+    after_help = "Starts at rest at the origin, level, unless --init gives a state.\n\n\
+Example:\n  quadlab simulate --params luukkonen-450 --inputs u.csv --out x.csv --dt 0.0005"
+)]
+pub struct Opts {
+    /// The vehicle: a parameters file (docs/FORMATS.md §2) or a preset name
+    #[arg(long, value_name = "P.json|PRESET")]
+    params: String,
+    /// Inputs file: t (s), w1..w4 (rad/s) or pwm1..pwm4 (µs), optional mx,my,mz (N·m), held to the next row
+    #[arg(long, value_name = "U.csv")]
+    inputs: String,
+    /// Trajectory file to write: t,x,y,z,vx,vy,vz,roll,pitch,yaw,p,q,r (SI units, rad)
+    #[arg(long, value_name = "X.csv")]
+    out: String,
+    /// How the vehicle is held: free, gimbal, hinge-x or hinge-y
+    #[arg(long, value_name = "RIG", default_value = "free", value_parser = rig)]
+    rig: Rig,
+    /// Integration step, s, in (0, 1]
+    #[arg(long, value_name = "S", default_value = "0.001", value_parser = finite)]
+    dt: f64,
+    /// Initial state: a JSON object of trajectory columns, e.g. {"z": 1, "roll": 0.1}
+    #[arg(long, value_name = "S.json")]
+    init: Option<String>,
+}
+
+pub fn run(o: Opts) -> Outcome {
+    let dt = o.dt;
     if !(dt > 0.0 && dt <= 1.0) {
-        return Err(Error::msg(format!(
+        return Err(usage(format!(
             "option --dt: must be in (0, 1] s, found {dt}"
         )));
     }
-    let init_path = a.get("init");
+    let params = load_params(&o.params)?;
+    let (inputs_path, out, rig) = (o.inputs.as_str(), o.out.as_str(), o.rig);
+    let init_path = o.init.as_deref();
     let init = match init_path {
         Some(p) => Init::from_json_str(&read_file(p)?, p)?,
         None => Init::default(),
     };
-    a.finish()?;
-    if !a.positional.is_empty() {
-        return Err(Error::msg(format!(
-            "simulate: unexpected argument '{}'",
-            a.positional[0]
-        )));
-    }
     let inputs = read_inputs(&read_file(inputs_path)?, inputs_path, Some(&params))?;
     // A run that would take hours (a time column in ms read as s, a tiny
     // --dt) is refused up front rather than left to hang.
@@ -44,7 +62,8 @@ pub fn run(args: &[String]) -> Result<()> {
             "{inputs_path}: {span:e} s of inputs at --dt {dt:e} s would take {:.1e} steps (at most {MAX_STEPS:e}): \
              is the time column in seconds?",
             span / dt
-        )));
+        ))
+        .into());
     }
     let model = Model::new(&params, rig);
     let opts = SimOptions {
@@ -58,7 +77,7 @@ pub fn run(args: &[String]) -> Result<()> {
             .map_err(|e| Error::msg(format!("{p}: {e}")))?;
     }
     match simulate(&model, &inputs, &init, opts) {
-        Ok(tr) => write_file(out, &write_trajectory(&tr, &[])),
+        Ok(tr) => Ok(write_file(out, &write_trajectory(&tr, &[]))?),
         Err(d) => {
             // Keep what was computed: the rows before the divergence.
             write_file(out, &write_trajectory(&d.partial, &[]))?;
@@ -66,7 +85,8 @@ pub fn run(args: &[String]) -> Result<()> {
                 "{}\n({} rows before it written to {out})",
                 d.message,
                 d.partial.t.len()
-            )))
+            ))
+            .into())
         }
     }
 }
