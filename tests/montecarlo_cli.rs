@@ -145,3 +145,49 @@ fn bad_monte_carlo_options_name_the_problem() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("thrust-pwm"), "{err}");
 }
+
+#[test]
+fn fly_json_carries_the_monte_carlo_summary() {
+    let d = dir("mcjson");
+    let f = fit(&d);
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "step-z",
+            "--duration",
+            "1.5",
+            "--out",
+            "x.csv",
+            "--monte-carlo",
+            "20",
+            "--seed",
+            "7",
+            "--fit",
+            f.to_str().unwrap(),
+            "--channels",
+            "z,w1",
+            "--json",
+        ],
+    );
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON document on stdout");
+    let mc = &v["monte_carlo"];
+    assert_eq!(mc["runs"], 20, "{mc}");
+    assert_eq!(mc["seed"], 7, "{mc}");
+    assert_eq!(mc["channels"], serde_json::json!(["z", "w1"]), "{mc}");
+    assert_eq!(mc["bands"], "x.bands.csv", "{mc}");
+    assert!(
+        mc["widest_band"]["z"]["width"]
+            .as_f64()
+            .is_some_and(|w| w > 0.0),
+        "{mc}"
+    );
+    let (header, rows) = read_csv(&d.join("x.bands.csv"));
+    assert_eq!(header.len(), 7, "{header:?}");
+    assert_eq!(mc["times"].as_u64(), Some(rows.len() as u64));
+}
