@@ -27,7 +27,8 @@ trap 'rm -rf "$tmp"' EXIT
 say() { printf '%s\n' "$*" >&2; }
 need() { command -v "$1" >/dev/null || { say "bench.sh: $1 not found ($2)"; exit 2; }; }
 need node "Node.js runs the wasm build"
-need wasm-bindgen "cargo install wasm-bindgen-cli --version 0.2.130"
+source scripts/versions.sh
+need wasm-bindgen "cargo install wasm-bindgen-cli --version $WASM_BINDGEN_VERSION"
 [ -x /usr/bin/time ] || { say "bench.sh: /usr/bin/time not found (apt-get install time)"; exit 2; }
 
 model=$(lscpu | sed -n 's/^Model name: *//p' | head -1)

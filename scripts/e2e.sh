@@ -24,19 +24,14 @@ while [ $# -gt 0 ]; do
   shift
 done
 
-TRUNK_VERSION=0.21.14
 export PATH="$HOME/.cargo/bin:$PATH"
+source scripts/versions.sh
 
-# Tools: Trunk (only when missing or another version), Chromium, npm deps.
+# Tools: Trunk and wasm-bindgen-cli (only when missing or at another
+# version: scripts/versions.sh), Chromium, npm deps.
 if [ "$BUILD" = 1 ]; then
-  if [ "$(trunk --version 2>/dev/null || true)" != "trunk $TRUNK_VERSION" ]; then
-    echo "e2e.sh: installing trunk $TRUNK_VERSION (about 11 min on 2 cores)" >&2
-    cargo install --locked trunk --version "$TRUNK_VERSION"
-  fi
-  if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version)" != "wasm-bindgen 0.2.130" ]; then
-    echo "e2e.sh: installing wasm-bindgen-cli 0.2.130" >&2
-    cargo install wasm-bindgen-cli --version 0.2.130
-  fi
+  need_trunk e2e.sh
+  need_wasm_bindgen e2e.sh
 fi
 CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 if [ ! -x "$CHROMIUM" ]; then
@@ -52,7 +47,7 @@ export CHROMIUM
 if [ ! -d tests/e2e/node_modules/playwright-core ]; then
   (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
 fi
-# wasm-opt -Oz (web/index.html): npm's binaryen 132 only, first on PATH.
+# wasm-opt -Oz (web/index.html): npm's binaryen only, first on PATH.
 source scripts/wasm-opt-path.sh
 
 # Build, then hold the bundle to its budget (scripts/wasm-size.sh --max-gzip).

@@ -6,29 +6,43 @@
 #
 # Environment: PORT (default 8080), ADDRESS (default 127.0.0.1; 0.0.0.0 to
 # let the class's machines in), CARGO_TARGET_DIR (honoured by Trunk).
-# Installs what is missing: the wasm32 target, wasm-bindgen-cli 0.2.130,
-# Trunk 0.21.14 (only when `trunk --version` differs; about 11 min) and npm's
-# binaryen 132 for wasm-opt (tests/e2e/package.json).
+# Needs python3 (the server) and npm (the page's wasm-opt, npm's binaryen):
+# says so in one line when either is missing. Installs what cargo and npm
+# can: the wasm32 target, wasm-bindgen-cli and Trunk at the versions of
+# scripts/versions.sh (each only when missing or at another version) and
+# npm's binaryen (tests/e2e/package.json). Nothing for the browser test.
+#
+# The first run on a fresh 2-core machine takes about 20 minutes (an
+# estimate from its parts: Trunk about 7 min, wasm-bindgen-cli about 4, the
+# page's first release build about 10); later runs rebuild the page only.
+# dist/ is then a static folder any web server (or GitHub Pages) can serve
+# as it is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 PORT=${PORT:-8080}
 ADDRESS=${ADDRESS:-127.0.0.1}
-TRUNK_VERSION=0.21.14
+
+for tool in python3 npm cargo; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    case "$tool" in
+      python3) why="it serves dist/ (Debian: apt-get install python3)" ;;
+      npm) why="it installs the page's wasm-opt, npm's binaryen (Debian: apt-get install npm)" ;;
+      cargo) why="it builds the page (https://rustup.rs)" ;;
+    esac
+    echo "serve.sh: $tool not found: $why" >&2
+    exit 1
+  fi
+done
+source scripts/versions.sh
 
 if command -v rustup >/dev/null && ! rustup target list --installed 2>/dev/null | grep -q wasm32-unknown-unknown; then
   rustup target add wasm32-unknown-unknown
 fi
-if [ "$(wasm-bindgen --version 2>/dev/null || true)" != "wasm-bindgen 0.2.130" ]; then
-  echo "serve.sh: installing wasm-bindgen-cli 0.2.130 (about 3 min)" >&2
-  cargo install wasm-bindgen-cli --version 0.2.130
-fi
-if [ "$(trunk --version 2>/dev/null || true)" != "trunk $TRUNK_VERSION" ]; then
-  echo "serve.sh: installing trunk $TRUNK_VERSION (about 11 min on 2 cores)" >&2
-  cargo install --locked trunk --version "$TRUNK_VERSION"
-fi
+need_wasm_bindgen serve.sh
+need_trunk serve.sh
 
-# wasm-opt -Oz (web/index.html): npm's binaryen 132 only.
+# wasm-opt -Oz (web/index.html): npm's binaryen only (tests/e2e/package.json).
 source scripts/wasm-opt-path.sh
 
 URL="http://$ADDRESS:$PORT/"

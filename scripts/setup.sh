@@ -2,11 +2,13 @@
 # Installs what quadlab's build and tests need, each only when missing or at
 # another version (so a second run takes seconds): the wasm target, rustfmt and
 # clippy, wasm-bindgen-cli at the version Cargo.lock pins, Trunk, Debian's
-# Chromium for the browser test, npm's binaryen (wasm-opt) and playwright-core.
+# Chromium for the browser test and python3, npm's binaryen (wasm-opt) and
+# playwright-core. The versions: scripts/versions.sh.
 # Usage: scripts/setup.sh [--no-browser] [--no-trunk]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
+source scripts/versions.sh
 
 want_browser=1
 want_trunk=1
@@ -18,6 +20,27 @@ for a in "$@"; do
 done
 
 say() { echo "setup: $*"; }
+
+# Debian's packages: apt-get as root, or through sudo; otherwise one line
+# that names what to install by hand.
+apt_install() {
+  local sudo=""
+  if [ "$(id -u)" != 0 ]; then
+    if command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then
+      sudo="sudo"
+    else
+      echo "setup: cannot run apt-get (not root, no sudo): install $* yourself, then run setup.sh again" >&2
+      exit 1
+    fi
+  fi
+  if ! command -v apt-get >/dev/null 2>&1; then
+    echo "setup: no apt-get on this machine: install $* yourself, then run setup.sh again" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq "$@" >/dev/null
+}
 
 if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
   say "adding the wasm32-unknown-unknown target"
@@ -31,43 +54,32 @@ for c in rustfmt clippy; do
 done
 
 # wasm-bindgen-cli must match the wasm-bindgen crate that Cargo.lock pins.
-wb=$(awk '/^name = "wasm-bindgen"$/ {getline; gsub(/version = |"/, ""); print; exit}' Cargo.lock)
-have=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)
-if [ -n "$wb" ] && [ "$have" != "$wb" ]; then
-  say "installing wasm-bindgen-cli $wb (found: ${have:-none})"
-  # Without --locked: its lockfile wants a crate this registry lacks.
-  cargo install wasm-bindgen-cli --version "$wb"
-fi
-
+need_wasm_bindgen setup
 if [ "$want_trunk" = 1 ]; then
-  trunk_want=0.21.14
-  have=$(trunk --version 2>/dev/null | awk '{print $2}' || true)
-  if [ "$have" != "$trunk_want" ]; then
-    say "installing trunk $trunk_want (found: ${have:-none}); this takes about 11 minutes once"
-    cargo install --locked trunk --version "$trunk_want"
-  fi
+  need_trunk setup
 fi
 
 if [ "$want_browser" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
   say "installing Debian's chromium for the browser test"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq chromium >/dev/null
+  apt_install chromium
 fi
 
 if ! command -v python3 >/dev/null 2>&1; then
-  say "installing python3 for the independent diagnosis logs (tests/independent)"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq python3 >/dev/null
+  say "installing python3 for the independent diagnosis logs (tests/independent) and the page's server"
+  apt_install python3
 fi
 
-# The page's wasm-opt (npm's binaryen 132) and the browser test's driver
+if ! command -v npm >/dev/null 2>&1; then
+  say "installing npm for the page's wasm-opt and the browser test's driver"
+  apt_install npm
+fi
+
+# The page's wasm-opt (npm's binaryen) and the browser test's driver
 # (playwright-core): tests/e2e/package.json. Debian's binaryen (wasm-opt 108)
-# breaks the page; Trunk.toml pins version_132, so it is never used.
-if [ "$(tests/e2e/node_modules/.bin/wasm-opt --version 2>/dev/null || true)" != "wasm-opt version 132 (version_132)" ] \
+# breaks the page; Trunk.toml pins npm's version, so it is never used.
+if [ "$(tests/e2e/node_modules/.bin/wasm-opt --version 2>/dev/null || true)" != "$WASM_OPT_WANT" ] \
    || [ ! -d tests/e2e/node_modules/playwright-core ]; then
-  say "installing the npm packages of tests/e2e (binaryen 132, playwright-core)"
+  say "installing the npm packages of tests/e2e (binaryen $BINARYEN_VERSION, playwright-core)"
   (cd tests/e2e && npm ci --no-audit --no-fund --loglevel=error)
 fi
 say "ready"
