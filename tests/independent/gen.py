@@ -5,8 +5,15 @@ A 6-DOF quadcopter plant (quaternion attitude, fixed-step RK4 with sub-steps
 inside each zero-order-hold input interval), its own closed-loop controller
 (position PD + altitude PID -> tilt set-points -> attitude PD -> mixer
 inverse), bench rigs (hinge-x, hinge-y, gimbal) with a closed-loop attitude
-controller and known external moments, and at most one hidden effect in the
-plant that the parameters file handed to quadlab does not contain.
+controller and known external moments, and hidden effects in the plant that
+the parameters file handed to quadlab does not contain: one, or several
+joined by '+' (`--effect rotor_drag+motor_lag`). The vehicle's own effects
+(e.g. v450drag's linear drag) are in both the model and the plant, so a
+look-alike can sit in the baseline while the other one is hidden.
+
+The v2 effects of CONTRACT section 4 (rotor_drag, com_offset, input_delay)
+are written from the contract's text alone; tests/independent/test_gen.py
+checks their defining properties.
 
 Pure Python 3, no numpy.
 
@@ -15,12 +22,18 @@ Usage (one log):
       --seed 1 --rate 200 --duration 30 [--no-vel] [--no-rates] \
       --out LOG.csv --params-out P.json [--truth-out T.json]
   python3 gen.py ... --effect-params '{"tau_m": 0.08}'   # explicit effect parameters
+  python3 gen.py ... --effect com_offset+motor_imbalance --mag 1,0.5 \
+      --effect-params '{"motor_imbalance": {"motor": 3}}'   # two hidden effects
 
 Vehicles: v450 (450-class, no drag in the model), v450drag (450-class with its
 linear drag A=0.25 in the model AND in the plant), heavy (1.2 kg test-bench
-vehicle of the test-benches paper, R_H = 0.0185 m).
+vehicle of the test-benches paper, R_H = 0.0185 m), v450x (x layout). Look-alike
+baselines (CONTRACT v2 section 4; the effect is in the model AND the plant, at
+its --mag 1 default): v450rd (rotor_drag), v450lag (motor_lag), v450delay
+(input_delay), v450com (com_offset), v450imb (motor_imbalance).
 """
 import argparse
+import bisect
 import json
 import math
 import random
@@ -52,6 +65,13 @@ VEHICLES = {
     },
 }
 
+
+def _variant(base, name, effect):
+    v = json.loads(json.dumps(VEHICLES[base]))
+    v["name"] = name
+    v["effects"] = {effect: default_effect(effect, v, 1.0)}
+    return v
+
 # default magnitude of each hidden effect at --mag 1 (scaled by vehicle where it matters)
 def default_effect(name, veh, mag):
     m = veh["mass"]
@@ -79,12 +99,50 @@ def default_effect(name, veh, mag):
         return {"d": 0.01 * mag}
     if name == "bearing_friction":
         return {"c": 3.0e-3 * mag * s}
+    if name == "rotor_drag":
+        # (v2) k_d such that at hover the four rotors' drag 4*w_hover*k_d equals a
+        # linear drag of 0.2 kg/s on the 468 g vehicle (issue 13: a Crazyflie's
+        # 1e-6 kg/rad at ~2300 rad/s is 0.01 kg/s for 35 g; 450-class vehicles
+        # 0.1-0.25 kg/s), scaled with the mass; k_z = k_d/2 (RotorPy's
+        # Hummingbird has k_z < k_d).  v450: k_d = 8.1e-5, k_z = 4.0e-5 kg/rad.
+        wh = math.sqrt(m * veh.get("g", 9.81) / (4 * veh["k"]))
+        kd = 0.2 * (m / 0.468) / (4 * wh) * mag
+        return {"k_d": kd, "k_z": 0.5 * kd}
+    if name == "com_offset":
+        # (v2) 1.6 % / 1.1 % of the 0.225 m arm: |r_c| = 4.3 mm, a moment
+        # |r_c|*m*g = 0.020 N*m at hover on v450, a little above the default
+        # motor_imbalance (delta -5 % on one rotor: 0.013 N*m)
+        L = veh["arm"] / 0.225
+        return {"r_c": [0.0035 * mag * L, -0.0025 * mag * L]}
+    if name == "input_delay":
+        # (v2) 20 ms: radio + ESC + filter latency (issue 14: 2-30 ms on real vehicles)
+        return {"delay": 0.02 * mag}
     raise SystemExit("unknown effect " + name)
 
 
 EFFECT_NAMES = ["linear_drag", "quadratic_drag", "rotational_drag", "gyroscopic",
                 "motor_lag", "ground_effect", "battery_sag", "wind",
-                "motor_imbalance", "pendulum_offset", "bearing_friction"]
+                "motor_imbalance", "pendulum_offset", "bearing_friction",
+                "rotor_drag", "com_offset", "input_delay"]  # the last three: CONTRACT v2
+
+VEHICLES["v450rd"] = _variant("v450", "indep-450-rotor-drag", "rotor_drag")
+VEHICLES["v450lag"] = _variant("v450", "indep-450-lag", "motor_lag")
+VEHICLES["v450delay"] = _variant("v450", "indep-450-delay", "input_delay")
+VEHICLES["v450com"] = _variant("v450", "indep-450-com", "com_offset")
+VEHICLES["v450imb"] = _variant("v450", "indep-450-imbalance", "motor_imbalance")
+
+
+def split_effects(effect):
+    """'none' -> [], 'a+b' -> ['a', 'b'] (each checked against EFFECT_NAMES)."""
+    if effect in (None, "", "none"):
+        return []
+    names = effect.split("+")
+    for n in names:
+        if n not in EFFECT_NAMES:
+            raise SystemExit("unknown effect " + n)
+    if len(set(names)) != len(names):
+        raise SystemExit("effect named twice in " + effect)
+    return names
 
 # --------------------------------------------------------------------------
 # small vector / quaternion helpers (quaternion q = (w, x, y, z), body->inertial)
@@ -158,6 +216,30 @@ class Plant:
             mi = effects["motor_imbalance"]
             self.kmul[int(mi["motor"]) - 1] = 1.0 + mi["delta"]
         self.lag = "motor_lag" in effects
+        # (v2) com_offset: free flight only (CONTRACT section 4: on a rig,
+        # pendulum_offset says where the centre of mass sits)
+        self.com = effects["com_offset"]["r_c"] if (rig == "free" and "com_offset" in effects) else None
+        self.rd = effects.get("rotor_drag")
+        # (v2) input_delay: handled by advance(), which picks the command in force
+        self.delay = effects["input_delay"]["delay"] if "input_delay" in effects else 0.0
+
+    def rotor_drag(self, w, vb, nu):
+        """(v2) Sum over the rotors of F_i = -w_i*(k_d*u_ix, k_d*u_iy, k_z*u_iz),
+        u_i = v_b + nu x r_i, acting at r_i: returns (body force, body moment).
+        r_i are section 1's rotor positions (z = 0, the rotor plane)."""
+        kd, kz = self.rd["k_d"], self.rd["k_z"]
+        Fb = [0.0, 0.0, 0.0]
+        tq = [0.0, 0.0, 0.0]
+        for i in range(4):
+            ri = (self.rpos[i][0], self.rpos[i][1], 0.0)
+            wr = cross(nu, ri)
+            u = (vb[0] + wr[0], vb[1] + wr[1], vb[2] + wr[2])
+            Fi = (-w[i] * kd * u[0], -w[i] * kd * u[1], -w[i] * kz * u[2])
+            c = cross(ri, Fi)
+            for j in range(3):
+                Fb[j] += Fi[j]
+                tq[j] += c[j]
+        return Fb, tq
 
     # state: [x,y,z, vx,vy,vz, qw,qx,qy,qz, p,q,r, w1..w4]
     def deriv(self, t_rel, s, cmd, mext):
@@ -185,9 +267,20 @@ class Plant:
         nu = (s[10], s[11], s[12])
         R = q_to_R(q)
         ds = [0.0] * len(s)
+        tq_rd = None
+        if self.rd is not None:
+            # on a rig the position is fixed: v_b = 0, only nu x r_i moves the hubs
+            if self.rig == "free":
+                vb = [R[0][i] * s[3] + R[1][i] * s[4] + R[2][i] * s[5] for i in range(3)]
+            else:
+                vb = [0.0, 0.0, 0.0]
+            Fb_rd, tq_rd = self.rotor_drag(w, vb, nu)
         if self.rig == "free":
             v = (s[3], s[4], s[5])
             F = [R[0][2] * T, R[1][2] * T, R[2][2] * T - self.m * self.g]
+            if tq_rd is not None:
+                for i in range(3):
+                    F[i] += R[i][0] * Fb_rd[0] + R[i][1] * Fb_rd[1] + R[i][2] * Fb_rd[2]
             if "linear_drag" in eff:
                 A = eff["linear_drag"]["A"]
                 for i in range(3):
@@ -205,6 +298,15 @@ class Plant:
             ds[0], ds[1], ds[2] = v
             ds[3], ds[4], ds[5] = F[0] / self.m, F[1] / self.m, F[2] / self.m
         tau = [tx + mext[0], ty + mext[1], tz + mext[2]]
+        if tq_rd is not None:
+            for i in range(3):
+                tau[i] += tq_rd[i]
+        if self.com is not None:
+            # (v2) tau = -r_c x (0, 0, T) = (-dy*T, dx*T, 0), T the total thrust
+            # with its factors (imbalance, sag, ground effect)
+            dx, dy = self.com
+            tau[0] -= dy * T
+            tau[1] += dx * T
         if "rotational_drag" in eff:
             Ke = eff["rotational_drag"]["K_eta"]
             for i in range(3):
@@ -257,6 +359,70 @@ class Plant:
         for i in range(6, 10):
             out[i] /= qn
         return out
+
+
+class Inputs:
+    """The logged command stream as the plant sees it (CONTRACT 3.1 zero-order
+    hold; v2 input_delay: each row's command acts `delay` s after its row's t,
+    and before t0 + delay the first row's command holds).
+
+    rows are (t, cmd, mext), appended in time order (a closed loop appends as it goes)."""
+
+    def __init__(self, delay=0.0):
+        self.delay = delay
+        self.t = []
+        self.te = []  # times at which each row's command takes effect
+        self.cmd = []
+        self.mext = []
+
+    def append(self, t, cmd, mext):
+        self.t.append(t)
+        self.te.append(t + self.delay)
+        self.cmd.append(list(cmd))
+        self.mext.append(list(mext))
+
+    def index_at(self, t):
+        """Row in force at time t: the last row with t_j + delay <= t, else the first."""
+        return max(0, bisect.bisect_right(self.te, t) - 1)
+
+    def breaks(self, ta, tb):
+        """Times in (ta, tb) at which the command in force changes."""
+        i = bisect.bisect_right(self.te, ta)
+        out = []
+        while i < len(self.te) and self.te[i] < tb:
+            out.append(self.te[i])
+            i += 1
+        return out
+
+
+def advance(plant, s, ta, tb, inputs, hmax=0.002):
+    """Integrate the plant from ta to tb (times from the first row, where
+    battery_sag counts from), with RK4 sub-steps of at most hmax, splitting the
+    interval where a (delayed) command takes effect."""
+    edges = [ta] + inputs.breaks(ta, tb) + [tb]
+    for a, b in zip(edges[:-1], edges[1:]):
+        j = inputs.index_at(a)
+        cmd, mext = inputs.cmd[j], inputs.mext[j]
+        n = max(1, int(math.ceil((b - a) / hmax - 1e-9)))
+        h = (b - a) / n
+        for k in range(n):
+            s = plant.step(a + k * h, s, cmd, mext, h)
+    return s
+
+
+def simulate(veh, effects, rig, rows, s0, hmax=0.002):
+    """Open loop: rows (t, cmd, mext) from t = 0, start state s0 (17 values);
+    returns the state at every row's t (as `quadlab simulate` writes one row per input row)."""
+    plant = Plant(veh, effects, rig)
+    inp = Inputs(plant.delay)
+    for r in rows:
+        inp.append(*r)
+    s = list(s0)
+    out = [list(s)]
+    for i in range(len(rows) - 1):
+        s = advance(plant, s, rows[i][0], rows[i + 1][0], inp, hmax)
+        out.append(list(s))
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -339,13 +505,25 @@ def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=N
     model = json.loads(json.dumps(veh))  # what quadlab gets
     plant_eff = dict(veh["effects"])
     hidden = None
-    if effect != "none":
-        p = default_effect(effect, veh, mag)
+    names = split_effects(effect)
+    # mag: one number for every hidden effect, or one per effect (list, or "1,0.5")
+    if isinstance(mag, str):
+        mag = [float(x) for x in mag.split(",")]
+    mags = list(mag) if isinstance(mag, (list, tuple)) else [mag] * len(names)
+    if names and len(mags) != len(names):
+        raise SystemExit("--mag: %d values for %d effects" % (len(mags), len(names)))
+    for name, mg in zip(names, mags):
+        p = default_effect(name, veh, mg)
         if effect_params:
-            p.update(effect_params)
-        plant_eff[effect] = p
-        hidden = {effect: p}
+            # one effect: its parameters; several: {name: parameters}
+            ep = effect_params.get(name, {}) if len(names) > 1 else effect_params
+            p.update(ep)
+        plant_eff[name] = p
+        hidden = hidden or {}
+        hidden[name] = p
     plant = Plant(veh, plant_eff, rig)
+    inputs = Inputs(plant.delay)
+    states = []  # true state at each row's t (for signature())
     m, g = veh["mass"], veh["g"]
     Ixx, Iyy, Izz = veh["inertia"]
     w_hover = math.sqrt(m * g / (4 * veh["k"]))
@@ -355,9 +533,9 @@ def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=N
     s = [0.0] * 17
     if rig == "free":
         if zc is None:
-            zc = 0.27 if effect == "ground_effect" else 1.2
+            zc = 0.27 if "ground_effect" in names else 1.2
         if zamp is None:
-            zamp = 0.15 if effect == "ground_effect" else 0.35 * exc
+            zamp = 0.15 if "ground_effect" in names else 0.35 * exc
         if z0 is None:
             z0 = zc
         s[2] = z0
@@ -369,7 +547,7 @@ def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=N
     if rig == "free":
         exs = Multisine(rng, 0.9 * exc, 0.06, 0.3)
         eys = Multisine(rng, 0.9 * exc, 0.06, 0.3)
-        ezs = Multisine(rng, zamp, 0.05, 0.25 if effect != "ground_effect" else 0.2, n=2)
+        ezs = Multisine(rng, zamp, 0.05, 0.25 if "ground_effect" not in names else 0.2, n=2)
         eyaw = Multisine(rng, 0.4 * exc, 0.05, 0.2, n=2)
         dith_r = Steps(rng, 0.04 * exc, 0.15, 0.6, T_end)
         dith_p = Steps(rng, 0.04 * exc, 0.15, 0.6, T_end)
@@ -502,18 +680,15 @@ def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=N
             sag = max(0.0, 1.0 - plant_eff["battery_sag"]["sigma"] * t)
         row["vbat"] = 16.8 * (0.93 + 0.07 * sag) + rng.gauss(0, 0.02)
         rows.append(row)
-        # integrate to next sample -----------------------------------------
+        states.append(list(s))
+        inputs.append(t, cmd, mext)
+        # integrate to next sample (the plant sees the delayed command stream) --
         if idx + 1 < len(times):
-            dt = times[idx + 1] - t
-            n = max(1, int(math.ceil(dt / hmax - 1e-9)))
-            h = dt / n
-            tt = t
-            for _ in range(n):
-                s = plant.step(tt, s, cmd, mext, h)
-                tt += h
+            s = advance(plant, s, t, times[idx + 1], inputs, hmax)
             if rig == "free" and (abs(s[0]) > 50 or abs(s[2]) > 50):
                 raise RuntimeError("free flight diverged")
-    return model, rows, hidden, {"w_hover": w_hover}
+    return model, rows, hidden, {"w_hover": w_hover, "states": states, "inputs": inputs,
+                                 "plant_effects": plant_eff, "times": times}
 
 
 def write_log(path, rows, rig, comment=None):
@@ -533,9 +708,11 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--vehicle", default="v450", choices=sorted(VEHICLES))
     ap.add_argument("--rig", default="free", choices=["free", "gimbal", "hinge-x", "hinge-y"])
-    ap.add_argument("--effect", default="none", choices=["none"] + EFFECT_NAMES)
-    ap.add_argument("--mag", type=float, default=1.0)
-    ap.add_argument("--effect-params", default=None, help="JSON object overriding the effect's parameters")
+    ap.add_argument("--effect", default="none",
+                    help="none, one of %s, or several joined by '+'" % ", ".join(EFFECT_NAMES))
+    ap.add_argument("--mag", default="1.0", help="magnitude (x default), or one per effect: 1,0.5")
+    ap.add_argument("--effect-params", default=None,
+                    help="JSON object overriding the effect's parameters ({name: {...}} for several effects)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--duration", type=float, default=30.0)
@@ -555,7 +732,10 @@ def main(argv=None):
     ap.add_argument("--truth-out", default=None)
     a = ap.parse_args(argv)
     ep = json.loads(a.effect_params) if a.effect_params else None
-    model, rows, hidden, info = generate(a.vehicle, a.rig, a.effect, a.mag, ep, a.seed, a.rate, a.duration,
+    split_effects(a.effect)
+    mag = [float(x) for x in a.mag.split(",")]
+    mag = mag[0] if len(mag) == 1 else mag
+    model, rows, hidden, info = generate(a.vehicle, a.rig, a.effect, mag, ep, a.seed, a.rate, a.duration,
                                          a.no_vel, a.no_rates, yaw_spin=a.yaw_spin, jitter=a.jitter,
                                          exc=a.exc, t0=a.t0, zc=a.zc, zamp=a.zamp, rotors_off=a.rotors_off)
     drop = [c for c in (a.drop or "").split(",") if c]
@@ -569,7 +749,8 @@ def main(argv=None):
         json.dump(model, f, indent=1)
     if a.truth_out:
         with open(a.truth_out, "w") as f:
-            json.dump({"hidden": a.effect, "params": hidden[a.effect] if hidden else None}, f)
+            one = hidden if hidden is None or len(hidden) != 1 else hidden[a.effect]
+            json.dump({"hidden": a.effect, "params": one}, f)
     return 0
 
 
