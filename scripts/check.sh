@@ -28,6 +28,7 @@ cargo test --workspace --features quadlab/desktop
 
 step "diagnosis of logs made independently from CONTRACT.md (tests/independent, Python)"
 target=${CARGO_TARGET_DIR:-target}
+python3 tests/independent/test_gen.py
 QUADLAB="$target/debug/quadlab" python3 tests/independent/xcheck.py
 python3 tests/independent/run.py --quadlab "$target/debug/quadlab"
 

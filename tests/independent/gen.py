@@ -401,7 +401,12 @@ def advance(plant, s, ta, tb, inputs, hmax=0.002):
     interval where a (delayed) command takes effect."""
     edges = [ta] + inputs.breaks(ta, tb) + [tb]
     for a, b in zip(edges[:-1], edges[1:]):
-        j = inputs.index_at(a)
+        # t_j + delay can land an ulp away from a row's t (sample times are sums
+        # of floats): a piece shorter than 1e-12 s is skipped, and the command in
+        # force just after a piece's start drives it
+        if b - a < 1e-12:
+            continue
+        j = inputs.index_at(a + 1e-12)
         cmd, mext = inputs.cmd[j], inputs.mext[j]
         n = max(1, int(math.ceil((b - a) / hmax - 1e-9)))
         h = (b - a) / n
