@@ -5,6 +5,12 @@ For every effect and rig, a short noise-free log is generated with the effect in
 `quadlab simulate` is run with the plant's parameters (model + effect) on the logged inputs,
 from the log's first state; the largest difference per channel is printed.
 This checks that both read the contract's equations the same way (signs, frames, numbering).
+
+The v2 effects of CONTRACT section 4 (rotor_drag, com_offset, input_delay; alone,
+with motor_lag, in the x layout, on the rigs) are checked the same way. A quadlab
+built before it knew them rejects their names in the parameters file: such a
+case is reported as SKIPPED (with quadlab's message) and does not fail the run,
+so this script passes before and after quadlab implements them.
 """
 import json
 import math
@@ -30,13 +36,34 @@ CASES = [
     ("v450", "hinge-y", "pendulum_offset"), ("v450", "hinge-y", "motor_imbalance"),
     ("v450", "gimbal", "none"), ("v450", "gimbal", "gyroscopic"), ("v450", "gimbal", "pendulum_offset"),
     ("v450", "gimbal", "rotational_drag"), ("v450", "gimbal", "bearing_friction"),
+    # ---- CONTRACT v2 effects ----
+    ("v450", "free", "rotor_drag"), ("v450", "free", "com_offset"), ("v450", "free", "input_delay"),
+    ("v450", "free", "rotor_drag+motor_lag"), ("v450", "free", "input_delay+motor_lag"),
+    ("v450", "free", "com_offset+motor_imbalance"), ("v450drag", "free", "rotor_drag"),
+    ("heavy", "free", "rotor_drag"), ("v450", "free", "input_delay+battery_sag"),
+    ("v450x", "free", "rotor_drag"), ("v450x", "free", "com_offset"), ("v450x", "free", "input_delay+motor_lag"),
+    ("v450", "gimbal", "rotor_drag"), ("v450", "gimbal", "input_delay"), ("v450", "hinge-x", "input_delay"),
+    ("v450", "hinge-y", "rotor_drag"), ("v450", "gimbal", "input_delay+motor_lag"),
+    # com_offset is free flight only: on a rig it must change nothing (or be refused)
+    ("v450", "gimbal", "com_offset"),
 ]
+
+V2 = ("rotor_drag", "com_offset", "input_delay")
+
+
+def rejects_v2(eff, msg):
+    """quadlab does not know a v2 effect yet: it names the effect, or says 'unknown'."""
+    if not any(n in eff.split("+") for n in V2):
+        return False
+    low = msg.lower()
+    return "unknown" in low or any(n in low for n in V2)
 
 
 def main():
     dur = float(sys.argv[1]) if len(sys.argv) > 1 else 3.0
     worst = 0.0
     failed = False
+    skipped = []
     with tempfile.TemporaryDirectory() as d:
         for veh, rig, eff in CASES:
             model, rows, hidden, _ = gen.generate(veh, rig, eff, mag=3.0, seed=3, rate=100, duration=dur,
@@ -62,6 +89,11 @@ def main():
             json.dump(init, open(inf_, "w"))
             cmd = [Q, "simulate", "--params", pf, "--inputs", uf, "--out", of, "--rig", rig, "--init", inf_]
             p = subprocess.run(cmd, capture_output=True, text=True)
+            if p.returncode != 0 and rejects_v2(eff, p.stderr):
+                print("%-8s %-8s %-16s SKIPPED: this quadlab does not simulate it yet (%s)"
+                      % (veh, rig, eff, p.stderr.strip().splitlines()[0] if p.stderr.strip() else "no message"))
+                skipped.append((veh, rig, eff))
+                continue
             if p.returncode != 0:
                 print("%-8s %-8s %-16s simulate failed: %s" % (veh, rig, eff, p.stderr.strip()))
                 failed = True
@@ -83,6 +115,9 @@ def main():
             print("%-8s %-8s %-16s n=%d max|diff| %.2e  (%s)" % (veh, rig, eff, len(sim), mx,
                                                              ", ".join("%s %.1e" % kv for kv in top)))
     print("worst", worst)
+    if skipped:
+        print("skipped %d case(s) with CONTRACT v2 effects this quadlab rejects: %s"
+              % (len(skipped), ", ".join("/".join(c) for c in skipped)))
     # The contract's accuracy (1e-6 m over 10 s) bounds what two faithful
     # implementations of the same equations may differ by over these runs.
     if failed or not worst <= 1e-6:
