@@ -696,6 +696,59 @@ def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=N
                                  "plant_effects": plant_eff, "times": times}
 
 
+SIGMAS = {"pos": 0.002, "ang": math.radians(0.2), "vel": 0.01, "rate": 0.005}  # generate()'s defaults
+
+
+def signature(model, rig, info, horizon=0.5, every=1.0, no_vel=False, no_rates=False, sig=SIGMAS):
+    """How far above the noise the hidden effects stand in a log: from the true
+    state at a window start every `every` s, the baseline model (the parameters
+    file handed to quadlab, with its own effects) is flown open loop on the
+    logged commands for `horizon` s (0.5 s: the horizon of the contract's example
+    metric); its error against the true states, RMS over the windows' samples,
+    divided by the channel's measurement noise sigma. Returns (max over the
+    measured channels, {channel: ratio}). 0 when the plant is the model."""
+    plant = Plant(model, model.get("effects", {}), rig)
+    src = info["inputs"]
+    inp = Inputs(plant.delay)
+    for t, c, mx in zip(src.t, src.cmd, src.mext):
+        inp.append(t, c, mx)
+    states, times = info["states"], info["times"]
+    if rig == "free":
+        chans = [("x", 0, "pos"), ("y", 1, "pos"), ("z", 2, "pos")]
+        if not no_vel:
+            chans += [("vx", 3, "vel"), ("vy", 4, "vel"), ("vz", 5, "vel")]
+        angs = [("roll", 0), ("pitch", 1), ("yaw", 2)]
+        rts = [("p", 10), ("q", 11), ("r", 12)]
+    elif rig == "gimbal":
+        chans, angs, rts = [], [("roll", 0), ("pitch", 1), ("yaw", 2)], [("p", 10), ("q", 11), ("r", 12)]
+    else:
+        j = 0 if rig == "hinge-x" else 1
+        chans, angs, rts = [], [(("roll", "pitch")[j], j)], [(("p", "q")[j], 10 + j)]
+    if no_rates:
+        rts = []
+    se = {}
+    n = 0
+    dt = times[1] - times[0]
+    step = max(1, int(round(every / dt)))
+    nh = max(1, int(round(horizon / dt)))
+    for i0 in range(0, len(times) - nh - 1, step):
+        s = list(states[i0])
+        for i in range(i0, i0 + nh):
+            s = advance(plant, s, times[i], times[i + 1], inp)
+            tr = states[i + 1]
+            for name, k, kind in chans:
+                se[name] = se.get(name, 0.0) + ((s[k] - tr[k]) / sig[kind]) ** 2
+            ep = R_to_euler(q_to_R(s[6:10]))
+            et = R_to_euler(q_to_R(tr[6:10]))
+            for name, k in angs:
+                se[name] = se.get(name, 0.0) + (wrap(ep[k] - et[k]) / sig["ang"]) ** 2
+            for name, k in rts:
+                se[name] = se.get(name, 0.0) + ((s[k] - tr[k]) / sig["rate"]) ** 2
+            n += 1
+    ratio = {k: math.sqrt(v / max(1, n)) for k, v in se.items()}
+    return (max(ratio.values()) if ratio else 0.0), ratio
+
+
 def write_log(path, rows, rig, comment=None):
     cols = ["t"] + [c for c in ["x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
                                 "w1", "w2", "w3", "w4", "mx", "my", "mz", "vbat"] if c in rows[0]]
