@@ -504,9 +504,15 @@ def wrap(a):
 def generate(vehicle="v450", rig="free", effect="none", mag=1.0, effect_params=None,
              seed=1, rate=200.0, duration=30.0, no_vel=False, no_rates=False,
              z0=None, yaw_spin=False, sig_pos=0.002, sig_ang=math.radians(0.2),
-             sig_vel=0.01, sig_rate=0.005, jitter=0.0, exc=1.0, t0=0.0, zc=None, zamp=None, rotors_off=False):
+             sig_vel=0.01, sig_rate=0.005, jitter=0.0, exc=1.0, t0=0.0, zc=None, zamp=None, rotors_off=False,
+             baseline_effects=None):
+    """One log. baseline_effects ({name: params}) are added to the vehicle's own
+    effects: in the model handed to quadlab AND in the plant (a look-alike in the
+    baseline); the hidden `effect` is in the plant only."""
     rng = random.Random(seed * 7919 + 13)
     veh = json.loads(json.dumps(VEHICLES[vehicle]))
+    if baseline_effects:
+        veh["effects"].update(json.loads(json.dumps(baseline_effects)))
     model = json.loads(json.dumps(veh))  # what quadlab gets
     plant_eff = dict(veh["effects"])
     hidden = None
@@ -771,6 +777,8 @@ def main(argv=None):
     ap.add_argument("--mag", default="1.0", help="magnitude (x default), or one per effect: 1,0.5")
     ap.add_argument("--effect-params", default=None,
                     help="JSON object overriding the effect's parameters ({name: {...}} for several effects)")
+    ap.add_argument("--baseline-effects", default=None,
+                    help="JSON {name: params} added to the vehicle's effects, in the model and the plant")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--duration", type=float, default=30.0)
@@ -795,7 +803,8 @@ def main(argv=None):
     mag = mag[0] if len(mag) == 1 else mag
     model, rows, hidden, info = generate(a.vehicle, a.rig, a.effect, mag, ep, a.seed, a.rate, a.duration,
                                          a.no_vel, a.no_rates, yaw_spin=a.yaw_spin, jitter=a.jitter,
-                                         exc=a.exc, t0=a.t0, zc=a.zc, zamp=a.zamp, rotors_off=a.rotors_off)
+                                         exc=a.exc, t0=a.t0, zc=a.zc, zamp=a.zamp, rotors_off=a.rotors_off,
+                                         baseline_effects=json.loads(a.baseline_effects) if a.baseline_effects else None)
     drop = [c for c in (a.drop or "").split(",") if c]
     if not a.vbat:
         drop.append("vbat")

@@ -198,6 +198,11 @@ CASES += G(
     C("v450", "free", "com_offset+motor_imbalance", seed=152, rate=200, duration=30, mag=1.0,
       effect_params={"motor_imbalance": {"motor": 3}}),
     C("v450", "free", "input_delay+motor_lag", seed=153, rate=200, duration=30, mag=1.0),
+    # a weaker look-alike in the baseline than the vehicles v450*'s: the hidden one on top
+    C("v450", "free", "rotor_drag", seed=154, rate=100, duration=20, mag=0.5,
+      baseline_effects={"linear_drag": {"A": [0.1, 0.1, 0.05]}}),
+    C("v450", "gimbal", "input_delay", seed=155, rate=200, duration=20, mag=1.0,
+      baseline_effects={"motor_lag": {"tau_m": 0.03}}),
 )
 # weak: snr = 2.5 (or 2-3) in the units of gen.signature; magnitudes at snr 2.5 on
 # v450, 100 Hz, 15 s (seed 5) were: rotor_drag 0.16, com_offset 0.013 (0.06 mm: a
@@ -267,7 +272,10 @@ CASES += G(
 GROUPS = ["v1", "v2-effects", "x", "pairs", "weak", "short", "two", "none"]
 
 OPTS = ["vehicle", "rig", "effect", "mag", "effect_params", "seed", "rate", "duration", "no_vel", "no_rates",
-        "yaw_spin", "jitter", "exc", "t0", "zc", "zamp", "rotors_off", "drop"]
+        "yaw_spin", "jitter", "exc", "t0", "zc", "zamp", "rotors_off", "drop", "baseline_effects"]
+
+
+SNR_HORIZON = [0.5]  # s; --snr-horizon
 
 
 def make_log(c):
@@ -282,7 +290,7 @@ def make_log(c):
     for _ in range(4):
         kw["mag"] = mag
         model, rows, hidden, info = gen.generate(c["vehicle"], c["rig"], c["effect"], **kw)
-        snr, _ = gen.signature(model, c["rig"], info, no_vel=c.get("no_vel", False),
+        snr, _ = gen.signature(model, c["rig"], info, horizon=SNR_HORIZON[0], no_vel=c.get("no_vel", False),
                                no_rates=c.get("no_rates", False))
         if abs(snr / c["snr"] - 1) < 0.1 or snr <= 0:
             break
@@ -350,8 +358,11 @@ def main():
                     help="comma-separated case groups, or all (default v1, the CI set): " + ", ".join(GROUPS))
     ap.add_argument("--list", action="store_true", help="list the selected cases' recipes and exit")
     ap.add_argument("--snr", action="store_true", help="print gen.signature() for every case, not only weak ones")
+    ap.add_argument("--snr-horizon", type=float, default=0.5,
+                    help="horizon (s) of gen.signature, which sets the weak cases' magnitudes (default 0.5)")
     ap.add_argument("-v", action="store_true")
     a = ap.parse_args()
+    SNR_HORIZON[0] = a.snr_horizon
     groups = GROUPS if a.groups == "all" else [g for g in a.groups.split(",") if g]
     bad = [g for g in groups if g not in GROUPS]
     if bad:
@@ -381,7 +392,7 @@ def main():
         pf = os.path.join(d, "case%02d.json" % i)
         model, rows, hidden, info, snr = make_log(c)
         if snr is None and a.snr:
-            snr, _ = gen.signature(model, c["rig"], info, no_vel=c.get("no_vel", False),
+            snr, _ = gen.signature(model, c["rig"], info, horizon=SNR_HORIZON[0], no_vel=c.get("no_vel", False),
                                    no_rates=c.get("no_rates", False))
         for r in rows:
             r.pop("vbat", None)
