@@ -6,8 +6,9 @@
 use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
-use crate::effects::{Effects, Sight, Spec, CATALOG};
+use crate::effects::{ComOffset, Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
 use crate::io::json::{num, nums};
+use crate::model::rotor::{positions, thrust_coefficients};
 use crate::model::Params;
 use serde_json::{Map, Value};
 
@@ -101,6 +102,85 @@ fn varies(v: &[[f64; 4]]) -> bool {
         .any(|w| (0..4).any(|i| (w[i] - first[i]).abs() > 1e-9 * (1.0 + first[i].abs())))
 }
 
+/// The rotor whose thrust change best restores the hover balance, when the
+/// log measures no roll or pitch in free flight (else None: the predictions
+/// of the measured angles tell the rotors apart).
+///
+/// A vehicle's momentum and angular momentum stay bounded, so over a log its
+/// mean force and moment vanish: Σ_i k_i·⟨ω_i²⟩ = m·g (for small tilts) and
+/// Σ_i k_i·(y_i, −x_i)·⟨ω_i²⟩ = 0 (CONTRACT §1's equations averaged; the
+/// gyroscopic and ν × I·ν terms are second order in the rates). With the
+/// baseline's k_i what is left over, b̄ = (Σ f̄_i − m·g, τ̄x/L, τ̄y/L), is
+/// what a weak (or strong) rotor j explains as b̄ + δ_j·f̄_j·(1, y_j/L,
+/// −x_j/L) = 0. The rotor of the least residual of that one-parameter fit
+/// is the one `motor_imbalance` can be: the moment alone cannot tell a weak
+/// rotor from a strong one opposite it, the total thrust can. The others
+/// would fit the predictions only through what the log cannot resolve (the
+/// tilt it does not measure).
+pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
+    let roll_pitch = [6, 7, 9, 10].iter().any(|&c| log.meas[c].is_some());
+    if log.rig != crate::rigs::Rig::Free || roll_pitch || !log.has_w || log.t.is_empty() {
+        return None;
+    }
+    let r = positions(base.layout, base.arm);
+    let k = thrust_coefficients(base);
+    let n = log.w.len() as f64;
+    let mut f = [0.0; 4];
+    for w in &log.w {
+        for i in 0..4 {
+            f[i] += k[i] * w[i] * w[i] / n;
+        }
+    }
+    let l = base.arm;
+    let dir = |i: usize| [f[i], f[i] * r[i][1] / l, -f[i] * r[i][0] / l];
+    let mut bal = [-base.mass * base.g, 0.0, 0.0];
+    for i in 0..4 {
+        let d = dir(i);
+        for c in 0..3 {
+            bal[c] += d[c];
+        }
+    }
+    let (rotor, rotor_residual) = (1..=4)
+        .map(|j| {
+            let a = dir(j - 1);
+            let aa: f64 = a.iter().map(|x| x * x).sum();
+            let ab: f64 = (0..3).map(|c| a[c] * bal[c]).sum();
+            let d = if aa > 0.0 { -ab / aa } else { 0.0 };
+            let res: f64 = (0..3).map(|c| (bal[c] + d * a[c]).powi(2)).sum();
+            (j, res)
+        })
+        .min_by(|x, y| x.1.total_cmp(&y.1))?;
+    Some(Balance {
+        rotor,
+        rotor_residual,
+        // A centre-of-mass offset zeroes any mean moment but leaves the
+        // total thrust as it is.
+        offset_residual: bal[0] * bal[0],
+    })
+}
+
+/// What the hover balance says ([`balance_rotor`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Balance {
+    /// The rotor a `motor_imbalance` can be.
+    pub rotor: usize,
+    /// The squared residual (N²) of the balance with that rotor's δ fitted.
+    pub rotor_residual: f64,
+    /// The same with a `com_offset` fitted (the total thrust's excess).
+    pub offset_residual: f64,
+}
+
+/// (mean of the first tenth − mean of the last) / mean of the first.
+fn relative_fall(v: &[f64]) -> Option<f64> {
+    let n = v.len() / 10;
+    if n == 0 {
+        return None;
+    }
+    let first = v[..n].iter().sum::<f64>() / n as f64;
+    let last = v[v.len() - n..].iter().sum::<f64>() / n as f64;
+    (first > 0.0).then(|| (first - last) / first)
+}
+
 /// What `log` lets a diagnosis see.
 pub fn sight(log: &Log, series: &Series) -> Sight {
     let rig = log.rig;
@@ -120,8 +200,9 @@ pub fn sight(log: &Log, series: &Series) -> Sight {
         commands_vary: varies(&log.w),
         z_min,
         free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
-        measured_rotors: false,
+        measured_rotors: log.wm.is_some(),
         dt: log.median_dt(),
+        vbat_drop: log.vbat.as_ref().and_then(|v| relative_fall(v)),
     }
 }
 
@@ -155,6 +236,26 @@ pub fn candidates(
                 },
             )),
         }
+    }
+    if let Some(b) = balance_rotor(log, base) {
+        let best = b.rotor;
+        out.retain(|c| {
+            let other = c.name == MotorImbalance::NAME && c.spec.template[0] != best as f64;
+            if other {
+                skipped.push((
+                    c.label(),
+                    format!("the hover balance points to rotor {best} (the log measures no roll or pitch, so the balance decides the rotor)"),
+                ));
+            }
+            let offset = c.name == ComOffset::NAME && b.rotor_residual < b.offset_residual;
+            if offset {
+                skipped.push((
+                    c.label(),
+                    format!("the hover balance is a rotor's, not a centre of mass's: the total thrust is off by what the mean moment says (rotor {best})"),
+                ));
+            }
+            !other && !offset
+        });
     }
     for param in PARAMS {
         match param.search(base, &s) {

@@ -317,6 +317,9 @@ impl<'a> Engine<'a> {
 
     /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).
     pub fn rotors(&self, p: &Params) -> Vec<[f64; 4]> {
+        if let Some(wm) = &self.log.wm {
+            return wm.clone();
+        }
         lagged_rotors(
             &self.log.t,
             &self.log.w,
@@ -350,11 +353,27 @@ impl<'a> Engine<'a> {
         x
     }
 
+    /// The inputs of row `j`: the measured rotor speeds where the log has
+    /// them (`wm1..wm4`, better inputs than commands: they are what the
+    /// rotors did), else the commands.
     fn command(&self, j: usize) -> Command {
         Command {
-            w: self.log.w[j],
+            w: self.log.wm.as_ref().map_or(self.log.w[j], |wm| wm[j]),
             m: self.log.m[j],
         }
+    }
+
+    /// The model of `p` as the log's inputs drive it: with measured rotor
+    /// speeds, the motors' lag and delay are already in them, so the
+    /// model's `motor_lag` and `input_delay` are left out.
+    pub fn model_of(&self, p: &Params) -> Model {
+        if self.log.wm.is_none() {
+            return Model::new(p, self.log.rig);
+        }
+        let mut q = p.clone();
+        q.effects.motor_lag = None;
+        q.effects.input_delay = None;
+        Model::new(&q, self.log.rig)
     }
 
     /// The command acting at sample `k` (the row given `delay` before).
@@ -385,10 +404,14 @@ impl<'a> Engine<'a> {
     /// over `eq_channels`, not yet normalised.
     pub fn eq_raw(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
         let samples = &self.eq_samples[fold.unwrap_or(self.folds)];
-        let model = Model::new(p, self.log.rig);
+        let model = self.model_of(p);
         let rotors = self.rotors(p);
         let t0 = self.log.t[0];
-        let delay = delay_of(p);
+        let delay = if self.log.wm.is_some() {
+            0.0
+        } else {
+            delay_of(p)
+        };
         let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
         for &k in samples {
             let s = self.state_at(k, &rotors);
@@ -441,6 +464,7 @@ impl<'a> Engine<'a> {
         for ax in 0..3 {
             prev[6 + ax] = self.series.eta[a][ax];
         }
+        // model_of left the delay out where the rotor speeds are measured.
         let delay = delay_of(&model.params);
         for j in a..b {
             // Each piece of the interval over which one command acts (one
@@ -510,7 +534,7 @@ impl<'a> Engine<'a> {
     /// damping effect (drag, friction) would be fitted too strong, because
     /// damping also shrinks the drift that noise in the initial state starts.
     pub fn window_residuals(&self, p: &Params, part: Part, max_windows: usize) -> Vec<f64> {
-        let model = Model::new(p, self.log.rig);
+        let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
         let ws: Vec<usize> = (0..self.windows.len())
@@ -545,7 +569,7 @@ impl<'a> Engine<'a> {
 
     /// Prediction errors over the windows of `part`.
     pub fn errors(&self, p: &Params, part: Part) -> Errors {
-        let model = Model::new(p, self.log.rig);
+        let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut e = Errors::default();
         for w in 0..self.windows.len() {
@@ -574,7 +598,7 @@ impl<'a> Engine<'a> {
     /// Per-sample prediction residuals (channel units) of every window, for
     /// plots: (t, channel residuals in `channels` order).
     pub fn residual_series(&self, p: &Params) -> Vec<(f64, Vec<f64>)> {
-        let model = Model::new(p, self.log.rig);
+        let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
         for w in 0..self.windows.len() {

@@ -35,7 +35,7 @@ pub mod windows;
 
 use crate::error::Result;
 use crate::io::json::num;
-use crate::model::{Model, Params};
+use crate::model::Params;
 use candidates::Candidate;
 use engine::{Engine, Errors, Part};
 use log::{Log, CHANNELS, UNITS};
@@ -386,10 +386,19 @@ impl<'a> Job<'a> {
             }
             fits.push((r.cost, r.theta));
         }
+        let part = fold.map_or(Part::All, Part::Train);
+        if fits.is_empty() {
+            // The equation error does not see it (a moment on angles the
+            // log does not measure): fit the predictions, which do.
+            let budget = eng.windows_for(3000);
+            let f = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), part, budget);
+            let start = cand.starts().first()?;
+            let r = lm::minimize(f, start, cand.scale(), cand.lower(), cand.upper(), 10);
+            return r.sensitivity.iter().any(|&s| s != 0.0).then_some(r.theta);
+        }
         if fits.len() < 2 {
             return fits.pop().map(|(_, t)| t);
         }
-        let part = fold.map_or(Part::All, Part::Train);
         let budget = eng.windows_for(3000);
         let pred_cost = |th: &[f64]| -> f64 {
             eng.window_residuals(&cand.apply(base, th), part, budget)
@@ -538,20 +547,22 @@ impl<'a> Job<'a> {
             }
             Stage::Candidates => {
                 if let Some(c) = self.cands.get(self.next_cand).cloned() {
-                    match self.try_candidate(&c) {
-                        Some(r) if diverged(&r) => self.dropped.push((
-                            r.label.clone(),
-                            format!(
-                                "its fit diverged: held-out error {:.3e} against {:.3e} without it",
-                                r.heldout_error,
-                                self.current_cv.total()
-                            ),
+                    let dropped = match self.try_candidate(&c) {
+                        Some(r) if diverged(&r) => Some(format!(
+                            "its fit diverged: held-out error {:.3e} against {:.3e} without it",
+                            r.heldout_error,
+                            self.current_cv.total()
                         )),
-                        Some(r) => self.round.push(r),
-                        None => self.dropped.push((
-                            c.label(),
-                            "no fit: the data do not move its parameters".into(),
-                        )),
+                        Some(r) => {
+                            self.round.push(r);
+                            None
+                        }
+                        None => Some("no fit: the data do not move its parameters".into()),
+                    };
+                    if let Some(why) = dropped {
+                        if !self.dropped.iter().any(|(n, _)| *n == c.label()) {
+                            self.dropped.push((c.label(), why));
+                        }
                     }
                     self.next_cand += 1;
                 } else {
@@ -685,7 +696,7 @@ impl<'a> Job<'a> {
         // channel with the largest error.
         let mut order = self.baseline_cv.per_window.clone();
         order.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let base_model = Model::new(&self.base, eng.log.rig);
+        let base_model = eng.model_of(&self.base);
         let base_rotors = eng.rotors(&self.base);
         let worst: Vec<WorstWindow> = order
             .iter()

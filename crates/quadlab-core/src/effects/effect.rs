@@ -187,6 +187,9 @@ pub struct Sight {
     pub measured_rotors: bool,
     /// The median sample interval (s).
     pub dt: f64,
+    /// The relative fall of the measured battery voltage over the log
+    /// (first tenth against last), where `vbat` is logged.
+    pub vbat_drop: Option<f64>,
 }
 
 /// How a diagnosis fits an effect: which components of its flat parameter

@@ -96,6 +96,11 @@ impl Effect for InputDelay {
         if !s.rotors_on || !s.commands_vary {
             return Err("the rotor commands do not change".into());
         }
+        if s.measured_rotors {
+            return Err(
+                "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
+            );
+        }
         Ok(vec![Spec::scalar(0.005, 0.0, 0.2, &[0.005, 0.02, 0.06])])
     }
     /// No term: the delay is in the input schedule ([`schedule`]).
