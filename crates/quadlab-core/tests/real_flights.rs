@@ -1,0 +1,163 @@
+//! The diagnosis on real flights (issue 13 item 7): Crazyflie 2.1 vehicles
+//! of the CrazyPAD dataset with defects made on purpose
+//! (tests/data/flight/crazypad-masalimov2024, README there). Each log is
+//! diagnosed against its vehicle's baseline as a user would, and the
+//! verdicts are checked against the physics of the condition:
+//! - a propeller of M3 cut short, with a thrust deficit (from the hover
+//!   balance) below −0.15, beyond what normal flights scatter: the cause is
+//!   `motor_imbalance` of rotor 3 with δ < 0, or nothing — never another
+//!   rotor, never a stronger rotor;
+//! - normal flights: no rotor and no parameter of the baseline named; a
+//!   centre-of-mass offset only where the hover balance shows one (normal
+//!   flights scatter by up to a millimetre there);
+//! - a weight taped near a motor: if a rotor is named it is weak and on the
+//!   side of the weight; if a centre-of-mass offset, it points toward the
+//!   weight;
+//! - no fitted value at a bound of its plausible range is ever the verdict.
+//!
+//! The table per condition is printed (`cargo test --release -p
+//! quadlab-core --test real_flights -- --nocapture`).
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use quadlab_core::diagnosis::log::Log;
+use quadlab_core::diagnosis::{diagnose, Options, Report};
+use quadlab_core::io::file_text;
+use quadlab_core::Params;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/flight/crazypad-masalimov2024")
+}
+
+fn read(name: &str) -> String {
+    let p = dir().join(name);
+    let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    file_text(&bytes, name).unwrap()
+}
+
+fn run(file: &str, params: &Params) -> Report {
+    let log = Log::read_for(&read(file), file, None, Some(params)).unwrap();
+    diagnose(&log, params, Options::default()).unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+/// The verdict's parameters.
+fn verdict_params(r: &Report) -> Option<&serde_json::Map<String, Value>> {
+    r.effects
+        .iter()
+        .find(|e| e.name == r.verdict)
+        .map(|e| &e.params)
+}
+
+/// The unit vector toward a weight "near M3", "near M4" or "near M3_M4" in
+/// the body frame (contract rotors: M3 is rotor 3 at (−1, −1)/√2, M4 is
+/// rotor 2 at (−1, 1)/√2).
+fn toward(condition: &str) -> Option<[f64; 2]> {
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    if condition.ends_with("M3_M4") {
+        Some([-1.0, 0.0])
+    } else if condition.ends_with("M3") {
+        Some([-s, -s])
+    } else if condition.ends_with("M4") {
+        Some([-s, s])
+    } else {
+        None
+    }
+}
+
+#[test]
+fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
+    let truth: Value = serde_json::from_str(&read("truth.json")).unwrap();
+    let logs = truth["logs"].as_object().unwrap();
+    let e8 = Params::from_json_str(&read("params_E8.json"), "params_E8.json").unwrap();
+    let e9 = Params::from_json_str(&read("params_E9.json"), "params_E9.json").unwrap();
+    let mut table: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    let mut wrong = Vec::new();
+    let (mut cuts, mut cuts_named) = (0, 0);
+    for (file, info) in logs {
+        let params = if info["vehicle"] == "E8" { &e8 } else { &e9 };
+        let r = run(file, params);
+        let family = info["family"].as_str().unwrap();
+        let condition = info["condition"].as_str().unwrap();
+        *table
+            .entry(family.to_string())
+            .or_default()
+            .entry(r.verdict.clone())
+            .or_default() += 1;
+        if let Some(e) = r.effects.iter().find(|e| e.name == r.verdict) {
+            if e.at_bound {
+                wrong.push(format!("{file}: the verdict {} is at a bound", r.verdict));
+            }
+        }
+        let p = verdict_params(&r);
+        let rotor = p.and_then(|p| Some((p.get("motor")?.as_u64()?, p.get("delta")?.as_f64()?)));
+        match family {
+            "cut_M3" => {
+                cuts += 1;
+                match (r.verdict.as_str(), rotor) {
+                    ("motor_imbalance", Some((3, d))) if d < 0.0 => cuts_named += 1,
+                    ("motor_imbalance", other) => {
+                        wrong.push(format!("{file} ({condition}): rotor {other:?}"))
+                    }
+                    _ => {}
+                }
+            }
+            "normal" => {
+                if ["motor_imbalance", "mass", "k", "b", "inertia", "arm"]
+                    .contains(&r.verdict.as_str())
+                {
+                    wrong.push(format!("{file}: a normal flight gives {}", r.verdict));
+                }
+                // Normal flights scatter in their hover balance (a thrust
+                // centroid up to a millimetre off): a centre-of-mass offset
+                // named there must be the one the balance shows.
+                if r.verdict == "com_offset" {
+                    let rc = p.unwrap()["r_c"].as_array().unwrap();
+                    let c = info["reference"]["thrust_centroid_m"].as_array().unwrap();
+                    let d = (0..2)
+                        .map(|i| (rc[i].as_f64().unwrap() - c[i].as_f64().unwrap()).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    if d > 5e-4 {
+                        wrong.push(format!("{file}: r_c {rc:?} against the balance's {c:?}"));
+                    }
+                }
+            }
+            "add_weight" => {
+                let dir = toward(condition).unwrap();
+                match (r.verdict.as_str(), rotor) {
+                    ("motor_imbalance", Some((m, d))) => {
+                        let s = std::f64::consts::FRAC_1_SQRT_2;
+                        let pos = [[s, s], [-s, s], [-s, -s], [s, -s]][m as usize - 1];
+                        let along = pos[0] * dir[0] + pos[1] * dir[1];
+                        if d >= 0.0 || along <= 0.0 {
+                            wrong.push(format!("{file} ({condition}): rotor {m} δ {d}"));
+                        }
+                    }
+                    ("com_offset", _) => {
+                        let rc = p.unwrap()["r_c"].as_array().unwrap();
+                        let (dx, dy) = (rc[0].as_f64().unwrap(), rc[1].as_f64().unwrap());
+                        if dx * dir[0] + dy * dir[1] <= 0.0 {
+                            wrong.push(format!("{file} ({condition}): r_c = [{dx}, {dy}]"));
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+    println!("verdicts per condition (CrazyPAD, {} logs):", logs.len());
+    for (family, verdicts) in &table {
+        let v: Vec<String> = verdicts.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        println!("  {family:<12} {}", v.join(", "));
+    }
+    println!("cut M3, deficit < -0.15: rotor 3 named weak in {cuts_named} of {cuts}");
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(
+        2 * cuts_named > cuts,
+        "a weak rotor must keep being found: rotor 3 in {cuts_named} of {cuts}"
+    );
+}
