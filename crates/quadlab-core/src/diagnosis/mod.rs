@@ -67,7 +67,7 @@ impl Default for Options {
             significance: 8.0,
             min_gain: 0.02,
             max_effects: 3,
-            refine: 2,
+            refine: 3,
         }
     }
 }
