@@ -91,7 +91,10 @@ impl Effect for InputDelay {
         InputDelay { delay: 0.02 }
     }
     /// 0 ≤ delay ≤ 0.2 s: a radio link and an ESC take milliseconds, not a
-    /// large part of a second. Several starts: the fit is non-linear in it.
+    /// large part of a second. A grid of starts, chosen among by prediction
+    /// error: at the samples the equation error sees the delayed command
+    /// switch only when the delay crosses a sample, so it gives no slope to
+    /// follow between the starts.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on || !s.commands_vary {
             return Err("the rotor commands do not change".into());
@@ -101,7 +104,8 @@ impl Effect for InputDelay {
                 "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
             );
         }
-        Ok(vec![Spec::scalar(0.005, 0.0, 0.2, &[0.005, 0.02, 0.06])])
+        let starts = [0.003, 0.006, 0.01, 0.015, 0.02, 0.03, 0.045, 0.07, 0.1, 0.15];
+        Ok(vec![Spec::scalar(0.005, 0.0, 0.2, &starts)])
     }
     /// No term: the delay is in the input schedule ([`schedule`]).
     fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
