@@ -378,9 +378,9 @@ impl<'a> Job<'a> {
     fn eq_fit(&self, cand: &Candidate, base: &Params, fold: Option<usize>) -> Option<Vec<f64>> {
         let eng = &self.eng;
         let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
-        for start in cand.starts() {
+        for start in self.promising_starts(cand, base, fold) {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
-            let r = lm::minimize(f, start, cand.scale(), cand.lower(), cand.upper(), 25);
+            let r = lm::minimize(f, &start, cand.scale(), cand.lower(), cand.upper(), 25);
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
@@ -409,7 +409,7 @@ impl<'a> Job<'a> {
         let tries = fits
             .into_iter()
             .map(|(_, t)| t)
-            .chain(cand.starts().iter().cloned());
+            .chain(self.promising_starts(cand, base, fold));
         let mut best: Option<(f64, Vec<f64>)> = None;
         for th in tries {
             let c = pred_cost(&th);
@@ -418,6 +418,35 @@ impl<'a> Job<'a> {
             }
         }
         best.map(|(_, t)| t)
+    }
+
+    /// The starts an equation-error fit begins from: all of them when they
+    /// are few; of a grid (more than three), the two whose predictions on
+    /// the training windows are best (a grid stands for a law whose
+    /// equation error has no slope to follow between its points).
+    fn promising_starts(
+        &self,
+        cand: &Candidate,
+        base: &Params,
+        fold: Option<usize>,
+    ) -> Vec<Vec<f64>> {
+        let starts = cand.starts();
+        if starts.len() <= 3 {
+            return starts.to_vec();
+        }
+        let eng = &self.eng;
+        let part = fold.map_or(Part::All, Part::Train);
+        let budget = eng.windows_for(3000);
+        let mut ranked: Vec<(f64, Vec<f64>)> = starts
+            .iter()
+            .map(|th| {
+                let r = eng.window_residuals(&cand.apply(base, th), part, budget);
+                (r.iter().map(|v| v * v).sum::<f64>(), th.clone())
+            })
+            .filter(|(c, _)| c.is_finite())
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ranked.into_iter().take(2).map(|(_, th)| th).collect()
     }
 
     /// Fit one candidate on top of the current model by equation error, fold

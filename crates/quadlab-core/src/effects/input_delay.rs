@@ -104,7 +104,9 @@ impl Effect for InputDelay {
                 "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
             );
         }
-        let starts = [0.003, 0.006, 0.01, 0.015, 0.02, 0.03, 0.045, 0.07, 0.1, 0.15];
+        let starts = [
+            0.003, 0.006, 0.01, 0.015, 0.02, 0.03, 0.045, 0.07, 0.1, 0.15,
+        ];
         Ok(vec![Spec::scalar(0.005, 0.0, 0.2, &starts)])
     }
     /// No term: the delay is in the input schedule ([`schedule`]).
