@@ -31,6 +31,10 @@ pub const RUN_POINTS: usize = 4000;
 pub const TRAIL_POINTS: usize = 3000;
 /// Most simulated time per frame (s), whatever the time scale.
 pub const MAX_FRAME_SIM: f64 = 2.5;
+/// Rows of the flight's log at full precision (the download's
+/// `trajectory.csv`): every controller update for the first 16384 (33 s at
+/// 500 Hz), then decimated as the whole-run record is.
+pub const LOG_ROWS: usize = 16384;
 
 /// The page's own scenarios (attitude steps, for the benches too).
 pub const PAGE_SCENARIOS: [(&str, &str); 3] = [
@@ -152,6 +156,17 @@ pub struct Sample {
     pub sp: [f32; 3],
     /// Attitude setpoint roll, pitch, yaw (rad).
     pub att_sp: [f32; 3],
+}
+
+/// One controller update at full precision, as `quadlab fly --out` writes
+/// it: the state at `t` and the commands sent from `t` on.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LogRow {
+    pub t: f64,
+    /// x, y, z, vx, vy, vz, roll, pitch, yaw, p, q, r
+    pub x: [f64; 12],
+    /// Rotor commands w1..w4 (rad/s).
+    pub w: [f64; 4],
 }
 
 /// Where and when the vehicle first touched the room or an obstacle.
@@ -334,6 +349,8 @@ pub struct Flight {
     room: Option<Room>,
     pub recent: Ring<Sample>,
     pub run_record: Decimated<Sample>,
+    /// Every controller update (decimated beyond [`LOG_ROWS`]).
+    pub log: Decimated<LogRow>,
     pub trail: Ring<[f32; 3]>,
     collision: Option<Collision>,
     /// Manual sticks (used when `manual` is on).
@@ -360,6 +377,7 @@ impl Flight {
             room: None,
             recent: Ring::new((WINDOW_S / PERIOD) as usize),
             run_record: Decimated::new(RUN_POINTS),
+            log: Decimated::new(LOG_ROWS),
             trail: Ring::new(TRAIL_POINTS),
             collision: None,
             sticks: Sticks::default(),
@@ -637,11 +655,30 @@ impl Flight {
             if t_local + step > self.target + 1e-9 {
                 break;
             }
+            // A tick that updates the controller is a row of the log: the
+            // state before it and the commands it sends.
+            let row = match &self.run {
+                Some(Run::Free(f)) => f.stop_reason().is_none().then(|| f.state()),
+                Some(Run::Bench(r)) => r.stop.is_none().then_some(r.row),
+                None => None,
+            };
             let going = match &mut self.run {
                 Some(Run::Free(f)) => f.tick(),
                 Some(Run::Bench(r)) => r.tick(),
                 None => false,
             };
+            if let Some(x) = row {
+                let w = match &self.run {
+                    Some(Run::Free(f)) => f.commands(),
+                    Some(Run::Bench(r)) => r.cmd.w,
+                    None => [0.0; 4],
+                };
+                self.log.push(LogRow {
+                    t: self.t_offset + t_local,
+                    x,
+                    w,
+                });
+            }
             self.ticks += 1;
             if self.ticks.is_multiple_of(self.every) || !going {
                 self.record();
@@ -654,6 +691,23 @@ impl Flight {
         }
         self.note_contacts();
         true
+    }
+
+    /// The flight so far as `quadlab fly --out` writes it (CONTRACT §3.2
+    /// with the commands `w1..w4`, by the core's writer), or None before
+    /// the first controller update.
+    pub fn trajectory_csv(&self) -> Option<String> {
+        let rows = self.log.as_slice();
+        if rows.is_empty() {
+            return None;
+        }
+        let tr = quadlab_core::integrator::Trajectory {
+            t: rows.iter().map(|r| r.t).collect(),
+            x: rows.iter().map(|r| r.x).collect(),
+            rotor: Vec::new(),
+        };
+        let w: Vec<[f64; 4]> = rows.iter().map(|r| r.w).collect();
+        Some(quadlab_core::io::trajectory::write_with_rotors(&tr, &w))
     }
 
     /// Step-response metrics of the current run, for the scenario's steps
@@ -760,6 +814,41 @@ mod tests {
                 assert!(f.row().iter().all(|x| x.is_finite()));
             }
         }
+    }
+
+    #[test]
+    fn the_flight_log_is_the_file_quadlab_fly_writes() {
+        let s = setup("step-z", Rig::Free);
+        let mut f = Flight::new(&s);
+        while f.advance(MAX_FRAME_SIM) {}
+        let sc = scenario("step-z").unwrap();
+        let gains = controller_config(&s).unwrap();
+        let opts = FlyOptions {
+            continue_on_collision: Some(false),
+            ..Default::default()
+        };
+        let cli = control::fly(&s.params, &s.params, &gains, &sc, &opts).unwrap();
+        assert_eq!(f.log.stride(), 1, "10 s at 500 Hz fit in the log");
+        assert_eq!(f.trajectory_csv().unwrap(), cli.csv());
+    }
+
+    #[test]
+    fn the_flight_log_goes_on_through_a_model_edit_and_stays_bounded() {
+        let mut s = setup("manual", Rig::Free);
+        let mut f = Flight::new(&s);
+        f.advance(1.0);
+        s.params.mass *= 1.01;
+        f.set_model(&s);
+        f.advance(1.0);
+        let t: Vec<f64> = f.log.as_slice().iter().map(|r| r.t).collect();
+        assert!(t.windows(2).all(|w| w[1] > w[0]), "times increase");
+        assert!(*t.last().unwrap() > 1.9);
+        while f.t() < 120.0 {
+            f.advance(MAX_FRAME_SIM);
+        }
+        assert!(f.log.len() <= LOG_ROWS && f.log.stride() > 1);
+        let csv = f.trajectory_csv().unwrap();
+        assert!(csv.starts_with("t,x,y,z,vx,vy,vz,roll,pitch,yaw,p,q,r,w1,w2,w3,w4\n"));
     }
 
     #[test]
