@@ -1,6 +1,7 @@
-//! What the model panel shows for each parameter and effect: units, slider
-//! ranges, the equation in the tooltip, and the values an effect starts with
-//! when it is switched on. Plain data; checked against the core in tests.
+//! What the sliders show for each parameter, effect and controller gain:
+//! units, fixed ranges, the equation in the tooltip, and the values an
+//! effect starts with when it is switched on. Plain data; checked against
+//! the core in tests.
 
 use quadlab_core::effects::{Applies, Key, Shape, CATALOG};
 use quadlab_core::Params;
@@ -99,6 +100,215 @@ pub const BASE: [BaseParam; 6] = [
     },
 ];
 
+/// One number of a loop of the controller file.
+#[derive(Clone, Copy, Debug)]
+pub struct Gain {
+    pub knob: Knob,
+    /// What it does in the loop's law.
+    pub help: &'static str,
+}
+
+/// One loop of the controller (an object of the controller file).
+#[derive(Clone, Copy, Debug)]
+pub struct Loop {
+    /// Its key in the controller file (`roll`, ..., `position`).
+    pub name: &'static str,
+    /// The loop's law (control/pid.rs, attitude.rs, position.rs).
+    pub law: &'static str,
+    pub gains: &'static [Gain],
+}
+
+const fn gain(
+    key: &'static str,
+    unit: &'static str,
+    min: f64,
+    max: f64,
+    log: bool,
+    help: &'static str,
+) -> Gain {
+    Gain {
+        knob: knob(key, key, unit, min, max, log),
+        help,
+    }
+}
+
+const ATTITUDE_LAW: &str =
+    "Attitude loop (control/attitude.rs, the PID paper's law in angular accelerations):\n\
+e = wrap(η_d − η),  η̇_d = clamp((kp/kd)·e, ±max_rate)\n\
+ν_d = clamp(W(η)·η̇_d, ±max_rate)   (Euler rates to body rates)\n\
+u = kd·(ν_d − ν) + ki·∫(ν_d − ν)·kd/kp dt,   |ki·∫| ≤ i_limit\n\
+τ = I·u + ν × (I·ν)\n\
+Inside the rate limit, at rest: u = kp·e − kd·ν + ki·∫e dt.";
+
+const ALTITUDE_LAW: &str = "Height loop (control/position.rs):\n\
+v_zd = clamp((kp/kd)·(z_d − z), ±max_speed)   (+ a climb-rate feed-forward)\n\
+a_z = kd·(v_zd − v_z) + ki·∫(v_zd − v_z)·kd/kp dt,   |ki·∫| ≤ i_limit\n\
+a_z ∈ [−max_accel_down, max_accel_up]\n\
+T = m·(g + a_z)/(cosφ·cosθ)";
+
+const POSITION_LAW: &str = "Horizontal position loop (control/position.rs), x and y together:\n\
+v_d = (kp/kd)·(p_d − p), its length limited to max_speed\n\
+a_xy = kd·(v_d − v) + ki·∫(v_d − v)·kd/kp dt,   |ki·∫| ≤ i_limit\n\
+|a_xy| ≤ (g + a_z)·tan(max_tilt)\n\
+θ_d = atan2(f'_x, f_z),  φ_d = atan2(−f'_y, √(f'_x² + f_z²)),  f = a + (0, 0, g) turned by −ψ";
+
+const KP: &str = "Proportional gain: u = kp·e inside the rate limit (the rate asked is (kp/kd)·e)";
+const KI: &str = "Integral gain: u += ki·∫(ẏ_d − ẏ)·kd/kp dt, which at rest is ki·∫e dt (0 turns it off: type it in)";
+const KD: &str = "Rate damping: u = kd·(ẏ_d − ẏ), so −kd·ẏ opposes the rate";
+
+const ROLL_PITCH: [Gain; 5] = [
+    gain("kp", "(rad/s²)/rad", 1.0, 2000.0, true, KP),
+    gain("ki", "(rad/s²)/(rad·s)", 0.1, 2e4, true, KI),
+    gain("kd", "(rad/s²)/(rad/s)", 0.5, 100.0, true, KD),
+    gain(
+        "i_limit",
+        "rad/s²",
+        0.1,
+        1000.0,
+        true,
+        "Largest |ki·∫| (anti-windup); the integral also holds while the mixer saturates",
+    ),
+    gain(
+        "max_rate",
+        "rad/s",
+        0.2,
+        10.0,
+        false,
+        "Largest body rate the proportional part asks",
+    ),
+];
+
+const YAW: [Gain; 5] = [
+    gain("kp", "(rad/s²)/rad", 0.1, 500.0, true, KP),
+    gain("ki", "(rad/s²)/(rad·s)", 0.01, 5000.0, true, KI),
+    gain("kd", "(rad/s²)/(rad/s)", 0.1, 50.0, true, KD),
+    gain(
+        "i_limit",
+        "rad/s²",
+        0.01,
+        200.0,
+        true,
+        "Largest |ki·∫| (anti-windup); the integral also holds while the mixer saturates",
+    ),
+    gain(
+        "max_rate",
+        "rad/s",
+        0.1,
+        6.0,
+        false,
+        "Largest yaw rate the proportional part asks",
+    ),
+];
+
+const ALTITUDE: [Gain; 7] = [
+    gain("kp", "(m/s²)/m", 0.1, 100.0, true, KP),
+    gain("ki", "(m/s²)/(m·s)", 0.01, 100.0, true, KI),
+    gain("kd", "(m/s²)/(m/s)", 0.1, 50.0, true, KD),
+    gain(
+        "i_limit",
+        "m/s²",
+        0.05,
+        50.0,
+        true,
+        "Largest |ki·∫| (anti-windup)",
+    ),
+    gain(
+        "max_speed",
+        "m/s",
+        0.05,
+        5.0,
+        false,
+        "Largest climb or sink speed the proportional part asks",
+    ),
+    gain(
+        "max_accel_up",
+        "m/s²",
+        0.1,
+        50.0,
+        true,
+        "Largest upward acceleration asked of the thrust",
+    ),
+    gain(
+        "max_accel_down",
+        "m/s²",
+        0.1,
+        20.0,
+        true,
+        "Largest downward acceleration asked (the thrust never goes below 0)",
+    ),
+];
+
+const POSITION: [Gain; 6] = [
+    gain("kp", "(m/s²)/m", 0.1, 100.0, true, KP),
+    gain("ki", "(m/s²)/(m·s)", 0.01, 100.0, true, KI),
+    gain("kd", "(m/s²)/(m/s)", 0.1, 50.0, true, KD),
+    gain(
+        "i_limit",
+        "m/s²",
+        0.05,
+        50.0,
+        true,
+        "Largest |ki·∫| per axis (anti-windup); it holds while the tilt limit cuts",
+    ),
+    gain(
+        "max_speed",
+        "m/s",
+        0.05,
+        5.0,
+        false,
+        "Largest horizontal speed the proportional part asks (along the line to the target)",
+    ),
+    gain(
+        "max_tilt",
+        "rad",
+        0.05,
+        1.35,
+        false,
+        "Largest tilt asked by the position loop and by the sticks (< 1.4 rad)",
+    ),
+];
+
+/// The controller's loops, in the controller file's order.
+pub const LOOPS: [Loop; 5] = [
+    Loop {
+        name: "roll",
+        law: ATTITUDE_LAW,
+        gains: &ROLL_PITCH,
+    },
+    Loop {
+        name: "pitch",
+        law: ATTITUDE_LAW,
+        gains: &ROLL_PITCH,
+    },
+    Loop {
+        name: "yaw",
+        law: ATTITUDE_LAW,
+        gains: &YAW,
+    },
+    Loop {
+        name: "altitude",
+        law: ALTITUDE_LAW,
+        gains: &ALTITUDE,
+    },
+    Loop {
+        name: "position",
+        law: POSITION_LAW,
+        gains: &POSITION,
+    },
+];
+
+/// A loop by its key in the controller file.
+pub fn controller_loop(name: &str) -> Option<&'static Loop> {
+    LOOPS.iter().find(|l| l.name == name)
+}
+
+impl Loop {
+    /// The slider of one of the loop's keys.
+    pub fn gain(&self, key: &str) -> Option<&'static Gain> {
+        self.gains.iter().find(|g| g.knob.key == key)
+    }
+}
+
 /// An effect of CONTRACT §4, as its file in the core declares it.
 #[derive(Clone, Debug)]
 pub struct EffectInfo {
@@ -176,6 +386,76 @@ mod tests {
                     e.name,
                     k.key
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn every_key_of_the_controller_file_has_a_fixed_slider() {
+        let v = quadlab_core::control::ControllerConfig::for_vehicle(&Params::default()).to_value();
+        let mut loops = 0;
+        let mut check = |name: &str, obj: &serde_json::Map<String, Value>| {
+            let l = controller_loop(name).unwrap_or_else(|| panic!("no loop {name}"));
+            let mut keys: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
+            keys.sort();
+            let mut want: Vec<&str> = l.gains.iter().map(|g| g.knob.key).collect();
+            want.sort();
+            assert_eq!(keys, want, "{name}");
+            for g in l.gains {
+                let k = g.knob;
+                assert!(
+                    k.min > 0.0 && k.min < k.max && !k.unit.is_empty(),
+                    "{name}.{}",
+                    k.key
+                );
+            }
+            loops += 1;
+        };
+        for (name, o) in v["attitude"].as_object().unwrap() {
+            check(name, o.as_object().unwrap());
+        }
+        for name in ["altitude", "position"] {
+            check(name, v[name].as_object().unwrap());
+        }
+        assert_eq!(loops, LOOPS.len());
+    }
+
+    #[test]
+    fn every_preset_s_default_gains_sit_inside_their_sliders() {
+        let mut vehicles: Vec<Params> = quadlab_core::model::presets::names()
+            .into_iter()
+            .map(|n| Params::preset(n).unwrap())
+            .collect();
+        // A 35 g vehicle (the Crazyflie's size): the fastest loops.
+        let mut small = Params::default();
+        small.mass = 0.035;
+        small.arm = 0.046;
+        small.inertia = [1.66e-5, 1.66e-5, 2.93e-5];
+        small.k = 1.9e-8;
+        small.b = 1.2e-10;
+        vehicles.push(small);
+        for p in vehicles {
+            let v = quadlab_core::control::ControllerConfig::for_vehicle(&p).to_value();
+            let objs = [
+                ("roll", &v["attitude"]["roll"]),
+                ("pitch", &v["attitude"]["pitch"]),
+                ("yaw", &v["attitude"]["yaw"]),
+                ("altitude", &v["altitude"]),
+                ("position", &v["position"]),
+            ];
+            for (name, o) in objs {
+                let l = controller_loop(name).unwrap();
+                for (key, x) in o.as_object().unwrap() {
+                    let k = l.gain(key).unwrap().knob;
+                    let x = x.as_f64().unwrap();
+                    assert!(
+                        x >= k.min && x <= k.max,
+                        "{}: {name}.{key} = {x} outside [{}, {}]",
+                        p.name.as_deref().unwrap_or("small"),
+                        k.min,
+                        k.max
+                    );
+                }
             }
         }
     }

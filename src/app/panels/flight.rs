@@ -1,7 +1,7 @@
 //! The flight panel: scenario, run/pause/reset/time scale, the controller's
 //! gains and limits, your own setpoint, manual flight, collisions.
 
-use super::super::catalog::Knob;
+use super::super::catalog::{self, Knob};
 use super::super::flight::{self, controller_config};
 use super::super::lab::Lab;
 use super::{knob_slider, section, sig};
@@ -23,55 +23,21 @@ impl Default for FlightPanel {
     }
 }
 
-const LOOP_HELP: &str = "One loop of the controller (the PID paper's law):\n\
-ẏ_d = clamp((kp/kd)·e, ±max_rate)\n\
-u = kd·(ẏ_d − ẏ) + ki·∫e dt\n\
-= kp·e − kd·ẏ + ki·∫e inside the rate limit.\n\
-The integral runs while |e| ≤ i_zone, |ki·∫e| ≤ i_limit.\n\
-Attitude: u is the angular acceleration, τ = I·u.\n\
-Altitude: T = m·(g + u)/(cosφ·cosθ).\n\
-Position: u is the horizontal acceleration, turned into roll and pitch setpoints.";
-
-fn key_help(key: &str) -> &'static str {
-    match key {
-        "kp" => "Proportional gain (1/s²): kp·e",
-        "ki" => "Integral gain (1/s³): ki·∫e dt",
-        "kd" => "Rate damping (1/s): −kd·ẏ",
-        "i_limit" => "Largest |ki·∫e| (acceleration units): anti-windup",
-        "i_zone" => "The integral runs only while |e| ≤ i_zone",
-        "max_rate" => "Largest rate the proportional part asks for (rad/s)",
-        "max_speed" => "Largest speed the proportional part asks for (m/s)",
-        "max_tilt" => "Largest tilt the position loop and the sticks ask for (rad)",
-        "max_accel_up" => "Largest upward acceleration asked of the height loop (m/s²)",
-        "max_accel_down" => "Largest downward acceleration asked of the height loop (m/s²)",
-        _ => LOOP_HELP,
-    }
-}
-
-/// Sliders for every number of one loop's object of the controller file.
+/// Sliders for every number of one loop's object of the controller file:
+/// fixed ranges, the unit in the label, the loop's law in the tooltip.
 fn loop_ui(ui: &mut egui::Ui, name: &str, obj: &mut serde_json::Map<String, Value>) -> bool {
     let mut changed = false;
+    let info = catalog::controller_loop(name);
+    let law = info.map_or("", |l| l.law);
     ui.label(egui::RichText::new(name).strong())
-        .on_hover_text(LOOP_HELP);
+        .on_hover_text(law);
     for (key, v) in obj.iter_mut() {
         let Some(mut x) = v.as_f64() else { continue };
-        let max = if key == "max_tilt" {
-            1.3
-        } else {
-            (x * 4.0).max(1.0)
+        let Some(g) = info.and_then(|l| l.gain(key)) else {
+            continue;
         };
-        let k = Knob {
-            key: "",
-            label: "",
-            unit: "",
-            min: 0.0,
-            max,
-            log: false,
-            vec3: false,
-            integer: false,
-        };
-        let help = format!("{}\n\n{LOOP_HELP}", key_help(key));
-        if knob_slider(ui, &k, key, &mut x, &help) {
+        let help = format!("{}\n\n{law}", g.help);
+        if knob_slider(ui, &g.knob, key, &mut x, &help) {
             *v = quadlab_core::io::json::num(x);
             changed = true;
         }
