@@ -48,6 +48,56 @@ async fn yield_now() {
     let _ = wasm_bindgen_futures::JsFuture::from(p).await;
 }
 
+/// Wait `ms` milliseconds (a timeout), the browser's event loop running.
+async fn sleep(ms: i32) {
+    let p = js_sys::Promise::new(&mut |resolve, _| {
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms);
+        }
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(p).await;
+}
+
+/// The PNG data URL of image `id` once the page has taken it (a few
+/// frames; at most 20 s).
+async fn shot(lab: Shared, id: u64, name: String) -> Result<String, String> {
+    for _ in 0..1000 {
+        sleep(20).await;
+        if let Ok(mut l) = lab.try_borrow_mut() {
+            if let Some(r) = l.shots.take(id) {
+                return r;
+            }
+        }
+    }
+    Err(format!(
+        "export: {name} was not taken within 20 s (is the page drawing?)"
+    ))
+}
+
+/// `export(name)`: the text of a file, or a Promise of an image's data URL.
+fn export(lab: &Shared, ctx: &egui::Context, name: JsValue) -> Result<JsValue, JsValue> {
+    use super::exports;
+    let name = name
+        .as_string()
+        .ok_or_else(|| err("export: expected a name (see exports())"))?;
+    let got = with_lab(lab, ctx, |l| {
+        match exports::known(&name).filter(|n| exports::is_offered(l, n)) {
+            Some(n) if exports::is_image(n) => Ok(Err(l.shots.ask(n, false))),
+            _ => exports::text(l, &name).map(Ok),
+        }
+    })?;
+    match got {
+        Ok(text) => Ok(JsValue::from(text)),
+        Err(id) => {
+            let l = lab.clone();
+            Ok(wasm_bindgen_futures::future_to_promise(async move {
+                shot(l, id, name).await.map(JsValue::from).map_err(err)
+            })
+            .into())
+        }
+    }
+}
+
 /// `quadlab diagnose --json` on CSV text, a few milliseconds at a time.
 async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<String, String> {
     let p =
@@ -143,6 +193,24 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     );
     set_fn(&obj, "diagnose", diagnose.as_ref());
     diagnose.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let exports = Closure::<dyn Fn() -> Result<String, JsValue>>::new(move || {
+        with_lab(&l, &c, |lab| {
+            Ok(serde_json::Value::from(super::exports::offered(lab)).to_string())
+        })
+    });
+    set_fn(&obj, "exports", exports.as_ref());
+    exports.forget();
+
+    let l = lab.clone();
+    let c = ctx.clone();
+    let export = Closure::<dyn Fn(JsValue) -> Result<JsValue, JsValue>>::new(move |v: JsValue| {
+        export(&l, &c, v)
+    });
+    set_fn(&obj, "export", export.as_ref());
+    export.forget();
 
     // Beyond CONTRACT §6, for scripting: the scenario, run/pause, and the
     // example logs of the diagnosis workshop (`example_log(rig)`), and which

@@ -108,6 +108,16 @@ impl<'de> serde::Deserialize<'de> for Setup {
     }
 }
 
+/// The diagnosis workshop's last finished diagnosis.
+#[derive(Clone, Debug)]
+pub struct Diagnosed {
+    /// The log's name.
+    pub source: String,
+    pub report: quadlab_core::diagnosis::Report,
+    /// How long it took in the page (ms).
+    pub took_ms: Option<f64>,
+}
+
 /// A message for the user.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Notice {
@@ -157,6 +167,20 @@ pub struct Lab {
     /// The bands of the last Monte Carlo (dropped when the model, the rig
     /// or the scenario change).
     pub mc_result: Option<McResult>,
+    /// The bench workshop's fit, as `quadlab fit --json` (the download
+    /// `fit.json`).
+    pub fit: Option<Value>,
+    /// The diagnosis workshop's last diagnosis (kept when a new log fails).
+    pub diagnosis: Option<Diagnosed>,
+    /// Where the plots are on the screen (CSS px: x, y, w, h).
+    pub plots_rect: Option<[f32; 4]>,
+    /// Whether the page can take images of its screen (in the browser).
+    pub can_capture: bool,
+    /// Images asked for and done (`plot.png`, `view.png`).
+    pub shots: super::exports::Shots,
+    /// The download buttons drawn in the last frame: (name, CSS px x, y,
+    /// w, h), for the end-to-end test to click.
+    pub download_buttons: Vec<(&'static str, [f32; 4])>,
 }
 
 impl Default for Lab {
@@ -189,6 +213,12 @@ impl Lab {
             diag_stats: None,
             mc: None,
             mc_result: None,
+            fit: None,
+            diagnosis: None,
+            plots_rect: None,
+            can_capture: false,
+            shots: Default::default(),
+            download_buttons: Vec::new(),
         }
     }
 
@@ -529,6 +559,8 @@ impl Lab {
                 "result": self.mc_result.as_ref().map(|r| r.summary(false)),
             },
             "wasm_memory_bytes": wasm_memory_bytes(),
+            "exports": super::exports::offered(self),
+            "download_buttons": self.download_buttons.iter().map(|(n, r)| json!({"name": n, "rect": r})).collect::<Vec<_>>(),
         })
         .to_string()
     }

@@ -4,9 +4,11 @@
 //! actions), [`flight`] (the run and its bounded records), [`mc`] (Monte
 //! Carlo bands of a fit, flown a slice per frame), [`share`] (the URL
 //! fragment), [`ring`] (bounded buffers), [`scene`] (3D geometry and
-//! cameras). The UI parts (compiled for wasm32 or with `--features desktop`):
-//! [`App`] here, the panels, [`view3d`] (wgpu paint callback), [`plots`] and,
-//! in the page only, [`hook`] (`window.quadlab`).
+//! cameras), [`exports`] (the downloads offered and their content). The UI
+//! parts (compiled for wasm32 or with `--features desktop`): [`App`] here,
+//! the panels, [`view3d`] (wgpu paint callback), [`plots`], `download`
+//! (the buttons, the browser's Blob and `<a download>`, screen images as
+//! PNG) and, in the page only, [`hook`] (`window.quadlab`).
 
 // Natively (tests, the desktop window) some of this is used by the page's
 // hook only.
@@ -22,6 +24,7 @@
 
 pub mod catalog;
 pub mod diag_job;
+pub mod exports;
 pub mod flight;
 pub mod lab;
 pub mod mc;
@@ -29,6 +32,8 @@ pub mod ring;
 pub mod scene;
 pub mod share;
 
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
+mod download;
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod files;
 #[cfg(target_arch = "wasm32")]

@@ -100,6 +100,8 @@ pub struct App {
     bench_panel: BenchPanel,
     diag_panel: DiagPanel,
     inbox: Inbox,
+    /// Screen images arrived for downloads.
+    arrived: super::download::Arrived,
     blade: [f32; 4],
     last_t: f64,
     mesh: Mesh,
@@ -136,6 +138,8 @@ impl App {
             if let Some(f) = fragment {
                 l.restore_fragment(&f);
             }
+            // Images of the screen are encoded by the browser.
+            l.can_capture = cfg!(target_arch = "wasm32");
         }
         App {
             lab,
@@ -152,6 +156,7 @@ impl App {
             bench_panel: BenchPanel::default(),
             diag_panel: DiagPanel::default(),
             inbox: Inbox::default(),
+            arrived: Default::default(),
             blade: [0.0; 4],
             last_t: 0.0,
             mesh: Mesh::default(),
@@ -172,7 +177,7 @@ impl App {
             };
             match purpose {
                 Purpose::Bench => {
-                    self.bench_panel.load(&name, &text);
+                    self.bench_panel.load(&name, &text, lab);
                     self.tab = Tab::Bench;
                     if let Some(e) = &self.bench_panel.error {
                         lab.error(e.clone());
@@ -291,6 +296,14 @@ impl App {
                 ui.selectable_value(&mut self.tab, t, l);
             }
         });
+        let name = match self.tab {
+            Tab::Model => "model",
+            Tab::Flight => "flight",
+            Tab::Bench => "bench",
+            Tab::Diagnosis => "diagnosis",
+            Tab::Help => "help",
+        };
+        super::download::buttons(ui, lab, name);
         ui.separator();
         egui::ScrollArea::vertical()
             .auto_shrink([false, false])
@@ -436,6 +449,7 @@ impl eframe::App for App {
         let Ok(mut lab) = lab_rc.try_borrow_mut() else {
             return;
         };
+        lab.download_buttons.clear();
         #[cfg(target_arch = "wasm32")]
         if lab.first_frame_ms.is_none() {
             lab.first_frame_ms = web_sys::window()
@@ -516,7 +530,7 @@ impl eframe::App for App {
                 self.side_panel(ui, &mut lab);
                 lab.time(1, now() - t0);
             });
-        egui::Panel::bottom("plots")
+        let plots = egui::Panel::bottom("plots")
             .resizable(true)
             .default_size(260.0)
             .size_range(160.0..=600.0)
@@ -530,11 +544,14 @@ impl eframe::App for App {
                 );
                 lab.time(2, now() - t0);
             });
+        let r = plots.response.rect;
+        lab.plots_rect = Some([r.min.x, r.min.y, r.width(), r.height()]);
         egui::CentralPanel::default().show(ui, |ui| {
             let t0 = now();
             self.view_3d(ui, &mut lab);
             lab.time(3, now() - t0);
         });
+        super::download::frame(ui.ctx(), &mut lab, &self.arrived);
         if files::hovering(ui.ctx()) {
             let rect = ui.ctx().content_rect();
             let painter = ui.ctx().layer_painter(egui::LayerId::new(

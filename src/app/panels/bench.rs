@@ -115,25 +115,28 @@ fn applicable(r: &FitReport) -> Option<(String, Box<dyn Fn(&mut quadlab_core::Pa
 
 impl BenchPanel {
     /// Load CSV text; a bad file keeps what was loaded before.
-    pub fn load(&mut self, name: &str, text: &str) {
+    pub fn load(&mut self, name: &str, text: &str, lab: &mut Lab) {
         match BenchData::parse(text, name) {
             Ok(d) => {
                 self.name = Some(name.to_string());
                 self.data = Some(d);
                 self.error = None;
-                self.fit();
+                self.fit(lab);
             }
             Err(e) => self.error = Some(format!("{e} (the file loaded before is kept)")),
         }
     }
 
-    fn fit(&mut self) {
+    /// Fit the data; the page's `fit.json` is this fit (none when it fails).
+    fn fit(&mut self, lab: &mut Lab) {
         self.report = None;
         self.misses = None;
+        lab.fit = None;
         let Some(d) = &self.data else { return };
         match identification::fit(d, self.kind, &FitOptions::default()) {
             Ok(r) => {
                 self.misses = Some(misses::diagnose(d, &r).map_err(|e| e.to_string()));
+                lab.fit = Some(r.to_json());
                 self.report = Some(r);
                 self.error = None;
             }
@@ -158,7 +161,7 @@ impl BenchPanel {
                     .on_hover_text(label)
                     .clicked()
                 {
-                    self.load(name, text);
+                    self.load(name, text, lab);
                 }
             }
         });
@@ -195,7 +198,7 @@ impl BenchPanel {
             });
         if kind != self.kind {
             self.kind = kind;
-            self.fit();
+            self.fit(lab);
         }
         ui.label(egui::RichText::new(self.kind.model()).italics());
         let Some(r) = &self.report else { return };

@@ -88,5 +88,8 @@ pub fn help(ui: &mut egui::Ui) {
     ui.label("Share puts the model, the controller and the scenario into the page's URL; opening it restores them. #preset=NAME opens a built-in preset. The working state is kept in the browser's storage across reloads. Files are read in the page: drop a bench CSV, a log or a parameters JSON anywhere.");
     ui.add_space(6.0);
     ui.label(egui::RichText::new("Scripting").strong());
-    ui.label("The browser console has window.quadlab: params(), set_params(json), share(), fit(csv, kind), diagnose(csv, params_json) (a Promise), status(); and set_scenario(name), run(bool), show(tab), example_log(rig).");
+    ui.label("The browser console has window.quadlab: params(), set_params(json), share(), fit(csv, kind), diagnose(csv, params_json) (a Promise), status(), exports(), export(name) (a Promise for the images); and set_scenario(name), run(bool), show(tab), example_log(rig).");
+    ui.add_space(6.0);
+    ui.label(egui::RichText::new("Downloads").strong());
+    ui.label("Each tab has buttons for what it can give back: the model (params.json), the flight (trajectory.csv, as quadlab fly --out writes it, which quadlab simulate --inputs replays), a fit (fit.json, as fit --json), the diagnosis (diagnosis.json) and its extended model (extended.json), the Monte Carlo bands (bands.csv), the plots and the 3D view (PNG).");
 }
