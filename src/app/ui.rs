@@ -514,7 +514,7 @@ impl eframe::App for App {
         lab.time(0, t1 - t0);
         // A diagnosis and a Monte Carlo run a few milliseconds a frame: the
         // page stays live.
-        let diagnosing = self.diag_panel.tick(10.0);
+        let diagnosing = self.diag_panel.tick(10.0, &mut lab);
         let flying_mc = lab.mc.is_some();
         lab.mc_step(12.0, &now);
         if let Some(cpu) = frame.info().cpu_usage {

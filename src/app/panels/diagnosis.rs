@@ -1,32 +1,37 @@
-//! The diagnosis workshop: load a flight or bench log (or an example, one
-//! per rig), diagnose it against the current model a little each frame
-//! (progress shown, the page stays responsive), see the residuals, the
-//! ranked causes with their explanation and gain, and adopt the extended
-//! model.
+//! The diagnosis workshop: load a flight or bench log (dropped or picked,
+//! `.csv.gz` too, or an example, one per rig), diagnose it against the
+//! current model a little each frame (progress shown, the page stays
+//! responsive), see the verdict (`unexplained` said as such, with where
+//! the error sits), the prediction horizon chosen and why, the ranked
+//! causes with their gain and plausibility, the dropped ones with their
+//! reason, the residuals, and adopt the extended model. A log that fails
+//! keeps the diagnosis before.
 
 use super::super::diag_job::{self, DiagRun};
 use super::super::files::{self, Inbox, Purpose};
-use super::super::lab::Lab;
+use super::super::lab::{Diagnosed, Lab};
 use super::{section, sig};
 use eframe::egui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
+use quadlab_core::diagnosis::residual::Residual;
 use quadlab_core::diagnosis::Report;
 use quadlab_core::Rig;
 
-/// The workshop's state.
+/// The workshop's state. The finished diagnosis is the lab's
+/// ([`Lab::diagnosis`], the page's `diagnosis.json`), kept until a new one
+/// finishes.
 #[derive(Default)]
 pub struct DiagPanel {
+    /// The log diagnosed (or being diagnosed): its name and text.
     pub name: Option<String>,
     pub text: Option<String>,
     pub run: Option<DiagRun>,
-    pub report: Option<Report>,
     pub error: Option<String>,
     /// Overrides the log's `# rig:`.
     pub rig: Option<Rig>,
     /// Residual channel shown.
     pub channel: usize,
     started_ms: f64,
-    pub took_ms: Option<f64>,
 }
 
 /// Milliseconds on a monotonic clock.
@@ -48,66 +53,69 @@ pub fn now_ms() -> f64 {
     }
 }
 
+const RED: egui::Color32 = egui::Color32::from_rgb(240, 110, 100);
+const AMBER: egui::Color32 = egui::Color32::from_rgb(230, 170, 80);
+
 impl DiagPanel {
-    /// Take a log; a bad one keeps what was loaded before. Starts the
-    /// diagnosis against the current model.
+    /// Take a log and start its diagnosis against the current model. A log
+    /// that cannot be diagnosed changes nothing: the log and the diagnosis
+    /// before are kept.
     pub fn load(&mut self, name: &str, text: &str, lab: &mut Lab) {
-        match quadlab_core::diagnosis::log::Log::read_for(
-            text,
-            name,
-            self.rig,
-            Some(&lab.setup.params),
-        ) {
-            Ok(_) => {
+        match DiagRun::new(text, name, &lab.setup.params, self.rig) {
+            Ok(run) => {
                 self.name = Some(name.to_string());
                 self.text = Some(text.to_string());
                 self.error = None;
-                self.start(lab);
+                self.run = Some(run);
+                self.started_ms = now_ms();
             }
             Err(e) => {
-                let msg = format!("{e} (the log loaded before is kept)");
+                let kept = if lab.diagnosis.is_some() {
+                    "the log and the diagnosis before are kept"
+                } else {
+                    "the log before is kept"
+                };
+                let msg = format!("{e} ({kept})");
                 lab.error(msg.clone());
                 self.error = Some(msg);
             }
         }
     }
 
-    /// Diagnose the loaded log against the current model.
+    /// Diagnose the loaded log again against the current model.
     pub fn start(&mut self, lab: &mut Lab) {
-        let (Some(name), Some(text)) = (&self.name, &self.text) else {
-            return;
-        };
-        self.report = None;
-        self.run = None;
-        self.took_ms = None;
-        match DiagRun::new(text, name, &lab.setup.params, self.rig) {
-            Ok(r) => {
-                self.run = Some(r);
-                self.started_ms = now_ms();
-                self.error = None;
-            }
-            Err(e) => self.error = Some(e),
+        if let (Some(name), Some(text)) = (self.name.clone(), self.text.clone()) {
+            self.load(&name, &text, lab);
         }
     }
 
-    /// Work on the diagnosis for at most `budget_ms` (called every frame).
-    /// Returns whether it is still running.
-    pub fn tick(&mut self, budget_ms: f64) -> bool {
+    /// Work on the diagnosis for at most `budget_ms` (called every frame);
+    /// a finished one becomes the lab's. Returns whether it is still
+    /// running.
+    pub fn tick(&mut self, budget_ms: f64, lab: &mut Lab) -> bool {
         let Some(run) = &mut self.run else {
             return false;
         };
-        if run.step_for(budget_ms, &now_ms) {
-            self.report = run.report().cloned();
-            self.took_ms = Some(now_ms() - self.started_ms);
-            self.run = None;
-            self.channel = 0;
-            return false;
+        if !run.step_for(budget_ms, &now_ms) {
+            return true;
         }
-        true
+        match run.report() {
+            Some(r) => {
+                lab.diagnosis = Some(Diagnosed {
+                    source: self.name.clone().unwrap_or_else(|| run.source.clone()),
+                    report: r.clone(),
+                    took_ms: Some(now_ms() - self.started_ms),
+                });
+                self.channel = 0;
+            }
+            None => self.error = Some(format!("{}: the diagnosis gave no report", run.source)),
+        }
+        self.run = None;
+        false
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, lab: &mut Lab, inbox: &Inbox) {
-        ui.label("Compare the current model with a measured log (CONTRACT §3.3: t, w1..w4 and/or mx, my, mz, and any measured states), find what it gets wrong, name the cause and extend the model. Drop a log on the page or:");
+        ui.label("Compare the current model with a measured log (docs/FORMATS.md §3.3: t, w1..w4, pwm1..pwm4 or wm1..wm4, and any measured states; a .csv.gz is read as its content), find what it gets wrong, name the cause and extend the model. Drop a log on the page or:");
         ui.horizontal_wrapped(|ui| {
             if files::HAS_PICKER && ui.button("Open log…").clicked() {
                 files::pick(
@@ -157,7 +165,7 @@ impl DiagPanel {
             }
         });
         if let Some(e) = &self.error {
-            ui.colored_label(egui::Color32::from_rgb(240, 110, 100), e);
+            ui.colored_label(RED, e);
         }
         if let Some(run) = &self.run {
             let (f, what) = run.progress();
@@ -169,20 +177,24 @@ impl DiagPanel {
             if ui.button("Cancel").clicked() {
                 self.run = None;
             }
-            return;
+            if lab.diagnosis.is_some() {
+                ui.label(
+                    egui::RichText::new("(the diagnosis before is shown until this one is done)")
+                        .weak(),
+                );
+            }
         }
-        let Some(r) = &self.report else { return };
+        let Some(d) = lab.diagnosis.take() else {
+            return;
+        };
+        self.report_ui(ui, lab, &d);
+        lab.diagnosis = Some(d);
+    }
+
+    fn report_ui(&mut self, ui: &mut egui::Ui, lab: &mut Lab, d: &Diagnosed) {
+        let r = &d.report;
         ui.separator();
-        ui.label(
-            egui::RichText::new(format!(
-                "{}: verdict {}   gain {:.1} %",
-                self.name.as_deref().unwrap_or("log"),
-                r.verdict,
-                100.0 * r.gain
-            ))
-            .strong()
-            .size(15.0),
-        );
+        verdict_ui(ui, d);
         ui.label(format!(
             "held-out error {} → {}  ({} samples, {} windows, rig {}{})",
             sig(r.baseline_error),
@@ -190,12 +202,12 @@ impl DiagPanel {
             r.samples,
             r.windows,
             r.rig,
-            self.took_ms
+            d.took_ms
                 .map(|t| format!(", {:.1} s", t / 1000.0))
                 .unwrap_or_default()
         ));
         ui.label(&r.explanation);
-        if r.verdict != "none"
+        if !matches!(r.verdict.as_str(), "none" | "unexplained")
             && ui
                 .button("Adopt the extended model")
                 .on_hover_text(format!("effects: {}", r.extended_effects.join(", ")))
@@ -214,29 +226,24 @@ impl DiagPanel {
                 r.extended_effects.join(" + ")
             ));
         }
-        section(ui, "Causes, best first", true, |ui| {
-            egui::Grid::new("causes").striped(true).show(ui, |ui| {
-                ui.strong("effect");
-                ui.strong("gain");
-                ui.strong("score");
-                ui.strong("params");
-                ui.end_row();
-                for e in &r.effects {
-                    let chosen = r.extended_effects.contains(&e.name);
-                    let label = if chosen {
-                        egui::RichText::new(&e.label).strong()
-                    } else {
-                        egui::RichText::new(&e.label)
-                    };
-                    ui.label(label);
-                    ui.monospace(format!("{:.1} %", 100.0 * e.gain));
-                    ui.monospace(sig(e.score.min(1e9)));
-                    ui.monospace(fmt_params(&e.params));
-                    ui.end_row();
+        if let Some(res) = &r.residual {
+            section(
+                ui,
+                "Where the error sits",
+                r.verdict == "unexplained",
+                |ui| residual_ui(ui, res),
+            );
+        }
+        section(ui, "Prediction horizon", true, |ui| horizon_ui(ui, r));
+        section(ui, "Causes, best first", true, |ui| causes_ui(ui, r));
+        if !r.dropped.is_empty() {
+            section(ui, "Dropped", true, |ui| {
+                ui.label(egui::RichText::new("Tried, but their fits cannot be trusted:").weak());
+                for (n, why) in &r.dropped {
+                    ui.label(format!("{n}: {why}"));
                 }
             });
-            ui.label(egui::RichText::new(&r.metric).weak().small());
-        });
+        }
         section(ui, "Where the model is wrong", true, |ui| {
             egui::Grid::new("channels").striped(true).show(ui, |ui| {
                 ui.strong("channel");
@@ -288,6 +295,136 @@ impl DiagPanel {
             });
         }
     }
+}
+
+/// The verdict line: a cause, `none`, or `unexplained` said as such.
+fn verdict_ui(ui: &mut egui::Ui, d: &Diagnosed) {
+    let r = &d.report;
+    let head = match r.verdict.as_str() {
+        "unexplained" => egui::RichText::new(format!(
+            "{}: unexplained: the model is wrong beyond the noise, and no candidate explains most of it",
+            d.source
+        ))
+        .color(AMBER),
+        "none" => egui::RichText::new(format!(
+            "{}: verdict none: nothing beyond the noise",
+            d.source
+        )),
+        v => egui::RichText::new(format!(
+            "{}: verdict {v}   gain {:.1} %",
+            d.source,
+            100.0 * r.gain
+        )),
+    };
+    ui.label(head.strong().size(15.0));
+}
+
+/// The channels, times and frequency where the baseline's error sits.
+fn residual_ui(ui: &mut egui::Ui, res: &Residual) {
+    if !res.channels.is_empty() {
+        ui.label(format!(
+            "channels (RMS error in noise units): {}",
+            res.channels
+                .iter()
+                .take(6)
+                .map(|(c, e)| format!("{c} {}", sig(*e)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    if !res.times.is_empty() {
+        ui.label(format!(
+            "worst times: {}",
+            res.times
+                .iter()
+                .take(5)
+                .map(|(a, b)| format!("{a:.2}–{b:.2} s"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    match &res.frequency {
+        Some((ch, hz, amp, share)) => ui.label(format!(
+            "dominant frequency: {} Hz in {ch} (amplitude {}, {:.0} % of that residual's variance)",
+            sig(*hz),
+            sig(*amp),
+            100.0 * share
+        )),
+        None => ui.label(egui::RichText::new("no dominant frequency").weak()),
+    };
+}
+
+/// The horizon chosen, why, and what each horizon tried gave.
+fn horizon_ui(ui: &mut egui::Ui, r: &Report) {
+    let h = &r.horizon;
+    ui.label(format!(
+        "{} s{}: {}",
+        sig(h.chosen),
+        h.asked
+            .map(|a| format!(" (asked at most {} s)", sig(a)))
+            .unwrap_or_default(),
+        h.why
+    ));
+    if h.tried.is_empty() {
+        return;
+    }
+    egui::Grid::new("horizons").striped(true).show(ui, |ui| {
+        ui.strong("horizon");
+        ui.strong("model error");
+        ui.strong("holding the state");
+        ui.end_row();
+        for t in &h.tried {
+            let chosen = (t.horizon - h.chosen).abs() < 1e-9;
+            let row = |s: String| {
+                if chosen {
+                    egui::RichText::new(s).strong()
+                } else {
+                    egui::RichText::new(s)
+                }
+            };
+            ui.monospace(row(format!("{} s", sig(t.horizon))));
+            ui.monospace(row(sig(t.model)));
+            ui.monospace(row(sig(t.hold)));
+            ui.end_row();
+        }
+    })
+    .response
+    .on_hover_text("Normalised RMS prediction error of the baseline model and of holding the measured state, per horizon: the chosen one is the longest at which the model beats holding the state");
+}
+
+/// The candidates with their gain, score, values and plausibility.
+fn causes_ui(ui: &mut egui::Ui, r: &Report) {
+    egui::Grid::new("causes").striped(true).show(ui, |ui| {
+        ui.strong("effect");
+        ui.strong("gain");
+        ui.strong("score");
+        ui.strong("params");
+        ui.end_row();
+        for e in &r.effects {
+            let chosen = r.extended_effects.contains(&e.name) && !e.at_bound;
+            let label = if chosen {
+                egui::RichText::new(&e.label).strong()
+            } else {
+                egui::RichText::new(&e.label)
+            };
+            ui.label(label);
+            ui.monospace(format!("{:.1} %", 100.0 * e.gain));
+            ui.monospace(sig(e.score.min(1e9)));
+            ui.horizontal(|ui| {
+                ui.monospace(fmt_params(&e.params));
+                if e.at_bound {
+                    ui.label(
+                        egui::RichText::new("at a bound of its plausible range")
+                            .weak()
+                            .italics(),
+                    )
+                    .on_hover_text("The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict");
+                }
+            });
+            ui.end_row();
+        }
+    });
+    ui.label(egui::RichText::new(&r.metric).weak().small());
 }
 
 /// `key = value` with four significant digits.
