@@ -9,7 +9,9 @@
 # 2500000, i.e. 2.5 MB).
 #
 # Environment: CARGO_TARGET_DIR (honoured by Trunk), CHROMIUM (default
-# /usr/bin/chromium), E2E_PORT (default: a free port), WASM_MAX_GZIP.
+# /usr/bin/chromium), E2E_PORT (default: a free port), WASM_MAX_GZIP,
+# QUADLAB_BIN (the CLI that reads the downloads back; default: the debug
+# build, built here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -55,6 +57,12 @@ if [ "$BUILD" = 1 ]; then
   trunk build --config Trunk.toml
 fi
 [ -f dist/index.html ] || { echo "e2e.sh: dist/index.html missing (build first)" >&2; exit 2; }
+# The CLI that reads the page's downloads back (quadlab simulate --inputs).
+QUADLAB_BIN=${QUADLAB_BIN:-${CARGO_TARGET_DIR:-target}/debug/quadlab}
+if [ "$BUILD" = 1 ] || [ ! -x "$QUADLAB_BIN" ]; then
+  cargo build --quiet --bin quadlab
+fi
+export QUADLAB_BIN
 scripts/wasm-size.sh --max-gzip "${WASM_MAX_GZIP:-2500000}"
 
 # Serve dist/ and stop the server whatever happens.

@@ -6,8 +6,11 @@
 // for anything but the page's own files. scripts/e2e.sh builds, serves and
 // runs this.
 import { chromium } from 'playwright-core';
-import { writeFileSync, readFileSync } from 'node:fs';
+import { writeFileSync, readFileSync, mkdtempSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
+import { tmpdir } from 'node:os';
+import { gzipSync } from 'node:zlib';
+import { execFileSync } from 'node:child_process';
 
 const args = process.argv.slice(2);
 const BASE = args.find((a) => a.startsWith('http')) || 'http://127.0.0.1:8765/';
@@ -19,6 +22,9 @@ const SHOT = opt('--screenshot');
 const MEASURE = opt('--measure');
 const ORIGIN = new URL(BASE).origin;
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+// The CLI that reads the page's downloads back (scripts/e2e.sh builds it).
+const QUADLAB = process.env.QUADLAB_BIN
+  || ['release', 'debug'].map((p) => join(process.env.CARGO_TARGET_DIR || 'target', p, 'quadlab')).find((p) => existsSync(p));
 
 const problems = [];
 const notes = [];
@@ -426,7 +432,184 @@ try {
   }
   await ctx1.close();
 
-  // 12. Memory: ten minutes of flight (manual, sticks centred) after a
+  // 12. Downloads: every file the page offers (exports()), its content
+  // (export(name)) read back (the trajectory through `quadlab simulate
+  // --inputs`, the parameters through set_params), and each tab's download
+  // buttons clicked once (a Blob URL, an <a download> with the name).
+  console.log('downloads');
+  {
+    const ctx = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+    await ctx.addInitScript(() => {
+      window.__blobs = [];
+      const create = URL.createObjectURL.bind(URL);
+      URL.createObjectURL = (b) => {
+        const u = create(b);
+        window.__blobs.push({ url: u, type: b && b.type, size: b && b.size });
+        return u;
+      };
+    });
+    const { page: pd } = await newPage('downloads', ctx);
+    await pd.goto(BASE + '#preset=luukkonen-450', { waitUntil: 'load' });
+    await ready(pd);
+    const exportsNow = async () => JSON.parse(await pd.evaluate(() => window.quadlab.exports()));
+    const first = await exportsNow();
+    check(['params.json', 'trajectory.csv', 'plot.png', 'view.png'].every((n) => first.includes(n))
+      && !first.includes('fit.json') && !first.includes('diagnosis.json') && !first.includes('bands.csv'),
+      `a fresh page offers the model, the flight and the images only (${first.join(', ')})`);
+    const notOffered = await pd.evaluate(() => { try { window.quadlab.export('fit.json'); return null; } catch (e) { return e.message; } });
+    check(notOffered && /fit\.json/.test(notOffered) && /not offered/.test(notOffered), `export of a name not offered throws (${notOffered})`);
+    const unknown = await pd.evaluate(() => { try { window.quadlab.export('passwd'); return null; } catch (e) { return e.message; } });
+    check(unknown && /not a download/.test(unknown), `export of an unknown name throws (${unknown})`);
+
+    const drop = async (bytes, name, type) => {
+      const dt = await pd.evaluateHandle(([b, n, t]) => {
+        const d = new DataTransfer();
+        d.items.add(new File([Uint8Array.from(b)], n, { type: t }));
+        return d;
+      }, [Array.from(bytes), name, type]);
+      await pd.dispatchEvent('#quadlab_canvas', 'drop', { dataTransfer: dt });
+    };
+    // A bench file in the Bench tab: its fit (thrust-pwm) is fit.json.
+    await pd.evaluate(() => window.quadlab.show('bench'));
+    await pd.waitForTimeout(300);
+    const real = readFileSync(new URL('../../web/examples/rcbenchmark-a1_11.csv', import.meta.url), 'utf8');
+    await drop(Buffer.from(real), 'a1_11.csv', 'text/csv');
+    await pd.waitForFunction(() => JSON.parse(window.quadlab.exports()).includes('fit.json'), null, { timeout: 10000, polling: 100 }).catch(() => {});
+    // A Monte Carlo from a thrust-speed fit: bands.csv.
+    const fitSpeed = await pd.evaluate(([c]) => window.quadlab.fit(c, 'thrust-speed'), [real]);
+    await pd.evaluate(([f]) => window.quadlab.monte_carlo(f, 8), [fitSpeed]);
+    await pd.waitForFunction(() => !JSON.parse(window.quadlab.status()).monte_carlo.running, null, { timeout: 120000, polling: 200 }).catch(() => {});
+    // A gzipped log dropped on the Diagnosis tab, then a broken one (the
+    // diagnosis is kept).
+    await pd.evaluate(() => window.quadlab.show('diagnosis'));
+    await pd.waitForTimeout(300);
+    const log = await pd.evaluate(() => window.quadlab.example_log('gimbal'));
+    await drop(gzipSync(Buffer.from(log)), 'gimbal.csv.gz', 'application/gzip');
+    await pd.waitForFunction(() => JSON.parse(window.quadlab.exports()).includes('diagnosis.json'), null, { timeout: 120000, polling: 200 }).catch(() => {});
+    const diag1 = JSON.parse(await pd.evaluate(() => window.quadlab.export('diagnosis.json')));
+    check(diag1.verdict === 'motor_lag' && diag1.horizon && diag1.horizon.chosen > 0,
+      `a dropped .csv.gz log is diagnosed in the workshop (verdict ${diag1.verdict}, horizon ${diag1.horizon && diag1.horizon.chosen} s)`);
+    await drop(Buffer.from('t,roll\n0,abc\n'), 'broken-log.csv', 'text/csv');
+    await pd.waitForFunction(() => { const s = JSON.parse(window.quadlab.status()); return s.notice && s.notice.text.includes('broken-log.csv'); }, null, { timeout: 10000, polling: 100 }).catch(() => {});
+    const nb = (await status(pd)).notice;
+    const diag2 = JSON.parse(await pd.evaluate(() => window.quadlab.export('diagnosis.json')));
+    check(nb && nb.error && /kept/.test(nb.text) && diag2.verdict === diag1.verdict && diag2.gain === diag1.gain,
+      `a broken log keeps the diagnosis before (${nb && nb.text})`);
+    // Finish the flight (the Monte Carlo restarted it), so that the
+    // trajectory no longer changes.
+    await pd.evaluate(() => window.quadlab.fast_forward(30));
+    await pd.waitForTimeout(300);
+
+    const names = await exportsNow();
+    check(['trajectory.csv', 'params.json', 'fit.json', 'diagnosis.json', 'extended.json', 'bands.csv', 'plot.png', 'view.png'].every((n) => names.includes(n)),
+      `every download is offered once the page has it (${names.join(', ')})`);
+    const dir = mkdtempSync(join(tmpdir(), 'quadlab-e2e-'));
+    const content = {};
+    for (const n of names) content[n] = await pd.evaluate((x) => window.quadlab.export(x), n);
+    // The trajectory replays through the CLI as an inputs file.
+    {
+      const csv = content['trajectory.csv'];
+      const lines = csv.trim().split('\n');
+      const head = lines[0].split(',');
+      check(head.join(',') === 't,x,y,z,vx,vy,vz,roll,pitch,yaw,p,q,r,w1,w2,w3,w4' && lines.length > 1000,
+        `trajectory.csv is the fly --out file (${lines.length - 1} rows, ${head.length} columns)`);
+      writeFileSync(join(dir, 'trajectory.csv'), csv);
+      writeFileSync(join(dir, 'params.json'), content['params.json']);
+      const row0 = lines[1].split(',').map(Number);
+      const init = Object.fromEntries(head.slice(1, 13).map((c, i) => [c, row0[i + 1]]));
+      writeFileSync(join(dir, 'init.json'), JSON.stringify(init));
+      if (!QUADLAB) {
+        check(false, 'the quadlab CLI is there to read the trajectory back (set QUADLAB_BIN)');
+      } else {
+        let ok = true, msg = '';
+        try {
+          execFileSync(QUADLAB, ['simulate', '--params', join(dir, 'params.json'), '--inputs', join(dir, 'trajectory.csv'),
+            '--init', join(dir, 'init.json'), '--out', join(dir, 'replay.csv')], { stdio: 'pipe' });
+        } catch (e) { ok = false; msg = String(e.stderr || e); }
+        check(ok, `quadlab simulate --inputs trajectory.csv replays the flight ${msg}`);
+        if (ok) {
+          const rep = readFileSync(join(dir, 'replay.csv'), 'utf8').trim().split('\n');
+          // Open loop, the replay follows the flight for a while.
+          const t0 = row0[0];
+          let worst = 0;
+          for (let i = 1; i < Math.min(rep.length, lines.length); i++) {
+            const a = lines[i].split(',').map(Number), b = rep[i].split(',').map(Number);
+            if (a[0] - t0 > 1.0) break;
+            worst = Math.max(worst, Math.abs(a[3] - b[3]), Math.abs(a[1] - b[1]));
+          }
+          check(rep.length === lines.length && worst < 1e-3, `the replay has a row per row and follows the first second within ${worst.toExponential(2)} m`);
+        }
+      }
+    }
+    // The fit is the document fit --json gives.
+    const fitPwm = JSON.parse(await pd.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [real]));
+    check(JSON.stringify(JSON.parse(content['fit.json'])) === JSON.stringify(fitPwm), 'fit.json is the fit --json document of the bench workshop\'s fit');
+    // The bands are fly --bands' CSV.
+    {
+      const lines = content['bands.csv'].trim().split('\n');
+      const head = lines[0].split(',');
+      const numeric = lines.slice(1).every((l) => l.split(',').length === head.length && l.split(',').every((x) => Number.isFinite(Number(x))));
+      check(head[0] === 't' && head.includes('z_p05') && head.includes('z_p95') && lines.length > 10 && numeric,
+        `bands.csv has t and c_p05, c_p50, c_p95 per channel (${lines.length - 1} rows, ${head.length} columns)`);
+    }
+    // The images are PNG of the regions' size.
+    const st = await status(pd);
+    const dpr = await pd.evaluate(() => window.devicePixelRatio);
+    for (const n of ['plot.png', 'view.png']) {
+      const url = content[n];
+      const ok = typeof url === 'string' && url.startsWith('data:image/png;base64,');
+      const png = ok ? Buffer.from(url.split(',')[1], 'base64') : Buffer.alloc(0);
+      const sig = png.length > 24 && png.readUInt32BE(0) === 0x89504e47;
+      const w = sig ? png.readUInt32BE(16) : 0, h = sig ? png.readUInt32BE(20) : 0;
+      check(ok && sig && w > 100 && h > 100, `${n} is a PNG data URL (${w}×${h}, ${png.length} bytes)`);
+      if (n === 'view.png' && sig) {
+        check(Math.abs(w - st.view3d[2] * dpr) <= 2 && Math.abs(h - st.view3d[3] * dpr) <= 2, `view.png is the 3D view's size (${w}×${h} for ${st.view3d.slice(2).join('×')} CSS px)`);
+        const v = await pixelStats(png, [0, 0, w, h]);
+        check(v.notBgFrac > 0.3 && v.colors > 30, `view.png shows the scene (${(v.notBgFrac * 100).toFixed(0)} % not background, ${v.colors} colours)`);
+      }
+    }
+    // Each tab's buttons, clicked once: a download of that name, from a Blob.
+    const clicked = new Set();
+    for (const tab of ['model', 'flight', 'bench', 'diagnosis']) {
+      await pd.evaluate((t) => window.quadlab.show(t), tab);
+      const f = (await status(pd)).frames;
+      await pd.waitForFunction((n) => JSON.parse(window.quadlab.status()).frames >= n + 3, f, { timeout: 10000, polling: 50 }).catch(() => {});
+      const buttons = (await status(pd)).download_buttons;
+      for (const { name, rect } of buttons) {
+        if (clicked.has(name)) continue;
+        clicked.add(name);
+        const blobs = (await pd.evaluate(() => window.__blobs.length));
+        let dl = null;
+        try {
+          [dl] = await Promise.all([
+            pd.waitForEvent('download', { timeout: 20000 }),
+            pd.mouse.click(rect[0] + rect[2] / 2, rect[1] + rect[3] / 2),
+          ]);
+        } catch (e) { /* checked below */ }
+        const made = await pd.evaluate((k) => window.__blobs.slice(k), blobs);
+        if (!dl) { check(false, `[${tab}] the ${name} button starts a download`); continue; }
+        const path = await dl.path();
+        const got = readFileSync(path);
+        const type = made.length ? made[made.length - 1].type : null;
+        const sameAs = name.endsWith('.png')
+          ? got.readUInt32BE(0) === 0x89504e47
+          : got.toString('utf8') === content[name] || name === 'trajectory.csv' && got.toString('utf8').startsWith('t,x,y,z');
+        check(dl.suggestedFilename() === name && dl.url().startsWith('blob:') && made.length > 0 && sameAs,
+          `[${tab}] the ${name} button saves ${name} from a Blob (${type}, ${got.length} bytes)`);
+      }
+    }
+    check(names.every((n) => clicked.has(n)), `every download has a button (${[...clicked].join(', ')})`);
+    // The parameters files load back.
+    for (const n of ['params.json', 'extended.json']) {
+      const r = await pd.evaluate((t) => { try { window.quadlab.set_params(t); return JSON.parse(window.quadlab.params()); } catch (e) { return e.message; } }, content[n]);
+      check(typeof r === 'object' && JSON.stringify(r) === JSON.stringify(JSON.parse(content[n])), `${n} loads back through set_params`);
+    }
+    const ext = JSON.parse(content['extended.json']);
+    check(ext.effects && ext.effects.motor_lag, 'extended.json holds the diagnosed motor_lag');
+    await ctx.close();
+  }
+
+  // 13. Memory: ten minutes of flight (manual, sticks centred) after a
   // minute's warm-up, drawn frame by frame in between, must not grow the
   // wasm memory (the records are bounded rings).
   console.log('memory');
