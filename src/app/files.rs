@@ -136,3 +136,23 @@ pub fn pick(_purpose: Purpose, _accept: &str, inbox: &Inbox, _ctx: &egui::Contex
 
 /// Whether [`pick`] opens a picker here.
 pub const HAS_PICKER: bool = cfg!(target_arch = "wasm32");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    #[test]
+    fn a_gzipped_log_reads_as_its_content_and_garbage_is_a_message() {
+        let csv = "t,w1,w2,w3,w4\n0,600,600,600,600\n";
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        gz.write_all(csv.as_bytes()).unwrap();
+        let bytes = gz.finish().unwrap();
+        assert_eq!(text_of("log.csv.gz", &bytes).unwrap(), csv);
+        let e = text_of("log.csv.gz", &bytes[..bytes.len() / 2]).unwrap_err();
+        assert!(e.starts_with("log.csv.gz"), "{e}");
+        assert!(text_of("big.csv", &vec![b'a'; MAX_BYTES + 1])
+            .unwrap_err()
+            .contains("too large"));
+    }
+}

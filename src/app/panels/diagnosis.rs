@@ -445,3 +445,55 @@ fn fmt_params(p: &serde_json::Map<String, serde_json::Value>) -> String {
         .collect::<Vec<_>>()
         .join(", ")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn diagnose(panel: &mut DiagPanel, lab: &mut Lab) {
+        let mut n = 0;
+        while panel.tick(1e9, lab) {
+            n += 1;
+            assert!(n < 10_000);
+        }
+    }
+
+    #[test]
+    fn a_log_that_fails_keeps_the_log_and_the_diagnosis_before() {
+        let mut lab = Lab::default();
+        let mut panel = DiagPanel::default();
+        let (name, text) = diag_job::example_log(&lab.setup.params, Rig::Gimbal).unwrap();
+        panel.load(&name, &text, &mut lab);
+        diagnose(&mut panel, &mut lab);
+        let before = lab
+            .diagnosis
+            .as_ref()
+            .expect("a diagnosis")
+            .report
+            .to_json();
+        assert_eq!(before["verdict"], "motor_lag");
+        for (bad, what) in [
+            ("t,roll\n0,abc\n", "a cell"),
+            ("t,roll\n0,0\n", "too short"),
+        ] {
+            panel.load("bad.csv", bad, &mut lab);
+            assert!(panel.run.is_none(), "{what}");
+            let e = panel.error.as_deref().unwrap();
+            assert!(
+                e.starts_with("bad.csv") && e.contains("the diagnosis before are kept"),
+                "{e}"
+            );
+            assert_eq!(lab.diagnosis.as_ref().unwrap().report.to_json(), before);
+            assert_eq!(
+                panel.name.as_deref(),
+                Some(name.as_str()),
+                "the log before is kept"
+            );
+        }
+        // Again against the current model: the log before, diagnosed anew.
+        panel.start(&mut lab);
+        assert!(panel.run.is_some() && panel.error.is_none());
+        diagnose(&mut panel, &mut lab);
+        assert_eq!(lab.diagnosis.as_ref().unwrap().source, name);
+    }
+}
