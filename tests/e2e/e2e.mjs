@@ -543,7 +543,11 @@ try {
     }
     // The fit is the document fit --json gives.
     const fitPwm = JSON.parse(await pd.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [real]));
-    check(JSON.stringify(JSON.parse(content['fit.json'])) === JSON.stringify(fitPwm), 'fit.json is the fit --json document of the bench workshop\'s fit');
+    const fitFile = JSON.parse(content['fit.json']);
+    check(fitFile.source === 'a1_11.csv', `fit.json names the file fitted (${fitFile.source})`);
+    delete fitFile.source;
+    delete fitPwm.source;
+    check(JSON.stringify(fitFile) === JSON.stringify(fitPwm), 'fit.json is the fit --json document of the bench workshop\'s fit');
     // The bands are fly --bands' CSV.
     {
       const lines = content['bands.csv'].trim().split('\n');
