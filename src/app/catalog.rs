@@ -297,18 +297,6 @@ pub const LOOPS: [Loop; 5] = [
     },
 ];
 
-/// A loop by its key in the controller file.
-pub fn controller_loop(name: &str) -> Option<&'static Loop> {
-    LOOPS.iter().find(|l| l.name == name)
-}
-
-impl Loop {
-    /// The slider of one of the loop's keys.
-    pub fn gain(&self, key: &str) -> Option<&'static Gain> {
-        self.gains.iter().find(|g| g.knob.key == key)
-    }
-}
-
 /// An effect of CONTRACT §4, as its file in the core declares it.
 #[derive(Clone, Debug)]
 pub struct EffectInfo {
@@ -387,6 +375,16 @@ mod tests {
                     k.key
                 );
             }
+        }
+    }
+
+    fn controller_loop(name: &str) -> Option<&'static Loop> {
+        LOOPS.iter().find(|l| l.name == name)
+    }
+
+    impl Loop {
+        fn gain(&self, key: &str) -> Option<&'static Gain> {
+            self.gains.iter().find(|g| g.knob.key == key)
         }
     }
 

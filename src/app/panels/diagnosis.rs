@@ -359,9 +359,9 @@ fn horizon_ui(ui: &mut egui::Ui, r: &Report) {
     let h = &r.horizon;
     ui.label(format!(
         "{} s{}: {}",
-        sig(h.chosen),
+        h.chosen,
         h.asked
-            .map(|a| format!(" (asked at most {} s)", sig(a)))
+            .map(|a| format!(" (asked at most {a} s)"))
             .unwrap_or_default(),
         h.why
     ));
@@ -382,7 +382,7 @@ fn horizon_ui(ui: &mut egui::Ui, r: &Report) {
                     egui::RichText::new(s)
                 }
             };
-            ui.monospace(row(format!("{} s", sig(t.horizon))));
+            ui.monospace(row(format!("{} s", t.horizon)));
             ui.monospace(row(sig(t.model)));
             ui.monospace(row(sig(t.hold)));
             ui.end_row();
@@ -407,20 +407,21 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
             } else {
                 egui::RichText::new(&e.label)
             };
-            ui.label(label);
-            ui.monospace(format!("{:.1} %", 100.0 * e.gain));
-            ui.monospace(sig(e.score.min(1e9)));
-            ui.horizontal(|ui| {
-                ui.monospace(fmt_params(&e.params));
+            ui.vertical(|ui| {
+                ui.label(label);
                 if e.at_bound {
                     ui.label(
                         egui::RichText::new("at a bound of its plausible range")
                             .weak()
-                            .italics(),
+                            .italics()
+                            .small(),
                     )
                     .on_hover_text("The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict");
                 }
             });
+            ui.monospace(format!("{:.1} %", 100.0 * e.gain));
+            ui.monospace(sig(e.score.min(1e9)));
+            ui.monospace(fmt_params(&e.params));
             ui.end_row();
         }
     });

@@ -23,20 +23,22 @@ impl Default for FlightPanel {
     }
 }
 
-/// Sliders for every number of one loop's object of the controller file:
-/// fixed ranges, the unit in the label, the loop's law in the tooltip.
-fn loop_ui(ui: &mut egui::Ui, name: &str, obj: &mut serde_json::Map<String, Value>) -> bool {
+/// Sliders for every number of one loop's object of the controller file,
+/// in the catalog's order: fixed ranges, the unit in the label, the loop's
+/// law in the tooltip.
+fn loop_ui(
+    ui: &mut egui::Ui,
+    info: &catalog::Loop,
+    obj: &mut serde_json::Map<String, Value>,
+) -> bool {
     let mut changed = false;
-    let info = catalog::controller_loop(name);
-    let law = info.map_or("", |l| l.law);
-    ui.label(egui::RichText::new(name).strong())
-        .on_hover_text(law);
-    for (key, v) in obj.iter_mut() {
+    ui.label(egui::RichText::new(info.name).strong())
+        .on_hover_text(info.law);
+    for g in info.gains {
+        let key = g.knob.key;
+        let Some(v) = obj.get_mut(key) else { continue };
         let Some(mut x) = v.as_f64() else { continue };
-        let Some(g) = info.and_then(|l| l.gain(key)) else {
-            continue;
-        };
-        let help = format!("{}\n\n{law}", g.help);
+        let help = format!("{}\n\n{}", g.help, info.law);
         if knob_slider(ui, &g.knob, key, &mut x, &help) {
             *v = quadlab_core::io::json::num(x);
             changed = true;
@@ -182,16 +184,15 @@ impl FlightPanel {
             // offered and validated by the core.
             let mut v = c.to_value();
             let mut changed = false;
-            if let Some(att) = v.get_mut("attitude").and_then(Value::as_object_mut) {
-                for (name, g) in att.iter_mut() {
-                    if let Some(o) = g.as_object_mut() {
-                        changed |= loop_ui(ui, name, o);
+            for info in &catalog::LOOPS {
+                let obj = match info.name {
+                    "roll" | "pitch" | "yaw" => {
+                        v.get_mut("attitude").and_then(|a| a.get_mut(info.name))
                     }
-                }
-            }
-            for name in ["altitude", "position"] {
-                if let Some(o) = v.get_mut(name).and_then(Value::as_object_mut) {
-                    changed |= loop_ui(ui, name, o);
+                    name => v.get_mut(name),
+                };
+                if let Some(o) = obj.and_then(Value::as_object_mut) {
+                    changed |= loop_ui(ui, info, o);
                 }
             }
             if changed {
