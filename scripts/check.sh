@@ -26,7 +26,7 @@ cargo clippy -p quadlab --target wasm32-unknown-unknown -- -D warnings
 step "native tests (numerics, CLI, page logic)"
 cargo test --workspace --features quadlab/desktop
 
-step "diagnosis of logs made independently from CONTRACT.md (tests/independent, Python)"
+step "diagnosis of logs made independently from docs/FORMATS.md (tests/independent, Python)"
 target=${CARGO_TARGET_DIR:-target}
 python3 tests/independent/test_gen.py
 QUADLAB="$target/debug/quadlab" python3 tests/independent/xcheck.py

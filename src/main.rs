@@ -1,4 +1,4 @@
-//! `quadlab`: the command-line interface of CONTRACT §5 (natively), and the
+//! `quadlab`: the command-line interface of FORMATS §5 (natively), and the
 //! page (built for wasm32 by Trunk from web/index.html).
 
 #[cfg(any(test, target_arch = "wasm32", feature = "desktop"))]

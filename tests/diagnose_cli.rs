@@ -1,4 +1,4 @@
-//! `quadlab diagnose` as CONTRACT §5 describes it: the JSON's keys, the
+//! `quadlab diagnose` as FORMATS §5 describes it: the JSON's keys, the
 //! extended parameters file, and the answers to bad input.
 
 mod common;

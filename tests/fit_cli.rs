@@ -1,4 +1,4 @@
-//! `quadlab fit` and `quadlab inertia` end to end (CONTRACT §5): JSON keys,
+//! `quadlab fit` and `quadlab inertia` end to end (FORMATS §5): JSON keys,
 //! the readable table, `--out-params` merging, `--diagnose`, and bad input
 //! (exit code non-zero, a short message naming the problem).
 

@@ -1,4 +1,4 @@
-//! `quadlab fly` end to end (CONTRACT §5): output columns, summary, the log
+//! `quadlab fly` end to end (FORMATS §5): output columns, summary, the log
 //! replayed by `quadlab simulate`, and bad input that names what is wrong.
 
 mod common;

@@ -1,5 +1,5 @@
 //! Files as real loggers and users give them, through every command
-//! (CONTRACT v2 §3.3, §5; issues 13 and 15): gzip-compressed CSVs read as
+//! (FORMATS §3.3, §5; issues 13 and 15): gzip-compressed CSVs read as
 //! their content, a corrupt one named in one line, rows with a field too
 //! many or too few refused at their line ("decimal comma?"), fits that
 //! check the columns they need, and garbage answered in at most 3 lines.

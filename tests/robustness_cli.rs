@@ -1,4 +1,4 @@
-//! Bad input to every command (issue 5, CONTRACT §5): each is answered on
+//! Bad input to every command (issue 5, FORMATS §5): each is answered on
 //! stderr in one to three lines that name the file with its line and column,
 //! or the key, or the option; the exit code is non-zero; nothing panics. A
 //! diverging simulation or flight stops with the time and the state, and

@@ -1,4 +1,4 @@
-//! `quadlab simulate` as CONTRACT §5 describes it, and its answers to bad input.
+//! `quadlab simulate` as FORMATS §5 describes it, and its answers to bad input.
 
 mod common;
 use common::*;

@@ -1,4 +1,4 @@
-//! Bench exports (CONTRACT §3.4: canonical, RCbenchmark/Flight Stand,
+//! Bench exports (FORMATS §3.4: canonical, RCbenchmark/Flight Stand,
 //! Crazyflie), read and then fitted by every kind the way the page's
 //! `fit(csv, kind)` and `quadlab fit --json` do.
 #![no_main]

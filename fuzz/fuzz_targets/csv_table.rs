@@ -1,4 +1,4 @@
-//! The general CSV reader (CONTRACT §3): any bytes (gzip-compressed or not)
+//! The general CSV reader (FORMATS §3): any bytes (gzip-compressed or not)
 //! give a table or a one-line error, and every accessor of a parsed table
 //! answers without panicking.
 #![no_main]
@@ -10,7 +10,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = quadlab_core::io::file_text(data, "f.csv") else { return };
     let parsed = Table::parse(&text, "f.csv");
     if let Err(e) = &parsed {
-        // Garbage gets a message of one line (CONTRACT §5 allows three).
+        // Garbage gets a message of one line (FORMATS §5 allows three).
         assert_eq!(e.to_string().lines().count(), 1, "{e}");
     }
     let Ok(t) = parsed else { return };

@@ -1,4 +1,4 @@
-//! The inputs file (CONTRACT §3.1), with and without a parameters file that
+//! The inputs file (FORMATS §3.1), with and without a parameters file that
 //! has the `pwm` line (so `pwm1..pwm4` inputs are read too).
 #![no_main]
 use libfuzzer_sys::fuzz_target;

@@ -1,4 +1,4 @@
-//! The log file (CONTRACT §3.3), with the file's own `# rig:` and with each
+//! The log file (FORMATS §3.3), with the file's own `# rig:` and with each
 //! rig forced (as `--rig` does).
 #![no_main]
 use libfuzzer_sys::fuzz_target;

@@ -1,4 +1,4 @@
-//! The parameters file (CONTRACT §2): what is accepted round-trips through
+//! The parameters file (FORMATS §2): what is accepted round-trips through
 //! its JSON value and its JSON text, and builds a model and a controller.
 #![no_main]
 use libfuzzer_sys::fuzz_target;

@@ -64,7 +64,7 @@ const fn knob3(
     }
 }
 
-/// A base parameter of CONTRACT §2.
+/// A base parameter of FORMATS §2.
 #[derive(Clone, Copy, Debug)]
 pub struct BaseParam {
     pub knob: Knob,
@@ -297,7 +297,7 @@ pub const LOOPS: [Loop; 5] = [
     },
 ];
 
-/// An effect of CONTRACT §4, as its file in the core declares it.
+/// An effect of FORMATS §4, as its file in the core declares it.
 #[derive(Clone, Debug)]
 pub struct EffectInfo {
     pub name: &'static str,

@@ -24,7 +24,7 @@ pub struct DiagRun {
 }
 
 impl DiagRun {
-    /// Read `csv` (a log, CONTRACT §3.3) and prepare its diagnosis against
+    /// Read `csv` (a log, FORMATS §3.3) and prepare its diagnosis against
     /// `params`; `rig` overrides the file's `# rig:`.
     pub fn new(
         csv: &str,

@@ -693,7 +693,7 @@ impl Flight {
         true
     }
 
-    /// The flight so far as `quadlab fly --out` writes it (CONTRACT §3.2
+    /// The flight so far as `quadlab fly --out` writes it (FORMATS §3.2
     /// with the commands `w1..w4`, by the core's writer), or None before
     /// the first controller update.
     pub fn trajectory_csv(&self) -> Option<String> {

@@ -1,4 +1,4 @@
-//! `window.quadlab`, the page's test hook (CONTRACT §6), for end-to-end
+//! `window.quadlab`, the page's test hook (FORMATS §6), for end-to-end
 //! tests and for scripting from the browser console.
 
 use super::lab::Lab;
@@ -212,7 +212,7 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     set_fn(&obj, "export", export.as_ref());
     export.forget();
 
-    // Beyond CONTRACT §6, for scripting: the scenario, run/pause, and the
+    // Beyond FORMATS §6, for scripting: the scenario, run/pause, and the
     // example logs of the diagnosis workshop (`example_log(rig)`), and which
     // tab the side panel shows (`show(tab)`).
     let l = lab.clone();

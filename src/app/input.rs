@@ -2,7 +2,7 @@
 //! API, read once a frame into sticks in [−1, 1] (through the attitude
 //! controller, as the VRML paper flies with a joystick).
 //!
-//! Sign conventions (CONTRACT §1: z up, a positive pitch flies towards +x_b,
+//! Sign conventions (FORMATS §1: z up, a positive pitch flies towards +x_b,
 //! a positive roll towards −y_b): stick forward = pitch +, stick right =
 //! roll +, yaw left (counter-clockwise from above) = yaw rate +.
 

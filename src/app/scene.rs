@@ -3,7 +3,7 @@
 //! rotors, body axes and thrust arrows, the trail, the collision marker; and
 //! the cameras (orbit, the four room corners, three fixed to the body).
 //!
-//! World frame of CONTRACT §1: z up, ground z = 0, the room x, y ∈ [−2.5, 2.5],
+//! World frame of FORMATS §1: z up, ground z = 0, the room x, y ∈ [−2.5, 2.5],
 //! z ∈ [0, 2].
 
 use glam::{Mat3, Mat4, Vec3};
@@ -162,7 +162,7 @@ impl Orbit {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
     pub pos: Vec3,
-    /// Body to world (Rz·Ry·Rx of CONTRACT §1).
+    /// Body to world (Rz·Ry·Rx of FORMATS §1).
     pub rot: Mat3,
 }
 

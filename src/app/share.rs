@@ -3,7 +3,7 @@
 //!
 //! Forms read (the fragment without its `#`):
 //! - `s=<base64url of JSON>`: what Share writes. The JSON is
-//!   `{"v": 1, "params": {parameters file, CONTRACT §2}, "rig": "free",
+//!   `{"v": 1, "params": {parameters file, FORMATS §2}, "rig": "free",
 //!   "controller": {..}, "scenario": "hover"}`; f64 values round-trip exactly.
 //! - `preset=<name>`: a built-in preset, e.g. `#preset=testbench-1200`.
 //! - empty: nothing to restore.

@@ -1,5 +1,5 @@
 //! `quadlab diagnose LOG.csv --params P.json [--rig R] [--json]
-//! [--out-params EXT.json]` (CONTRACT §5), with `--horizon S` and
+//! [--out-params EXT.json]` (FORMATS §5), with `--horizon S` and
 //! `--folds K` to change the metric.
 
 use super::{finite, load_params, print_json, read_file, rig, usage, write_file, Outcome};

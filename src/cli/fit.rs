@@ -1,5 +1,5 @@
 //! `quadlab fit FILE.csv --kind KIND [--json] [--out-params P.json]
-//! [--diagnose]` (CONTRACT §5).
+//! [--diagnose]` (FORMATS §5).
 //!
 //! Options beyond the contract:
 //! - `motor-constants` takes several files of one motor (`fit a1_7.csv
@@ -290,7 +290,7 @@ fn merge_params(
         }
         Kind::ThrustPwm2 | Kind::MotorConstants | Kind::Power => {
             return Err(Error::msg(format!(
-                "--out-params: {} has no key in the parameters file (CONTRACT §2){}",
+                "--out-params: {} has no key in the parameters file (FORMATS §2){}",
                 r.kind.name(),
                 if r.kind == Kind::ThrustPwm2 {
                     "; the file's pwm line is thrust-pwm"

@@ -1,8 +1,8 @@
 //! `quadlab fly --params P.json --scenario NAME|S.json [--controller C.json]
-//! [--wind Fx,Fy,Fz] --out X.csv` (CONTRACT §5): closed-loop flight with
+//! [--wind Fx,Fy,Fz] --out X.csv` (FORMATS §5): closed-loop flight with
 //! quadlab's controller.
 //!
-//! Writes CONTRACT §3.2's trajectory with the rotor commands `w1..w4`
+//! Writes FORMATS §3.2's trajectory with the rotor commands `w1..w4`
 //! appended, one row per controller update (the commands held to the next
 //! row, so the file is also an inputs file that `simulate` replays), and
 //! prints a short summary: time flown, how it ended, contacts and the least

@@ -1,6 +1,6 @@
 //! Argument parsing (clap) and the commands. Each command reads its files,
 //! calls the core, writes its output: data on stdout, messages on stderr as
-//! one to three lines (CONTRACT §5).
+//! one to three lines (FORMATS §5).
 //!
 //! Exit codes: 0 on success; 2 on a usage error (an unknown command or
 //! option, a missing required option, an option's value that is not what
@@ -117,7 +117,7 @@ pub fn rig(s: &str) -> std::result::Result<quadlab_core::Rig, String> {
 }
 
 /// Read a whole file as text, decompressed when it is gzip (every command
-/// reads every file through here: CONTRACT v2 §3.3); the error names it.
+/// reads every file through here: FORMATS §3.3); the error names it.
 pub fn read_file(path: &str) -> quadlab_core::Result<String> {
     let bytes = std::fs::read(path).map_err(|e| Error::msg(format!("{path}: cannot read: {e}")))?;
     quadlab_core::io::file_text(&bytes, path)

@@ -1,5 +1,5 @@
 //! `quadlab simulate --params P.json --inputs U.csv --out X.csv [--rig free]
-//! [--dt 0.001] [--init S.json]` (CONTRACT §5).
+//! [--dt 0.001] [--init S.json]` (FORMATS §5).
 
 use super::{finite, load_params, read_file, rig, usage, write_file, Outcome};
 use quadlab_core::integrator::{initial_state, simulate, Init, SimOptions};

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent log generator for `quadlab diagnose` (built from CONTRACT.md only).
+"""Independent log generator for `quadlab diagnose` (built from docs/FORMATS.md only).
 
 A 6-DOF quadcopter plant (quaternion attitude, fixed-step RK4 with sub-steps
 inside each zero-order-hold input interval), its own closed-loop controller
@@ -11,7 +11,7 @@ joined by '+' (`--effect rotor_drag+motor_lag`). The vehicle's own effects
 (e.g. v450drag's linear drag) are in both the model and the plant, so a
 look-alike can sit in the baseline while the other one is hidden.
 
-The v2 effects of CONTRACT section 4 (rotor_drag, com_offset, input_delay)
+The v2 effects of FORMATS §4 (rotor_drag, com_offset, input_delay)
 are written from the contract's text alone; tests/independent/test_gen.py
 checks their defining properties.
 
@@ -28,7 +28,7 @@ Usage (one log):
 Vehicles: v450 (450-class, no drag in the model), v450drag (450-class with its
 linear drag A=0.25 in the model AND in the plant), heavy (1.2 kg test-bench
 vehicle of the test-benches paper, R_H = 0.0185 m), v450x (x layout). Look-alike
-baselines (CONTRACT v2 section 4; the effect is in the model AND the plant, at
+baselines (FORMATS v2 section 4; the effect is in the model AND the plant, at
 its --mag 1 default): v450rd (rotor_drag), v450lag (motor_lag), v450delay
 (input_delay), v450com (com_offset), v450imb (motor_imbalance).
 """
@@ -40,7 +40,7 @@ import random
 import sys
 
 # --------------------------------------------------------------------------
-# vehicles (CONTRACT section 2 form)
+# vehicles (FORMATS §2 form)
 
 VEHICLES = {
     "v450": {
@@ -123,7 +123,7 @@ def default_effect(name, veh, mag):
 EFFECT_NAMES = ["linear_drag", "quadratic_drag", "rotational_drag", "gyroscopic",
                 "motor_lag", "ground_effect", "battery_sag", "wind",
                 "motor_imbalance", "pendulum_offset", "bearing_friction",
-                "rotor_drag", "com_offset", "input_delay"]  # the last three: CONTRACT v2
+                "rotor_drag", "com_offset", "input_delay"]  # the last three: FORMATS v2
 
 VEHICLES["v450rd"] = _variant("v450", "indep-450-rotor-drag", "rotor_drag")
 VEHICLES["v450lag"] = _variant("v450", "indep-450-lag", "motor_lag")
@@ -188,7 +188,7 @@ def cross(a, b):
 # plant
 
 class Plant:
-    """Equations of CONTRACT sections 1 and 4, written independently."""
+    """Equations of FORMATS §1 and 4, written independently."""
 
     def __init__(self, veh, effects, rig):
         self.m = veh["mass"]
@@ -216,7 +216,7 @@ class Plant:
             mi = effects["motor_imbalance"]
             self.kmul[int(mi["motor"]) - 1] = 1.0 + mi["delta"]
         self.lag = "motor_lag" in effects
-        # (v2) com_offset: free flight only (CONTRACT section 4: on a rig,
+        # (v2) com_offset: free flight only (FORMATS §4: on a rig,
         # pendulum_offset says where the centre of mass sits)
         self.com = effects["com_offset"]["r_c"] if (rig == "free" and "com_offset" in effects) else None
         self.rd = effects.get("rotor_drag")
@@ -362,7 +362,7 @@ class Plant:
 
 
 class Inputs:
-    """The logged command stream as the plant sees it (CONTRACT 3.1 zero-order
+    """The logged command stream as the plant sees it (FORMATS 3.1 zero-order
     hold; v2 input_delay: each row's command acts `delay` s after its row's t,
     and before t0 + delay the first row's command holds).
 

@@ -8,8 +8,8 @@ Every case is a recipe for gen.py (printed as its command line on a wrong verdic
 Exit status: 0 when every verdict is right, 1 otherwise.
 
 Groups (`--groups`, default v1: the 67 logs CI runs):
-  v1          the original 67 (CONTRACT v1 effects)
-  v2-effects  each CONTRACT v2 effect alone (rotor_drag, com_offset, input_delay),
+  v1          the original 67 (FORMATS v1 effects)
+  v2-effects  each FORMATS v2 effect alone (rotor_drag, com_offset, input_delay),
               free flight, gimbal (rotor_drag, input_delay; com_offset is free flight only)
   x           the v2 effects in the x layout
   pairs       look-alikes (issue 14 item 3): rotor_drag vs linear_drag, com_offset vs
@@ -24,7 +24,7 @@ Groups (`--groups`, default v1: the 67 logs CI runs):
 A case hides one effect (`effect`: its name) or several (`a+b`). With one, the
 verdict must name it; with several, the verdict must be one of them and the
 others must follow it at the top of `effects` (or be in `extended_effects`),
-CONTRACT section 5. A `weak` case gives `snr` instead of `mag`: the magnitude
+FORMATS §5. A `weak` case gives `snr` instead of `mag`: the magnitude
 is scaled until gen.signature() (the baseline's 0.5 s open-loop error against
 the truth, RMS over the measured channels' samples, in units of each channel's
 noise sigma, the largest channel) equals it; the printed recipe holds the mag.
@@ -167,7 +167,7 @@ CASES += G(
     C("v450x", "free", "com_offset", seed=132, rate=200, duration=30, mag=1.0),
     C("v450x", "free", "input_delay", seed=133, rate=200, duration=30, mag=1.0),
 )
-# What tells each pair apart (CONTRACT section 4): rotor_drag grows with rotor speed,
+# What tells each pair apart (FORMATS §4): rotor_drag grows with rotor speed,
 # acts in the body frame and adds moments in rotations (yaw damping -k_d L^2 r sum(w),
 # roll/pitch damping through k_z), linear_drag is a fixed inertial A; com_offset keeps
 # the yaw balance and the total thrust, motor_imbalance changes both; input_delay

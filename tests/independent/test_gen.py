@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""First-principles checks of gen.py's plant for the v2 effects of CONTRACT section 4.
+"""First-principles checks of gen.py's plant for the v2 effects of FORMATS §4.
 
   python3 tests/independent/test_gen.py        (or: python3 -m pytest tests/independent/test_gen.py)
 

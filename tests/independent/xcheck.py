@@ -6,7 +6,7 @@ For every effect and rig, a short noise-free log is generated with the effect in
 from the log's first state; the largest difference per channel is printed.
 This checks that both read the contract's equations the same way (signs, frames, numbering).
 
-The v2 effects of CONTRACT section 4 (rotor_drag, com_offset, input_delay; alone,
+The v2 effects of FORMATS §4 (rotor_drag, com_offset, input_delay; alone,
 with motor_lag, in the x layout, on the rigs) are checked the same way. A quadlab
 built before it knew them rejects their names in the parameters file: such a
 case is reported as SKIPPED (with quadlab's message) and does not fail the run,
@@ -36,7 +36,7 @@ CASES = [
     ("v450", "hinge-y", "pendulum_offset"), ("v450", "hinge-y", "motor_imbalance"),
     ("v450", "gimbal", "none"), ("v450", "gimbal", "gyroscopic"), ("v450", "gimbal", "pendulum_offset"),
     ("v450", "gimbal", "rotational_drag"), ("v450", "gimbal", "bearing_friction"),
-    # ---- CONTRACT v2 effects ----
+    # ---- FORMATS v2 effects ----
     ("v450", "free", "rotor_drag"), ("v450", "free", "com_offset"), ("v450", "free", "input_delay"),
     ("v450", "free", "rotor_drag+motor_lag"), ("v450", "free", "input_delay+motor_lag"),
     ("v450", "free", "com_offset+motor_imbalance"), ("v450drag", "free", "rotor_drag"),
@@ -116,7 +116,7 @@ def main():
                                                              ", ".join("%s %.1e" % kv for kv in top)))
     print("worst", worst)
     if skipped:
-        print("skipped %d case(s) with CONTRACT v2 effects this quadlab rejects: %s"
+        print("skipped %d case(s) with FORMATS v2 effects this quadlab rejects: %s"
               % (len(skipped), ", ".join("/".join(c) for c in skipped)))
     # The contract's accuracy (1e-6 m over 10 s) bounds what two faithful
     # implementations of the same equations may differ by over these runs.

@@ -1,6 +1,6 @@
 //! One error type for every reader and command of the core.
 //!
-//! Messages follow the contract's rule (CONTRACT §3, §5): they name the file
+//! Messages follow the contract's rule (FORMATS §3, §5): they name the file
 //! and the line and column (`file:line:col: ...`), or the key
 //! (`file: key 'effects.motor_lag.tau_m': ...`). Line numbers count the file's
 //! physical lines from 1, header and comments included.

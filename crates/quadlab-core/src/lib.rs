@@ -1,4 +1,4 @@
-//! quadlab's numerics, free of any UI: the model of CONTRACT §1 with the
+//! quadlab's numerics, free of any UI: the model of FORMATS §1 with the
 //! effects of §4, rigs, integration, control, identification from bench data,
 //! and the diagnosis of measured logs. Builds natively and for
 //! `wasm32-unknown-unknown`; the CLI and the page are thin layers over it.

@@ -56,7 +56,7 @@ pub fn draws(seed: u64) -> Draws {
 }
 
 /// The channels a flight's bands can hold: the trajectory columns of
-/// CONTRACT §3.2 (without `t`) and the rotor commands `w1..w4`.
+/// FORMATS §3.2 (without `t`) and the rotor commands `w1..w4`.
 pub const CHANNELS: [&str; 16] = [
     "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "w1", "w2", "w3", "w4",
 ];

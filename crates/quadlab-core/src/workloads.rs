@@ -10,7 +10,7 @@ use crate::lanes::Lanes;
 use crate::model::dynamics::{AttitudeForm, Command, State, NX};
 use crate::{Model, Params, Rig};
 
-/// The 450-class vehicle with every free-flight effect of CONTRACT §4 on.
+/// The 450-class vehicle with every free-flight effect of FORMATS §4 on.
 pub fn full_model_params() -> Params {
     let mut p = Params::preset("luukkonen-450").expect("preset");
     let e = &mut p.effects;

@@ -1,4 +1,4 @@
-//! Logs as real loggers write them (CONTRACT v2 §3.3, issue 13 item 1): a
+//! Logs as real loggers write them (FORMATS §3.3, issue 13 item 1): a
 //! gzipped real flight, the same flight with the dropped packets, stale
 //! repeats and millimetre steps of a radio link, and a synthetic flight
 //! with gaps, empty cells, repeats and pwm commands made here.

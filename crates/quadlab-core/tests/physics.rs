@@ -1,5 +1,5 @@
 //! Physics of the model, tested against first principles: equilibria,
-//! analytic solutions, conservation laws, symmetry and signs (CONTRACT §1, §4),
+//! analytic solutions, conservation laws, symmetry and signs (FORMATS §1, §4),
 //! never against the simulator's own earlier output.
 
 #[cfg(target_arch = "wasm32")]
@@ -715,7 +715,7 @@ fn divergence_is_reported_with_time_and_state() {
 
 #[test]
 fn a_centre_of_mass_offset_hovers_level_on_the_thrust_split_that_centres_the_thrust() {
-    // Static balance about the centre of mass (CONTRACT §4, com_offset): the
+    // Static balance about the centre of mass (FORMATS §4, com_offset): the
     // thrusts f_i = m·g/4·(1 + 2(x_i·dx + y_i·dy)/L²) of the x layout put
     // the thrust centroid over r_c, keep the total m·g and the yaw balance.
     // Level, at rest, the vehicle must then stay so.
@@ -761,7 +761,7 @@ fn a_centre_of_mass_offset_hovers_level_on_the_thrust_split_that_centres_the_thr
 fn rotor_drag_at_constant_rotor_speed_is_linear_drag_of_four_omega_k_d() {
     // Level, not turning, equal rotor speeds ω: every hub moves with v, so
     // the model's acceleration is the hover's plus −4ω·(k_d·vx, k_d·vy,
-    // k_z·vz)/m, the closed form of CONTRACT §4's rotor_drag.
+    // k_z·vz)/m, the closed form of FORMATS §4's rotor_drag.
     let mut p = bare();
     let (k_d, k_z) = (6e-5, 2e-5);
     p.effects.rotor_drag = Some(RotorDrag { k_d, k_z });
@@ -812,7 +812,7 @@ fn rotor_drag_at_constant_rotor_speed_is_linear_drag_of_four_omega_k_d() {
 
 #[test]
 fn a_delayed_step_is_the_undelayed_step_shifted_by_the_delay() {
-    // input_delay (CONTRACT §4): the command of a row acts `delay` after its
+    // input_delay (FORMATS §4): the command of a row acts `delay` after its
     // t. A step at t = 1 s with a 30 ms delay must give, at t + 0.03, the
     // state the undelayed step gives at t; with motor_lag too (the delayed
     // command drives the lag).

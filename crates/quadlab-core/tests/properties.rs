@@ -251,7 +251,7 @@ fn effects_json(decades: f64) -> impl Strategy<Value = Value> {
         )
 }
 
-/// A parameters file within the validation rules of CONTRACT §2, with any
+/// A parameters file within the validation rules of FORMATS §2, with any
 /// effects and quadlab's optional keys; `decades` spreads the numbers.
 fn params_json(decades: f64) -> impl Strategy<Value = Value> {
     (

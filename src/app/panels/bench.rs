@@ -1,4 +1,4 @@
-//! The bench workshop: load a bench CSV (CONTRACT §3.4, the real exports as
+//! The bench workshop: load a bench CSV (FORMATS §3.4, the real exports as
 //! they come), choose the fit, see estimate ± standard error, the data with
 //! the fit and the residuals, what the fit misses, and apply the result to
 //! the model. Everything is quadlab-core's identification.

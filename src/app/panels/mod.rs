@@ -59,7 +59,7 @@ pub fn section(ui: &mut egui::Ui, title: &str, open: bool, add: impl FnOnce(&mut
 /// The help tab.
 pub fn help(ui: &mut egui::Ui) {
     ui.heading("quadlab");
-    ui.label("A quadcopter lab: the 6-DOF model of CONTRACT §1 with its effects, quadlab's controller, bench fits and the diagnosis of flight logs. Everything runs in this page; nothing is sent anywhere.");
+    ui.label("A quadcopter lab: the 6-DOF model of FORMATS §1 with its effects, quadlab's controller, bench fits and the diagnosis of flight logs. Everything runs in this page; nothing is sent anywhere.");
     ui.add_space(6.0);
     ui.label(egui::RichText::new("Keys").strong());
     for (k, what) in [

@@ -114,7 +114,7 @@ impl ModelPanel {
         });
 
         section(ui, "Effects", true, |ui| {
-            ui.label(egui::RichText::new("CONTRACT §4: each adds a term to the model").weak());
+            ui.label(egui::RichText::new("FORMATS §4: each adds a term to the model").weak());
             for e in &catalog::effects() {
                 self.effect_ui(ui, lab, e);
             }

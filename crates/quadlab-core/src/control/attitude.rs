@@ -9,7 +9,7 @@
 //!         [1, 0, −sθ; 0, cφ, sφ·cθ; 0, −sφ, cφ·cθ] (the VRML paper's eq. (6))
 //!   τ   = I ⊙ (kd ⊙ (ν_d − ν) + ki ⊙ ∫(ν_d − ν)·kd/kp dt) + ν × (I·ν)
 //! The last term cancels the gyroscopic coupling of Euler's equation
-//! I·ν̇ = τ − ν × (I·ν) (CONTRACT §1), so each axis sees ν̇ = u: near hover the
+//! I·ν̇ = τ − ν × (I·ν) (FORMATS §1), so each axis sees ν̇ = u: near hover the
 //! closed loop of each angle is the double integrator under a PID law.
 //! The integral holds while the mixer cuts that axis (anti-windup).
 

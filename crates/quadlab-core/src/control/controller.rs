@@ -41,7 +41,7 @@
 //! tilt. Every key is optional: a missing one keeps the default computed
 //! for the vehicle ([`ControllerConfig::for_vehicle`]). A parameters file may
 //! carry the same object under a top-level `controller` key (an unknown key
-//! to CONTRACT §2, kept in `Params::extra`). Non-finite or negative values
+//! to FORMATS §2, kept in `Params::extra`). Non-finite or negative values
 //! are errors naming the key.
 
 use super::attitude::{AttitudeController, AttitudeTarget};

@@ -85,7 +85,7 @@ impl std::fmt::Display for StopReason {
 /// A flight's log.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FlightLog {
-    /// Times, states (CONTRACT §3.2's columns) and actual rotor speeds.
+    /// Times, states (FORMATS §3.2's columns) and actual rotor speeds.
     pub trajectory: Trajectory,
     /// Rotor commands sent (rad/s, after saturation), held to the next row.
     pub commands: Vec<[f64; 4]>,
@@ -126,7 +126,7 @@ impl FlightResult {
         self.log.trajectory.t.last().copied().unwrap_or(0.0)
     }
 
-    /// The log as CSV: CONTRACT §3.2's trajectory with the commands `w1..w4`.
+    /// The log as CSV: FORMATS §3.2's trajectory with the commands `w1..w4`.
     pub fn csv(&self) -> String {
         crate::io::trajectory::write_with_rotors(&self.log.trajectory, &self.log.commands)
     }

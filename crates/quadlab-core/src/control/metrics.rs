@@ -144,7 +144,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], spec: &StepSpec) -> Result<StepMetrics
     })
 }
 
-/// Step metrics of a trajectory channel (any column of CONTRACT §3.2).
+/// Step metrics of a trajectory channel (any column of FORMATS §3.2).
 pub fn trajectory_step_metrics(tr: &Trajectory, spec: &StepSpec) -> Result<StepMetrics> {
     let y = tr.column(&spec.channel).ok_or_else(|| {
         Error::msg(format!(

@@ -1,5 +1,5 @@
 //! The mixer: rotor speeds for a wanted thrust and moments, by inverting
-//! CONTRACT §1's map, with saturation to [0, ω_max].
+//! FORMATS §1's map, with saturation to [0, ω_max].
 //!
 //! The map is linear in the squared speeds u_i = ω_i²:
 //! (T, τx, τy, τz) = M·u, M = [k_i; y_i·k_i; −x_i·k_i; −s_i·b]

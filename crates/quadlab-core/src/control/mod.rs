@@ -1,7 +1,7 @@
 //! Flight control, the room and scripted scenarios (issue 3): what
 //! `quadlab fly` and the page's flight run on.
 //!
-//! - [`mixer`]: rotor speeds from (T, τx, τy, τz) by inverting CONTRACT §1's
+//! - [`mixer`]: rotor speeds from (T, τx, τy, τz) by inverting FORMATS §1's
 //!   map, saturated to [0, ω_max] with roll and pitch kept first.
 //! - [`pid`]: one loop, PD with rate damping and a rate limit, integral with
 //!   anti-windup (the PID paper's law).

@@ -10,7 +10,7 @@
 //! a_z ∈ [−max_accel_down, max_accel_up].
 //!
 //! Attitude setpoints. The thrust must point along f = a + (0, 0, g). With
-//! R·e_z = Rz(ψ)·(sθ·cφ, −sφ, cθ·cφ) (CONTRACT §1) and f' = Rz(−ψ)·f:
+//! R·e_z = Rz(ψ)·(sθ·cφ, −sφ, cθ·cφ) (FORMATS §1) and f' = Rz(−ψ)·f:
 //!   θ_d = atan2(f'_x, f_z),  φ_d = atan2(−f'_y, sqrt(f'_x² + f_z²)),
 //! which near hover are θ_d ≈ (a_x·cψ + a_y·sψ)/g, φ_d ≈ (a_x·sψ − a_y·cψ)/g:
 //! a positive roll moves the vehicle towards −y, a positive pitch towards +x.

@@ -1,4 +1,4 @@
-//! The room of the VRML paper on CONTRACT §1's ground, its obstacles, and
+//! The room of the VRML paper on FORMATS §1's ground, its obstacles, and
 //! collision detection of the vehicle's body.
 //!
 //! The paper's scene is a 5 × 5 × 2 m room centred on its origin with three

@@ -1,4 +1,4 @@
-//! The candidate causes: every effect of CONTRACT §4 that the log's rig and
+//! The candidate causes: every effect of FORMATS §4 that the log's rig and
 //! measurements can reveal and that the baseline does not already hold,
 //! each with a parameter vector, its bounds, scales and starting points, as
 //! its own file declares them ([`crate::effects::Effect::search`]).
@@ -108,7 +108,7 @@ fn varies(v: &[[f64; 4]]) -> bool {
 ///
 /// A vehicle's momentum and angular momentum stay bounded, so over a log its
 /// mean force and moment vanish: Σ_i k_i·⟨ω_i²⟩ = m·g (for small tilts) and
-/// Σ_i k_i·(y_i, −x_i)·⟨ω_i²⟩ = 0 (CONTRACT §1's equations averaged; the
+/// Σ_i k_i·(y_i, −x_i)·⟨ω_i²⟩ = 0 (FORMATS §1's equations averaged; the
 /// gyroscopic and ν × I·ν terms are second order in the rates). With the
 /// baseline's k_i what is left over, b̄ = (Σ f̄_i − m·g, τ̄x/L, τ̄y/L), is
 /// what a weak (or strong) rotor j explains as b̄ + δ_j·f̄_j·(1, y_j/L,

@@ -1,4 +1,4 @@
-//! Wrong values in the baseline as causes (CONTRACT v2 §5): `mass`, `k`,
+//! Wrong values in the baseline as causes (FORMATS §5): `mass`, `k`,
 //! `b`, `inertia` and `arm`, each a candidate that competes with the
 //! effects on the same held-out gain. The commonest reason a simulation and
 //! a vehicle disagree is not a missing effect but a number of the

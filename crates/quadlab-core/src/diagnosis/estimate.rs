@@ -8,7 +8,7 @@
 //!   W = [[1, 0, −sθ], [0, cφ, cθ·sφ], [0, −sφ, cθ·cφ]] (the VRML paper's eq. (6)).
 //! - Noise per channel from the residual of linear interpolation between
 //!   neighbours, a robust (median) estimate.
-//! - Only new measurements count (CONTRACT v2 §3.3; see
+//! - Only new measurements count (FORMATS §3.3; see
 //!   [`Log::fresh`](super::log::Log::fresh)): the fits and the noise use the
 //!   rows where a channel was measured and did not merely repeat, and the
 //!   smoothed values at the other rows come from the fit around them. A

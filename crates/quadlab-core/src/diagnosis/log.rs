@@ -1,11 +1,11 @@
-//! The log file of CONTRACT §3.3: what was measured on a vehicle or a bench.
+//! The log file of FORMATS §3.3: what was measured on a vehicle or a bench.
 //!
 //! `# rig:` metadata (default `free`, overridden by `--rig`); inputs `w1..w4`
 //! and/or `mx, my, mz` held from one row to the next; any non-empty subset of
 //! the measured columns `x … r`; other columns kept by name. Logged angles may
 //! be wrapped into (−π, π]: they are unwrapped here.
 //!
-//! Logs as real loggers write them (CONTRACT v2 §3.3):
+//! Logs as real loggers write them (FORMATS §3.3):
 //! - Commands may be `pwm1..pwm4` (µs) instead of `w1..w4`, turned into rotor
 //!   speeds through the parameters' `pwm` map, as `simulate` does
 //!   ([`crate::io::inputs::pwm_speeds`]); without that map it is an error.

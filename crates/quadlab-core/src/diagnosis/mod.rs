@@ -1,5 +1,5 @@
 //! Diagnosis: what a model gets wrong in a measured log, the cause named
-//! among the effects of CONTRACT §4 (or `none`), the model extended with the
+//! among the effects of FORMATS §4 (or `none`), the model extended with the
 //! fitted effect, and the gain measured on held-out data (`quadlab diagnose`).
 //!
 //! The method, stage by stage ([`Job`] runs one stage per call, so the page
@@ -932,7 +932,7 @@ fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) -> String {
 }
 
 impl Report {
-    /// The JSON of `quadlab diagnose --json` (CONTRACT §5), with extra keys.
+    /// The JSON of `quadlab diagnose --json` (FORMATS §5), with extra keys.
     pub fn to_json(&self) -> Value {
         let effects: Vec<Value> = self
             .effects

@@ -1,4 +1,4 @@
-//! Where an unexplained error sits (CONTRACT v2 §5, `unexplained`): the
+//! Where an unexplained error sits (FORMATS §5, `unexplained`): the
 //! channels, the times, and the frequency that dominates the residual.
 //!
 //! A load swinging on a string under the vehicle, a loose arm, a gusty

@@ -1,4 +1,4 @@
-//! How a log is cut into prediction windows (CONTRACT v2 §3.3: "a reader
+//! How a log is cut into prediction windows (FORMATS §3.3: "a reader
 //! uses all the data around a gap, never stopping at the first one").
 //!
 //! Real logs have two kinds of hole:

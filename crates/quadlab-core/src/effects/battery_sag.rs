@@ -1,7 +1,7 @@
 //! `battery_sag`: thrust and drag-torque coefficients fall as the battery drains.
 //!
 //! k and b are multiplied by max(0, 1 − sigma·t), t counted from the first
-//! input row (CONTRACT §4). The bench data (the Crazyflie ramps, the
+//! input row (FORMATS §4). The bench data (the Crazyflie ramps, the
 //! RCbenchmark steps at high signal) show thrust falling with battery voltage.
 
 use super::effect::*;

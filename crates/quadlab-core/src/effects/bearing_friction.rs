@@ -1,6 +1,6 @@
 //! `bearing_friction`: viscous friction in the bench's bearings.
 //!
-//! τ = −c·ν (CONTRACT §4). Rigs only.
+//! τ = −c·ν (FORMATS §4). Rigs only.
 
 use super::effect::*;
 use crate::error::Result;

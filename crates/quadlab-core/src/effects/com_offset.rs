@@ -2,13 +2,13 @@
 //!
 //! A payload or a battery off centre puts the centre of mass at r_c =
 //! (dx, dy, 0) in the body frame from the centre of the rotors. The
-//! equations of CONTRACT §1 still hold about the centre of mass; only the
+//! equations of FORMATS §1 still hold about the centre of mass; only the
 //! rotors' positions relative to it move by −r_c, so their thrust adds the
 //! moment
 //!
 //! τ = −r_c × (0, 0, T) = (−dy·T, dx·T, 0)
 //!
-//! (CONTRACT §4), with T the total thrust; the inertia is unchanged. A
+//! (FORMATS §4), with T the total thrust; the inertia is unchanged. A
 //! level hover then needs unequal rotor thrusts: more on the side the mass
 //! sits, with the total thrust m·g and the yaw balance kept, which is how a
 //! diagnosis tells it from `motor_imbalance` (one weak rotor changes the

@@ -67,7 +67,7 @@ impl Shape {
     }
 }
 
-/// One parameter key of an effect (CONTRACT §4): what the page's slider,
+/// One parameter key of an effect (FORMATS §4): what the page's slider,
 /// the validation and the docs read.
 #[derive(Clone, Copy, Debug)]
 pub struct Key {
@@ -307,7 +307,7 @@ pub struct Kinks {
     pub t: Option<f64>,
 }
 
-/// An effect of CONTRACT §4.
+/// An effect of FORMATS §4.
 pub trait Effect: Sized + Clone + PartialEq + std::fmt::Debug {
     /// The contract's name.
     const NAME: &'static str;

@@ -1,6 +1,6 @@
 //! `ground_effect`: more thrust near the ground.
 //!
-//! Each f_i is multiplied by 1/(1 − (R_p/(4·max(z, R_p/2)))²) (CONTRACT §4), the
+//! Each f_i is multiplied by 1/(1 − (R_p/(4·max(z, R_p/2)))²) (FORMATS §4), the
 //! Cheeseman–Bennett image-rotor law the survey cites, with the height z of the
 //! centre of mass clamped at R_p/2 where the factor reaches 4/3. Thrust only:
 //! the yaw moment is unchanged. Free flight only.

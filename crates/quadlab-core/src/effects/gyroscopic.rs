@@ -1,6 +1,6 @@
 //! `gyroscopic`: the moment of the spinning rotors when the body turns.
 //!
-//! τ = −J_r · ν × (0, 0, Ω), Ω = Σ s_i·ω_i = ω1 − ω2 + ω3 − ω4 (CONTRACT §4).
+//! τ = −J_r · ν × (0, 0, Ω), Ω = Σ s_i·ω_i = ω1 − ω2 + ω3 − ω4 (FORMATS §4).
 //! This is the gyroscopic term of the VRML paper's eq. (15) (its I_r and ω_Γ)
 //! and of the survey's eq. (6), with the sign of ERRATA.md: rotors 1 and 3 spin
 //! counter-clockwise, along +z_b. ω_i are the actual rotor speeds (after

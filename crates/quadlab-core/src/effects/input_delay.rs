@@ -2,7 +2,7 @@
 //!
 //! Radio, ESC and filter latency (2–30 ms on real vehicles): the command of
 //! a row at t_j (rotor speeds, pwm, external moments) acts from t_j + delay
-//! on; before t₀ + delay the first row's command holds (CONTRACT §4). With
+//! on; before t₀ + delay the first row's command holds (FORMATS §4). With
 //! `motor_lag` the delayed command drives the lag.
 //!
 //! The derivative has no term for it: the integrators hold each command over

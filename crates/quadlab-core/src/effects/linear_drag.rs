@@ -1,7 +1,7 @@
 //! `linear_drag`: air friction proportional to the inertial velocity.
 //!
 //! F = −A ⊙ v, with v the inertial velocity and A = diag(Ax, Ay, Az) in kg/s
-//! (CONTRACT §4). This is the drag term of the VRML paper's eq. (16) and of the
+//! (FORMATS §4). This is the drag term of the VRML paper's eq. (16) and of the
 //! course notes (Luukkonen), where Ax = Ay = Az = 0.25 kg/s for the 450-class
 //! vehicle.
 

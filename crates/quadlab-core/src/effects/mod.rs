@@ -1,7 +1,7 @@
-//! The effects of CONTRACT §4, one file each, named after the effect, and
+//! The effects of FORMATS §4, one file each, named after the effect, and
 //! the one list that makes them a model's.
 //!
-//! The baseline model is CONTRACT §1; each effect adds a force, a moment, a
+//! The baseline model is FORMATS §1; each effect adds a force, a moment, a
 //! factor on thrust, rotor states or a delay. A file declares everything of
 //! its effect ([`Effect`]); [`effect_list!`] below is the one list of them,
 //! and generates from it [`Effects`] (the effects a model includes), the
@@ -81,7 +81,7 @@ macro_rules! effect_list {
             $(pub $f: Option<$t>,)*
         }
 
-        /// Every effect name of CONTRACT §4, in its order.
+        /// Every effect name of FORMATS §4, in its order.
         pub const NAMES: &[&str] = &[$(<$t as Effect>::NAME),*];
 
         /// Every effect's [`Info`], in the contract's order.

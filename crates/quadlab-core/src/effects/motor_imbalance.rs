@@ -1,6 +1,6 @@
 //! `motor_imbalance`: one rotor gives more (or less) thrust than the others.
 //!
-//! Rotor `motor` has thrust coefficient k·(1 + delta) (CONTRACT §4): a worn
+//! Rotor `motor` has thrust coefficient k·(1 + delta) (FORMATS §4): a worn
 //! propeller or a weak motor. Thrust only: the yaw moment is unchanged.
 
 use super::effect::*;

@@ -1,6 +1,6 @@
 //! `motor_lag`: rotor speeds follow their commands through a first-order lag.
 //!
-//! ω̇_i = (ω_cmd,i − ω_i)/tau_m (CONTRACT §4), the motor model K/(T·s + 1) of
+//! ω̇_i = (ω_cmd,i − ω_i)/tau_m (FORMATS §4), the motor model K/(T·s + 1) of
 //! the survey's eq. (21) with unit gain on speed commands. Rotor speeds become
 //! states; logs hold the commands.
 

@@ -3,7 +3,7 @@
 //! The centre of mass lies a distance d below the pivot along −z_b (d < 0:
 //! above). Gravity then acts at r_cg = (0, 0, −d) in the body frame:
 //! τ = r_cg × Rᵀ·(0, 0, −m·g), and the inertia about the pivot becomes
-//! I + m·d² about the x and y axes (parallel-axis theorem) (CONTRACT §4). The
+//! I + m·d² about the x and y axes (parallel-axis theorem) (FORMATS §4). The
 //! test-benches paper warns of exactly this: the measured Ixx, Iyy grow when
 //! the pivot is off the centre of mass. For a hinge about x the small-angle
 //! period is 2π·sqrt((Ixx + m·d²)/(m·g·d)). Rigs only.

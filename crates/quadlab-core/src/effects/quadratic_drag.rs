@@ -1,6 +1,6 @@
 //! `quadratic_drag`: aerodynamic drag quadratic in the body-frame velocity.
 //!
-//! F = R·(−K ⊙ |v_b| ⊙ v_b), v_b = Rᵀ·v (CONTRACT §4), a diagonal law per body
+//! F = R·(−K ⊙ |v_b| ⊙ v_b), v_b = Rᵀ·v (FORMATS §4), a diagonal law per body
 //! axis. The survey's eqs. (8), (12), (17) write K_v·diag(v)·v, which is not
 //! odd in v (ERRATA.md); the |v| form is used here.
 

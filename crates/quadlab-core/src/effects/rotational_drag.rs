@@ -1,6 +1,6 @@
 //! `rotational_drag`: aerodynamic moment quadratic in the body rates.
 //!
-//! τ = −K_eta ⊙ |ν| ⊙ ν (CONTRACT §4; the survey's rotational drag, with the
+//! τ = −K_eta ⊙ |ν| ⊙ ν (FORMATS §4; the survey's rotational drag, with the
 //! |ν| correction of ERRATA.md so that the moment is odd in ν).
 
 use super::effect::*;

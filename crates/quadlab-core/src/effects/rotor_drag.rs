@@ -11,7 +11,7 @@
 //! u_i = v_b + ν × r_i,  v_b = Rᵀ·v,
 //!
 //! and adds the body-frame force F_i = −ω_i·(k_d·u_ix, k_d·u_iy, k_z·u_iz)
-//! acting at r_i (CONTRACT §4):
+//! acting at r_i (FORMATS §4):
 //!
 //! F = R·Σ F_i,  τ = Σ r_i × F_i.
 //!

@@ -1,6 +1,6 @@
 //! `wind`: a constant inertial force.
 //!
-//! F = F_w (CONTRACT §4), the steady part of a wind gust; `quadlab fly --wind`
+//! F = F_w (FORMATS §4), the steady part of a wind gust; `quadlab fly --wind`
 //! adds it.
 
 use super::effect::*;

@@ -18,7 +18,7 @@
 //! Thrust, torque, current and power are per rotor: a file whose load cell
 //! carries several rotors (a Crazyflie log: four) has them divided by
 //! [`BenchData::rotors`], and ω is the mean of the per-rotor speeds
-//! (CONTRACT §5).
+//! (FORMATS §5).
 //!
 //! Entry points: [`fit`] (one file), [`fit_files`] (several files, for
 //! `motor-constants`), [`fit_csv_json`] (CSV text in, the `--json` document
@@ -41,7 +41,7 @@ use crate::io::bench::BenchData;
 use crate::io::json::{num, nums};
 use serde_json::{Map, Value};
 
-/// A fit kind (CONTRACT §5 plus quadlab's extra kinds).
+/// A fit kind (FORMATS §5 plus quadlab's extra kinds).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     ThrustPwm,
@@ -341,7 +341,7 @@ impl FitReport {
     }
 
     /// The `--json` document: `{"kind", "params", "stderr", "rmse", "n"}`
-    /// (CONTRACT §5) followed by `ci95`, `units`, `r2`, `dof`, `aic`,
+    /// (FORMATS §5) followed by `ci95`, `units`, `r2`, `dof`, `aic`,
     /// `bic`, `model`, `source`, `format`, `notes`, `residuals` and the
     /// kind's extra keys.
     pub fn to_json(&self) -> Value {
@@ -623,7 +623,7 @@ pub fn fit_files(data: &[BenchData], kind: Kind, opts: &FitOptions) -> Result<Fi
 }
 
 /// CSV text in, the `quadlab fit --kind KIND --json` document out (the
-/// page's `fit(csv, kind)` hook, CONTRACT §6).
+/// page's `fit(csv, kind)` hook, FORMATS §6).
 pub fn fit_csv_json(text: &str, source: &str, kind: &str) -> Result<String> {
     let kind = Kind::parse(kind)?;
     let data = BenchData::parse(text, source)?;

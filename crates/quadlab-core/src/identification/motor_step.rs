@@ -3,7 +3,7 @@
 //! and T = J_r·R/(B·R + k_r·k_e)).
 //!
 //! The command `pwm` is held from each row's time to the next (zero-order
-//! hold, CONTRACT §3), and the speed obeys T·ω̇ = a(u) − ω with the
+//! hold, FORMATS §3), and the speed obeys T·ω̇ = a(u) − ω with the
 //! steady-state map a(u) = c + K·u. Between rows the solution is exact:
 //!   ω_i = a(u_{i−1}) + (ω_{i−1} − a(u_{i−1}))·exp(−(t_i − t_{i−1})/T),
 //! so the whole record is simulated from its first row, taken to be at
@@ -22,7 +22,7 @@
 //! a_{j−1} the previous step's final value when that step was fitted, else
 //! s_j (settled before the step). These are listed under `steps`.
 //!
-//! T is a time constant in seconds (CONTRACT §5: SI units), so the fit needs
+//! T is a time constant in seconds (FORMATS §5: SI units), so the fit needs
 //! the rows' times: a `t` column, or `FitOptions::dt` (`--dt`) for a file
 //! without one whose rows are evenly spaced (Crazyflie logs). Without
 //! either it is an error naming what is missing (it once gave T "in

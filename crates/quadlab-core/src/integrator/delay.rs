@@ -1,5 +1,5 @@
 //! The commands of a run with `input_delay`: each acts `delay` seconds after
-//! it was given (CONTRACT §4), the first one before that.
+//! it was given (FORMATS §4), the first one before that.
 //!
 //! A [`DelayLine`] keeps the commands given so far with their times and
 //! cuts an advance into the pieces over which one of them acts

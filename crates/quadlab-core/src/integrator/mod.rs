@@ -1,4 +1,4 @@
-//! Integration: the fixed-step RK4 of CONTRACT §5, a tight-tolerance
+//! Integration: the fixed-step RK4 of FORMATS §5, a tight-tolerance
 //! reference, and the simulator that turns an inputs file into a trajectory.
 
 pub mod batch;

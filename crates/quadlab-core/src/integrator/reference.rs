@@ -1,6 +1,6 @@
 //! A tight-tolerance reference solution: the adaptive Dormand–Prince 5(4) pair
 //! (Dormand & Prince 1980) on the same equations, same zero-order hold. Used by
-//! the tests to check the fixed-step RK4 against CONTRACT §5's 1e-6 m.
+//! the tests to check the fixed-step RK4 against FORMATS §5's 1e-6 m.
 
 use crate::model::dynamics::{Command, Model, State, NX};
 

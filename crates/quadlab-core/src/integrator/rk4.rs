@@ -1,5 +1,5 @@
 //! The classical fourth-order Runge–Kutta step with zero-order-hold inputs
-//! (CONTRACT §3.1): the command is constant over the step, time-dependent
+//! (FORMATS §3.1): the command is constant over the step, time-dependent
 //! effects (`battery_sag`) see the stage times.
 //!
 //! x_{n+1} = x_n + h/6·(k1 + 2k2 + 2k3 + k4), k1 = f(t, x), k2 = f(t + h/2, x + h/2·k1),

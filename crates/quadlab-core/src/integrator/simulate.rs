@@ -1,4 +1,4 @@
-//! Simulation of an inputs file (CONTRACT §3.1, §5): zero-order-hold commands,
+//! Simulation of an inputs file (FORMATS §3.1, §5): zero-order-hold commands,
 //! fixed-step RK4 of step `dt` (the last step of an interval shortened so that
 //! every input time is hit exactly), one output row per input row.
 //!
@@ -14,7 +14,7 @@ use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
 use crate::num::MinMax;
 use crate::rigs::Rig;
 
-/// Columns of the trajectory file (CONTRACT §3.2), in order.
+/// Columns of the trajectory file (FORMATS §3.2), in order.
 pub const TRAJ_COLS: [&str; 13] = [
     "t", "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
 ];
@@ -53,7 +53,7 @@ impl Inputs {
     }
 }
 
-/// A trajectory: the columns of CONTRACT §3.2 and the actual rotor speeds.
+/// A trajectory: the columns of FORMATS §3.2 and the actual rotor speeds.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trajectory {
     pub t: Vec<f64>,
@@ -221,7 +221,7 @@ pub fn state_to_row(
 /// How to integrate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimOptions {
-    /// The RK4 step (s); CONTRACT §5's default is 0.001.
+    /// The RK4 step (s); FORMATS §5's default is 0.001.
     pub dt: f64,
     pub form: AttitudeForm,
 }

@@ -1,4 +1,4 @@
-//! Bench files (CONTRACT §3.4): canonical bench columns, Tyto RCbenchmark /
+//! Bench files (FORMATS §3.4): canonical bench columns, Tyto RCbenchmark /
 //! Flight Stand exports and Bitcraze Crazyflie system-id logs, read as they
 //! come into one [`BenchData`] in SI units.
 //!
@@ -59,7 +59,7 @@ pub const G0: f64 = 9.80665;
 /// Which exporter wrote the file (found from its header).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// The canonical bench columns of CONTRACT §3.4.
+    /// The canonical bench columns of FORMATS §3.4.
     Canonical,
     /// Tyto Robotics RCbenchmark / Flight Stand export.
     RcBenchmark,

@@ -1,4 +1,4 @@
-//! The inputs file of CONTRACT §3.1: `t, w1..w4` (rad/s) and optional
+//! The inputs file of FORMATS §3.1: `t, w1..w4` (rad/s) and optional
 //! `mx, my, mz` (N·m), held from one row's t to the next.
 //!
 //! Extension: with a parameters file that has the `pwm` line of the

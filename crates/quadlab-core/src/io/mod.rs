@@ -1,5 +1,5 @@
 //! Files: the general CSV rules, inputs, trajectories, logs, bench exports,
-//! and JSON helpers (CONTRACT §2, §3).
+//! and JSON helpers (FORMATS §2, §3).
 
 pub mod bench;
 pub mod inputs;

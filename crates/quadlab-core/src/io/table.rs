@@ -1,4 +1,4 @@
-//! The general CSV rules of CONTRACT §3, shared by every reader.
+//! The general CSV rules of FORMATS §3, shared by every reader.
 //!
 //! - A UTF-8 byte-order mark is dropped.
 //! - Lines starting with `#` before the header are comments; `# key: value`

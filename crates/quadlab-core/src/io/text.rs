@@ -1,5 +1,5 @@
 //! A file's bytes as the text every reader parses: the one place where a
-//! gzip-compressed file is opened (CONTRACT v2 §3.3: "a file ending in `.gz`
+//! gzip-compressed file is opened (FORMATS §3.3: "a file ending in `.gz`
 //! is gzip-compressed and is read as its content; this holds for every CSV
 //! the project reads").
 //!

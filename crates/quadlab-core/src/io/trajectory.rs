@@ -1,4 +1,4 @@
-//! The trajectory file of CONTRACT §3.2: `t, x, y, z, vx, vy, vz, roll, pitch,
+//! The trajectory file of FORMATS §3.2: `t, x, y, z, vx, vy, vz, roll, pitch,
 //! yaw, p, q, r`, numbers written in the shortest form that reads back exactly.
 
 use crate::integrator::{Trajectory, TRAJ_COLS};

@@ -1,4 +1,4 @@
-//! The equations of motion of CONTRACT §1 with the effects of §4.
+//! The equations of motion of FORMATS §1 with the effects of §4.
 //!
 //! m·v̇ = (0, 0, −m·g) + R·(0, 0, T) + F_effects
 //! I·ν̇ = τ − ν × (I·ν) + τ_effects + τ_ext

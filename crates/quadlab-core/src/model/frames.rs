@@ -1,4 +1,4 @@
-//! Frames and attitude (CONTRACT §1): Z-Y-X Tait–Bryan angles and quaternions.
+//! Frames and attitude (FORMATS §1): Z-Y-X Tait–Bryan angles and quaternions.
 //!
 //! R = Rz(ψ)·Ry(θ)·Rx(φ) maps body to inertial. The quaternion q (body to
 //! inertial) obeys q̇ = ½·q ⊗ (0, ν) (the survey's quaternion model); the Euler

@@ -1,4 +1,4 @@
-//! The parameters file of CONTRACT §2: one vehicle model, also the form of a
+//! The parameters file of FORMATS §2: one vehicle model, also the form of a
 //! preset and of a shared URL.
 //!
 //! Extensions kept by quadlab (other programs ignore unknown top-level keys,
@@ -15,7 +15,7 @@ use crate::error::Result;
 use crate::io::json::{num, nums, parse_text, Obj};
 use serde_json::{Map, Value};
 
-/// Rotor layout (CONTRACT §1).
+/// Rotor layout (FORMATS §1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Layout {
     /// Rotor i at azimuth (i−1)·90° from x_b.

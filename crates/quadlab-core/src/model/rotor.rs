@@ -1,5 +1,5 @@
 //! Rotor geometry and the map from squared rotor speeds to thrust and moments
-//! (CONTRACT §1).
+//! (FORMATS §1).
 //!
 //! Plus layout: rotor i at azimuth (i−1)·90°, r1 = (L,0,0), r2 = (0,L,0),
 //! r3 = (−L,0,0), r4 = (0,−L,0); x layout: azimuth 45° + (i−1)·90°. Spin signs

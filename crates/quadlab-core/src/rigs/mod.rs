@@ -1,4 +1,4 @@
-//! How the vehicle is held (CONTRACT §1).
+//! How the vehicle is held (FORMATS §1).
 //!
 //! - `free`: six degrees of freedom.
 //! - `gimbal`: the 3-DOF bench of the test-benches paper: position fixed,
