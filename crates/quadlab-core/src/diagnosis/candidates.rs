@@ -197,7 +197,7 @@ pub fn sight(log: &Log, series: &Series) -> Sight {
         moves: rig.translates() && known[..6].iter().any(|&k| k),
         turns: (6..12).any(|c| log.meas[c].is_some()),
         rotors_on: log.has_w && log.w.iter().any(|w| w.iter().any(|&x| x > 0.0)),
-        commands_vary: varies(&log.w),
+        commands_vary: varies(&log.w) || (log.has_m && log.m.iter().any(|m| m != &log.m[0])),
         z_min,
         free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
         measured_rotors: log.wm.is_some(),

@@ -176,7 +176,8 @@ pub struct Sight {
     pub turns: bool,
     /// Whether any rotor runs.
     pub rotors_on: bool,
-    /// Whether the rotor commands change.
+    /// Whether the logged commands (rotor speeds or external moments)
+    /// change.
     pub commands_vary: bool,
     /// The lowest measured height (m), if z is measured.
     pub z_min: Option<f64>,

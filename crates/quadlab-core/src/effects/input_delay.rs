@@ -96,8 +96,8 @@ impl Effect for InputDelay {
     /// switch only when the delay crosses a sample, so it gives no slope to
     /// follow between the starts.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
-        if !s.rotors_on || !s.commands_vary {
-            return Err("the rotor commands do not change".into());
+        if !s.commands_vary {
+            return Err("the commands do not change".into());
         }
         if s.measured_rotors {
             return Err(
