@@ -69,8 +69,9 @@ impl Candidate {
         }
     }
 
-    /// Which components of `theta` sit at a bound of the search (within a
-    /// thousandth of its scale).
+    /// Whether a component of `theta` sits at a bound of the search (within
+    /// a thousandth of its scale; a lower bound of 0 is a physical floor,
+    /// not a bound of plausibility, and does not count).
     pub fn at_bound(&self, theta: &[f64]) -> bool {
         let s = &self.spec;
         theta.iter().enumerate().any(|(k, &x)| {
@@ -80,8 +81,7 @@ impl Candidate {
         })
     }
 
-    /// The lower bound of the search for the starts, the scale and the
-    /// bounds as slices (for the solver).
+    /// The search's scales, bounds and starts, as the solver takes them.
     pub fn scale(&self) -> &[f64] {
         &self.spec.scale
     }
