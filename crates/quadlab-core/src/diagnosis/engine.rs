@@ -17,7 +17,7 @@
 use super::estimate::{lagged_rotors, Series};
 use super::horizon::{self, HorizonChoice};
 use super::log::{is_angle, Log, CHANNELS};
-use crate::effects::input_delay::schedule;
+use crate::effects::input_delay::Cursor;
 use crate::integrator::rk4;
 use crate::integrator::state_to_row;
 use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
@@ -466,10 +466,11 @@ impl<'a> Engine<'a> {
         }
         // model_of left the delay out where the rotor speeds are measured.
         let delay = delay_of(&model.params);
+        let mut cursor = Cursor::at(a);
         for j in a..b {
             // Each piece of the interval over which one command acts (one
             // piece without `input_delay`), in RK4 steps of at most dt_max.
-            schedule(t, delay, t[j], t[j + 1], |pa, pb, jj| {
+            cursor.pieces(t, delay, t[j], t[j + 1], |pa, pb, jj| {
                 let u = self.command(jj);
                 let dur = pb - pa;
                 let n = (dur / dt_max - 1e-9).ceil().fmax(1.0) as usize;

@@ -24,7 +24,7 @@
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
 use super::log::Log;
-use crate::effects::input_delay::schedule;
+use crate::effects::input_delay::Cursor;
 use crate::num::MinMax;
 use glam::DVec3;
 
@@ -423,18 +423,20 @@ pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) 
         }
         // The command acting at each sample: the last row given `delay`
         // before it.
+        let mut cursor = Cursor::default();
         return t
             .iter()
-            .map(|&tk| cmd[t.partition_point(|&tj| tj + delay <= tk).saturating_sub(1)])
+            .map(|&tk| cmd[cursor.acting(t, delay, tk)])
             .collect();
     };
     let mut out = Vec::with_capacity(cmd.len());
     let mut w = first;
     out.push(w);
+    let mut cursor = Cursor::default();
     for j in 1..cmd.len() {
         // The exact response of the lag over each piece of the interval
         // with one command acting.
-        schedule(t, delay, t[j - 1], t[j], |a, b, jj| {
+        cursor.pieces(t, delay, t[j - 1], t[j], |a, b, jj| {
             let e = (-(b - a) / tau).exp();
             for i in 0..4 {
                 w[i] = cmd[jj][i] + (w[i] - cmd[jj][i]) * e;

@@ -27,27 +27,82 @@ pub struct InputDelay {
 /// whose command acts, with commands acting from t_j + delay on (the first
 /// before that). Without a delay it is the one piece of the row at or
 /// before t_a.
-pub fn schedule(t: &[f64], delay: f64, t_a: f64, t_b: f64, mut piece: impl FnMut(f64, f64, usize)) {
-    if t.is_empty() || t_b <= t_a {
-        return;
+pub fn schedule(t: &[f64], delay: f64, t_a: f64, t_b: f64, piece: impl FnMut(f64, f64, usize)) {
+    let mut cursor = Cursor::default();
+    cursor.pieces(t, delay, t_a, t_b, piece);
+}
+
+/// [`schedule`] for a caller that walks forward through the rows: it keeps
+/// the row acting at the end of the last interval, so finding the next one
+/// is a step or two instead of a search over the whole log (the diagnosis
+/// asks once per sample of every window it simulates). Any position gives
+/// the same pieces; a near one is just faster.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Cursor {
+    j: usize,
+}
+
+impl Cursor {
+    /// A cursor that starts its search at row `j`.
+    pub fn at(j: usize) -> Cursor {
+        Cursor { j }
     }
-    // The row acting at time s: the last j with t_j + delay <= s (0 before).
-    let acting = |s: f64| t.partition_point(|&tj| tj + delay <= s).saturating_sub(1);
-    let mut j = acting(t_a);
-    let mut start = t_a;
-    loop {
-        let next = t.get(j + 1).map(|&tn| tn + delay);
-        match next {
-            Some(switch) if switch < t_b => {
-                if switch > start {
-                    piece(start, switch, j);
-                    start = switch;
+
+    /// The row acting at time s: the last j with t_j + delay <= s (0 before
+    /// any). Walks from the last answer when it is within a few rows, else
+    /// bisects.
+    pub fn acting(&mut self, t: &[f64], delay: f64, s: f64) -> usize {
+        if t.is_empty() {
+            return 0;
+        }
+        const NEAR: usize = 8;
+        let mut j = self.j.min(t.len() - 1);
+        let mut steps = 0;
+        while j > 0 && t[j] + delay > s && steps < NEAR {
+            j -= 1;
+            steps += 1;
+        }
+        while j + 1 < t.len() && t[j + 1] + delay <= s && steps < NEAR {
+            j += 1;
+            steps += 1;
+        }
+        let settled = (j == 0 || t[j] + delay <= s) && t.get(j + 1).is_none_or(|&n| n + delay > s);
+        if !settled {
+            j = t.partition_point(|&tj| tj + delay <= s).saturating_sub(1);
+        }
+        self.j = j;
+        j
+    }
+
+    /// The pieces of [t_a, t_b], as [`schedule`] gives them.
+    pub fn pieces(
+        &mut self,
+        t: &[f64],
+        delay: f64,
+        t_a: f64,
+        t_b: f64,
+        mut piece: impl FnMut(f64, f64, usize),
+    ) {
+        if t.is_empty() || t_b <= t_a {
+            return;
+        }
+        let mut j = self.acting(t, delay, t_a);
+        let mut start = t_a;
+        loop {
+            let next = t.get(j + 1).map(|&tn| tn + delay);
+            match next {
+                Some(switch) if switch < t_b => {
+                    if switch > start {
+                        piece(start, switch, j);
+                        start = switch;
+                    }
+                    j += 1;
                 }
-                j += 1;
-            }
-            _ => {
-                piece(start, t_b, j);
-                return;
+                _ => {
+                    piece(start, t_b, j);
+                    self.j = j;
+                    return;
+                }
             }
         }
     }
@@ -146,5 +201,25 @@ mod tests {
         // A delay of several rows.
         let p = pieces(&t, 0.25, 0.3, 0.5);
         assert_eq!(p.iter().map(|x| x.2).collect::<Vec<_>>(), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn a_cursor_from_any_row_gives_the_pieces_a_fresh_search_gives() {
+        // Uneven times with a repeated one, delays of none, a fraction of a
+        // row and many rows, cursors left anywhere.
+        let t = [0.0, 0.01, 0.013, 0.013, 0.05, 0.06, 0.2, 0.21, 0.3, 0.45];
+        for delay in [0.0, 0.004, 0.07, 0.33] {
+            for start in 0..t.len() {
+                let mut cursor = Cursor::at(start);
+                for w in t.windows(2) {
+                    let mut got = Vec::new();
+                    cursor.pieces(&t, delay, w[0], w[1], |s, e, j| got.push((s, e, j)));
+                    assert_eq!(got, pieces(&t, delay, w[0], w[1]), "delay {delay}, from row {start}");
+                    if let Some(first) = got.first() {
+                        assert_eq!(Cursor::at(start).acting(&t, delay, w[0]), first.2);
+                    }
+                }
+            }
+        }
     }
 }
