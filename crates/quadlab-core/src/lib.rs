@@ -23,6 +23,7 @@ pub mod lanes;
 pub mod model;
 pub mod montecarlo;
 pub mod num;
+pub mod par;
 pub mod rigs;
 pub mod workloads;
 

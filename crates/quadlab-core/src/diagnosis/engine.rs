@@ -24,6 +24,7 @@ use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
 use crate::num::MinMax;
 use crate::{Model, Params};
+use std::sync::{Arc, Mutex};
 
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,7 +113,19 @@ pub struct Engine<'a> {
     pub dt_max: f64,
     /// The smoothed measured state at every sample (rotor speeds left 0).
     states: Vec<State>,
+    /// The last rotor-speed series made, by (lag, delay): most fits leave
+    /// both alone, and the lag filter over the whole log would otherwise be
+    /// redone at every evaluation.
+    rotor_cache: Mutex<Vec<(RotorKey, Rotors)>>,
 }
+
+/// Rotor speeds over the log, shared between evaluations.
+pub type Rotors = Arc<Vec<[f64; 4]>>;
+/// What a rotor-speed series depends on: the lag's time constant and the
+/// delay (their bits: the same parameters give the same series).
+type RotorKey = (Option<u64>, u64);
+/// How many series the cache keeps.
+const ROTOR_CACHE: usize = 4;
 
 /// Remove the least-squares constant (and, with `ramp`, the ramp in `t`)
 /// from `r`.
@@ -211,6 +224,7 @@ impl<'a> Engine<'a> {
             eq_scale: [1.0; 6],
             dt_max: 0.005,
             states: Vec::new(),
+            rotor_cache: Mutex::new(Vec::new()),
         };
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         eng.choice = horizon::choose(&mut eng, base, horizon);
@@ -316,16 +330,28 @@ impl<'a> Engine<'a> {
     }
 
     /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).
-    pub fn rotors(&self, p: &Params) -> Vec<[f64; 4]> {
-        if let Some(wm) = &self.log.wm {
-            return wm.clone();
+    pub fn rotors(&self, p: &Params) -> Rotors {
+        let tau = p.effects.motor_lag.as_ref().map(|m| m.tau_m);
+        let delay = delay_of(p);
+        let key = (tau.map(f64::to_bits), delay.to_bits());
+        let key = if self.log.wm.is_some() {
+            (None, 0)
+        } else {
+            key
+        };
+        let mut cache = self.rotor_cache.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
+            return r.clone();
         }
-        lagged_rotors(
-            &self.log.t,
-            &self.log.w,
-            p.effects.motor_lag.as_ref().map(|m| m.tau_m),
-            delay_of(p),
-        )
+        let r = Arc::new(match &self.log.wm {
+            Some(wm) => wm.clone(),
+            None => lagged_rotors(&self.log.t, &self.log.w, tau, delay),
+        });
+        if cache.len() >= ROTOR_CACHE {
+            cache.remove(0);
+        }
+        cache.push((key, r.clone()));
+        r
     }
 
     /// The model state at sample `k` from the smoothed measurements, with
@@ -376,18 +402,13 @@ impl<'a> Engine<'a> {
         Model::new(&q, self.log.rig)
     }
 
-    /// The command acting at sample `k` (the row given `delay` before).
-    fn acting_command(&self, k: usize, delay: f64) -> Command {
+    /// The command acting at sample `k` (the row given `delay` before),
+    /// found from `cursor` on.
+    fn acting_command(&self, k: usize, delay: f64, cursor: &mut Cursor) -> Command {
         if delay <= 0.0 {
             return self.command(k);
         }
-        let tk = self.log.t[k];
-        self.command(
-            self.log
-                .t
-                .partition_point(|&tj| tj + delay <= tk)
-                .saturating_sub(1),
-        )
+        self.command(cursor.acting(&self.log.t, delay, self.log.t[k]))
     }
 
     /// Whether window `w` belongs to `part`.
@@ -413,9 +434,10 @@ impl<'a> Engine<'a> {
             delay_of(p)
         };
         let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
+        let mut cursor = Cursor::default();
         for &k in samples {
             let s = self.state_at(k, &rotors);
-            let u = self.acting_command(k, delay);
+            let u = self.acting_command(k, delay, &mut cursor);
             let d = model.derivative::<false>(self.log.t[k] - t0, &s, &u);
             for &c in &self.eq_channels {
                 let (meas, pred) = if c < 3 {

@@ -36,6 +36,7 @@ pub mod windows;
 use crate::error::Result;
 use crate::io::json::num;
 use crate::model::Params;
+use crate::par;
 use candidates::Candidate;
 use engine::{Engine, Errors, Part};
 use log::{Log, CHANNELS, UNITS};
@@ -489,21 +490,31 @@ impl<'a> Job<'a> {
         }
     }
 
-    /// Refine by prediction error on each fold's training windows.
-    fn refine(&self, r: &CandidateResult) -> CandidateResult {
+    /// Refine by prediction error on fold `f`'s training windows, from the
+    /// fold's equation-error fit.
+    fn refine_fold(&self, r: &CandidateResult, f: usize) -> Vec<f64> {
         let eng = &self.eng;
         let cand = &r.cand;
-        let mut thetas = Vec::with_capacity(eng.folds);
-        for f in 0..eng.folds {
-            let base = &self.current[f];
-            let budget = eng.windows_for(6000);
-            let fun =
-                |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
-            let start = &r.thetas[f];
-            let res = lm::minimize(fun, start, cand.scale(), cand.lower(), cand.upper(), 10);
-            thetas.push(res.theta);
+        let base = &self.current[f];
+        let budget = eng.windows_for(6000);
+        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
+        let start = &r.thetas[f];
+        lm::minimize(fun, start, cand.scale(), cand.lower(), cand.upper(), 10).theta
+    }
+
+    /// Refine the first `k` of this round, every fold of each at once on
+    /// the machine's cores.
+    fn refine_best(&mut self, k: usize) {
+        let folds = self.eng.folds;
+        let tasks: Vec<(usize, usize)> = (0..k)
+            .flat_map(|i| (0..folds).map(move |f| (i, f)))
+            .collect();
+        let mut thetas =
+            par::map(&tasks, |&(i, f)| self.refine_fold(&self.round[i], f)).into_iter();
+        for i in 0..k {
+            let th: Vec<Vec<f64>> = thetas.by_ref().take(folds).collect();
+            self.round[i] = self.score(&self.round[i].cand, th);
         }
-        self.score(cand, thetas)
     }
 
     /// The parameters of a chosen effect fitted to every window: equation
@@ -565,6 +576,44 @@ impl<'a> Job<'a> {
             .map(|(c, _, corr)| (EQ_LABELS[c].to_string(), corr))
     }
 
+    /// Try the next candidates: natively all of the round's at once on the
+    /// machine's cores, on wasm32 one per step (the page shows progress
+    /// between steps). The results are the same either way.
+    fn try_batch(&mut self) {
+        let n = if par::threads_for(2) > 1 {
+            self.cands.len()
+        } else {
+            self.next_cand + 1
+        };
+        let batch = self.cands[self.next_cand..n].to_vec();
+        let results = par::map(&batch, |c| self.try_candidate(c));
+        for (c, result) in batch.iter().zip(results) {
+            self.take_result(c, result);
+        }
+        self.next_cand = n;
+    }
+
+    /// Keep a candidate's result for this round, or drop it with the reason.
+    fn take_result(&mut self, c: &Candidate, result: Option<CandidateResult>) {
+        let dropped = match result {
+            Some(r) if diverged(&r) => Some(format!(
+                "its fit diverged: held-out error {:.3e} against {:.3e} without it",
+                r.heldout_error,
+                self.current_cv.total()
+            )),
+            Some(r) => {
+                self.round.push(r);
+                None
+            }
+            None => Some("no fit: the data do not move its parameters".into()),
+        };
+        if let Some(why) = dropped {
+            if !self.dropped.iter().any(|(n, _)| *n == c.label()) {
+                self.dropped.push((c.label(), why));
+            }
+        }
+    }
+
     /// Run one stage; true when the report is ready.
     pub fn step(&mut self) -> bool {
         match self.stage {
@@ -575,25 +624,8 @@ impl<'a> Job<'a> {
                 self.next_cand = 0;
             }
             Stage::Candidates => {
-                if let Some(c) = self.cands.get(self.next_cand).cloned() {
-                    let dropped = match self.try_candidate(&c) {
-                        Some(r) if diverged(&r) => Some(format!(
-                            "its fit diverged: held-out error {:.3e} against {:.3e} without it",
-                            r.heldout_error,
-                            self.current_cv.total()
-                        )),
-                        Some(r) => {
-                            self.round.push(r);
-                            None
-                        }
-                        None => Some("no fit: the data do not move its parameters".into()),
-                    };
-                    if let Some(why) = dropped {
-                        if !self.dropped.iter().any(|(n, _)| *n == c.label()) {
-                            self.dropped.push((c.label(), why));
-                        }
-                    }
-                    self.next_cand += 1;
+                if self.next_cand < self.cands.len() {
+                    self.try_batch();
                 } else {
                     self.stage = Stage::Refine;
                 }
@@ -612,11 +644,7 @@ impl<'a> Job<'a> {
                     }
                     true
                 });
-                let k = self.opts.refine.min(self.round.len());
-                for i in 0..k {
-                    let r = self.refine(&self.round[i]);
-                    self.round[i] = r;
-                }
+                self.refine_best(self.opts.refine.min(self.round.len()));
                 let opts = self.opts.clone();
                 let sig = |r: &CandidateResult| significant(&opts, r);
                 self.round.sort_by(|a, b| {

@@ -214,7 +214,11 @@ mod tests {
                 for w in t.windows(2) {
                     let mut got = Vec::new();
                     cursor.pieces(&t, delay, w[0], w[1], |s, e, j| got.push((s, e, j)));
-                    assert_eq!(got, pieces(&t, delay, w[0], w[1]), "delay {delay}, from row {start}");
+                    assert_eq!(
+                        got,
+                        pieces(&t, delay, w[0], w[1]),
+                        "delay {delay}, from row {start}"
+                    );
                     if let Some(first) = got.first() {
                         assert_eq!(Cursor::at(start).acting(&t, delay, w[0]), first.2);
                     }

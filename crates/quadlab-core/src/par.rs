@@ -1,0 +1,91 @@
+//! Independent pieces of work spread over the machine's cores.
+//!
+//! Natively the items are dealt to scoped threads, one item at a time as
+//! each thread comes free (the pieces of a diagnosis differ in cost by ten
+//! times); on wasm32 (one thread) they run in order. The results come back
+//! in the items' order either way, so a caller's result does not depend on
+//! how many cores did it.
+
+/// How many threads are worth starting for `work_units` pieces: at most the
+/// machine's cores, one on wasm32.
+pub fn threads_for(work_units: usize) -> usize {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(work_units.max(1))
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = work_units;
+        1
+    }
+}
+
+/// `f` of every item, in the items' order.
+pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = threads_for(items.len());
+    if threads <= 1 {
+        return items.iter().map(f).collect();
+    }
+    spread(items, threads, &f)
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn spread<T: Sync, R: Send>(items: &[T], threads: usize, f: &(impl Fn(&T) -> R + Sync)) -> Vec<R> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    let mut done: Vec<(usize, R)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(item) = items.get(i) else {
+                            return mine;
+                        };
+                        mine.push((i, f(item)));
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
+}
+
+#[cfg(target_arch = "wasm32")]
+fn spread<T: Sync, R: Send>(items: &[T], _: usize, f: &(impl Fn(&T) -> R + Sync)) -> Vec<R> {
+    items.iter().map(f).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn results_come_back_in_the_order_of_the_items_whatever_each_costs() {
+        let items: Vec<u64> = (0..37).collect();
+        let got = map(&items, |&i| {
+            // Uneven work: later items are cheap, early ones dear.
+            (0..(40 - i) * 1000).fold(i, |a, x| a.wrapping_mul(31).wrapping_add(x))
+        });
+        let want: Vec<u64> = items
+            .iter()
+            .map(|&i| (0..(40 - i) * 1000).fold(i, |a, x| a.wrapping_mul(31).wrapping_add(x)))
+            .collect();
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn no_items_give_no_results() {
+        assert!(map(&[] as &[u8], |_| 1).is_empty());
+    }
+}
