@@ -56,6 +56,7 @@ const map = [
   ["fit_1M_rows/parse_csv", "fit_parse_1m", 1],
   ["fit_1M_rows/thrust_speed", "fit_1m", 1],
   ["diagnose/diagnose_30s_250hz", "diagnose_30s", 1],
+  ["diagnose/diagnose_50s_500hz", "diagnose_50s", 1],
   ["montecarlo/montecarlo_1000", "montecarlo_1000", 1],
   ["montecarlo/montecarlo_1000_1t", "montecarlo_1000_1t", 1],
 ];
@@ -125,6 +126,7 @@ const label = {
   fit_parse_1m: "bench CSV parse, 1 M rows",
   fit_1m: "fit thrust-speed (QR), 1 M rows",
   diagnose_30s: "diagnose 30 s log at 250 Hz",
+  diagnose_50s: "diagnose 50 s log at 500 Hz",
   montecarlo_1000: "Monte Carlo 1000 x 5 s at 1 kHz + bands",
   montecarlo_1000_1t: "  the same on one thread",
 };

@@ -141,6 +141,15 @@ pub fn run_json(which: &str) -> String {
             format!("{verdict} {gain:.4}")
         }));
     }
+    // Issue 13's goal: a 50 s, 500 Hz log (25 000 rows), ≤ 1 s natively
+    // and ≤ 2 s in the page.
+    if want("diagnose_50s") {
+        let text = workloads::diagnosis_log_of(500.0, 50.0, 2);
+        rows.push(measure("diagnose_50s", "run", 1, (3, 6.0), || {
+            let (verdict, gain) = workloads::diagnose_log(&text);
+            format!("{verdict} {gain:.4}")
+        }));
+    }
     if want("montecarlo_1000") {
         rows.push(measure("montecarlo_1000", "run", 1, (3, 3.0), || {
             format!("{:.6e}", workloads::montecarlo_1000())

@@ -78,17 +78,22 @@ pub fn minimize(
                 jtj[(b, a)] = v;
             }
         }
+        // A parameter at a bound that the gradient pushes further out is
+        // held there this iteration (an active set): the step of the others
+        // is solved without it, and no trial is spent on a step the box
+        // would clamp back. When all are held, θ is at a corner minimum.
+        let held: Vec<bool> = (0..p)
+            .map(|j| (x[j] <= lower[j] && g[j] > 0.0) || (x[j] >= upper[j] && g[j] < 0.0))
+            .collect();
+        if held.iter().all(|&h| h) {
+            break;
+        }
         let mut improved = false;
         for _ in 0..8 {
-            let mut a = jtj.clone();
-            for j in 0..p {
-                a[(j, j)] += lambda * jtj[(j, j)].fmax(1e-12);
-            }
-            let Some(ch) = a.cholesky() else {
+            let Some(delta) = damped_step(&jtj, &g, lambda, &held) else {
                 lambda *= 10.0;
                 continue;
             };
-            let delta = ch.solve(&(-&g));
             let mut xn: Vec<f64> = (0..p).map(|j| x[j] + delta[j]).collect();
             clamp(&mut xn);
             let rn = f(&xn);
@@ -125,6 +130,34 @@ pub fn minimize(
     }
 }
 
+/// The damped normal step δ of (JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr over the
+/// parameters not `held` (their δ is 0); None when the matrix is not
+/// positive definite.
+fn damped_step(
+    jtj: &DMatrix<f64>,
+    g: &DVector<f64>,
+    lambda: f64,
+    held: &[bool],
+) -> Option<DVector<f64>> {
+    let p = g.len();
+    let free: Vec<usize> = (0..p).filter(|&j| !held[j]).collect();
+    let mut a = DMatrix::<f64>::zeros(free.len(), free.len());
+    let mut rhs = DVector::<f64>::zeros(free.len());
+    for (u, &i) in free.iter().enumerate() {
+        rhs[u] = -g[i];
+        for (v, &j) in free.iter().enumerate() {
+            a[(u, v)] = jtj[(i, j)];
+        }
+        a[(u, u)] += lambda * jtj[(i, i)].fmax(1e-12);
+    }
+    let d = a.cholesky()?.solve(&rhs);
+    let mut delta = DVector::<f64>::zeros(p);
+    for (u, &i) in free.iter().enumerate() {
+        delta[i] = d[u];
+    }
+    Some(delta)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,5 +189,28 @@ mod tests {
         );
         let r = minimize(f, &[1.0, 0.1], &[1.0, 0.1], &[0.0, 1e-3], &[1.5, 10.0], 100);
         assert!(r.theta[0] <= 1.5);
+    }
+
+    #[test]
+    fn a_parameter_pushed_against_its_bound_stays_there_and_the_others_reach_their_constrained_optimum(
+    ) {
+        // ½|r|² with r = (θ₀ + 1, θ₁ − 2, θ₀ + θ₁ − 1) and θ₀ ≥ 0: the free
+        // minimum has θ₀ < 0; on the bound θ₀ = 0 the best θ₁ is 1.5, and the
+        // gradient in θ₀ there, (θ₀ + 1) + (θ₀ + θ₁ − 1) = 1.5, points out.
+        let f = |th: &[f64]| vec![th[0] + 1.0, th[1] - 2.0, th[0] + th[1] - 1.0];
+        let r = minimize(
+            f,
+            &[0.5, 0.0],
+            &[1.0, 1.0],
+            &[0.0, -10.0],
+            &[10.0, 10.0],
+            50,
+        );
+        assert_eq!(r.theta[0], 0.0);
+        assert!((r.theta[1] - 1.5).abs() < 1e-6, "{:?}", r.theta);
+        // At a corner minimum it stops at once: one Jacobian, no trial steps.
+        let f = |th: &[f64]| vec![th[0] + 1.0, th[1] + 1.0];
+        let r = minimize(f, &[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0], &[1.0, 1.0], 50);
+        assert_eq!((r.theta.clone(), r.evals), (vec![0.0, 0.0], 3));
     }
 }
