@@ -11,11 +11,10 @@ use quadlab_core::model::Command;
 use quadlab_core::{Params, Rig};
 use serde_json::json;
 
-/// A diagnosis in progress. The job borrows the log it reads; the run owns
-/// both (the log on the heap, freed after the job).
+/// A diagnosis in progress: the job (which owns the log it reads) until
+/// its report is ready, then the report.
 pub struct DiagRun {
-    job: Option<Job<'static>>,
-    log: *mut Log,
+    job: Option<Job>,
     report: Option<Report>,
     pub source: String,
     pub steps: usize,
@@ -33,25 +32,14 @@ impl DiagRun {
         rig: Option<Rig>,
     ) -> Result<DiagRun, String> {
         let log = Log::read_for(csv, source, rig, Some(params)).map_err(|e| e.to_string())?;
-        let ptr = Box::into_raw(Box::new(log));
-        // SAFETY: `ptr` stays valid until `drop`, which drops the job (the
-        // only borrower) first; the reference never leaves this struct.
-        let log_ref: &'static Log = unsafe { &*ptr };
-        match Job::new(log_ref, params, Options::default()) {
-            Ok(job) => Ok(DiagRun {
-                job: Some(job),
-                log: ptr,
-                report: None,
-                source: source.to_string(),
-                steps: 0,
-                longest_ms: 0.0,
-            }),
-            Err(e) => {
-                // SAFETY: no job was made; nothing borrows the log.
-                unsafe { drop(Box::from_raw(ptr)) };
-                Err(e.to_string())
-            }
-        }
+        let job = Job::new(log, params, Options::default()).map_err(|e| e.to_string())?;
+        Ok(DiagRun {
+            job: Some(job),
+            report: None,
+            source: source.to_string(),
+            steps: 0,
+            longest_ms: 0.0,
+        })
     }
 
     /// Run one stage; true once the report is ready.
@@ -99,14 +87,6 @@ impl DiagRun {
     /// The report, once done.
     pub fn report(&self) -> Option<&Report> {
         self.report.as_ref()
-    }
-}
-
-impl Drop for DiagRun {
-    fn drop(&mut self) {
-        self.job = None;
-        // SAFETY: the job, the only borrower, is gone.
-        unsafe { drop(Box::from_raw(self.log)) };
     }
 }
 

@@ -11,7 +11,7 @@ fn main() {
     let base = quadlab_core::workloads::diagnosis_nominal();
     println!("read: {:.3} s", t0.elapsed().as_secs_f64());
     let t1 = Instant::now();
-    let mut job = Job::new(&log, &base, Options::default()).expect("job");
+    let mut job = Job::new(log, &base, Options::default()).expect("job");
     println!(
         "prepare (estimate, horizon): {:.3} s",
         t1.elapsed().as_secs_f64()

@@ -20,7 +20,7 @@ fn e8() -> Params {
 
 /// Windows of a log at horizon `h`.
 fn windows(log: &Log, h: f64) -> Vec<(usize, usize)> {
-    Engine::new(log, &e8(), Some(h), 3).windows
+    Engine::new(log.clone(), &e8(), Some(h), 3).windows
 }
 
 /// The log's text with rows dropped in runs (a radio link losing packets),
@@ -139,7 +139,7 @@ fn a_real_flight_with_dropped_packets_and_repeats_is_read_through_its_gaps() {
         }
     }
     // The quantised positions' noise is at least a millimetre's rounding.
-    let eng = Engine::new(&log, &e8(), Some(0.2), 3);
+    let eng = Engine::new(log.clone(), &e8(), Some(0.2), 3);
     assert!(
         eng.series.sigma[0] >= 1e-3 / 12f64.sqrt() - 1e-12,
         "{}",

@@ -24,6 +24,7 @@ use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
 use crate::num::MinMax;
 use crate::{Model, Params};
+use std::sync::Arc;
 
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,9 +87,10 @@ impl Errors {
     }
 }
 
-/// Everything precomputed about a log.
-pub struct Engine<'a> {
-    pub log: &'a Log,
+/// Everything precomputed about a log (which it shares, so that a staged
+/// diagnosis can own both).
+pub struct Engine {
+    pub log: Arc<Log>,
     pub series: Series,
     /// Channels compared: measured ones that the rig moves.
     pub channels: Vec<usize>,
@@ -158,10 +160,16 @@ fn wrap(d: f64) -> f64 {
     d - (d / tau).round() * tau
 }
 
-impl<'a> Engine<'a> {
+impl Engine {
     /// Prepare a log for comparisons against models derived from `base`.
-    pub fn new(log: &'a Log, base: &Params, horizon: Option<f64>, folds: usize) -> Engine<'a> {
-        let series = Series::estimate(log);
+    pub fn new(
+        log: impl Into<Arc<Log>>,
+        base: &Params,
+        horizon: Option<f64>,
+        folds: usize,
+    ) -> Engine {
+        let log: Arc<Log> = log.into();
+        let series = Series::estimate(&log);
         let rig = log.rig;
         let channels: Vec<usize> = log
             .measured()
@@ -239,7 +247,7 @@ impl<'a> Engine<'a> {
     /// Cut the log into windows of `h` seconds, deal them into the folds,
     /// and pick the equation-error samples of each fold.
     pub fn set_windows(&mut self, h: f64) {
-        let log = self.log;
+        let log = &*self.log;
         let t = &log.t;
         let n = t.len();
         let duration = t[n - 1] - t[0];

@@ -40,6 +40,7 @@ use candidates::Candidate;
 use engine::{Engine, Errors, Part};
 use log::{Log, CHANNELS, UNITS};
 use serde_json::{json, Map, Value};
+use std::sync::Arc;
 
 /// Settings of a diagnosis.
 #[derive(Clone, Debug)]
@@ -252,9 +253,11 @@ pub enum Stage {
 }
 
 /// A diagnosis in progress: call [`Job::step`] until it returns `true`.
-pub struct Job<'a> {
+/// It owns its log (shared through an `Arc` with its [`Engine`]), so it can
+/// be kept between calls, as the page does, one stage per frame.
+pub struct Job {
     opts: Options,
-    eng: Engine<'a>,
+    eng: Engine,
     base: Params,
     cands: Vec<Candidate>,
     skipped: Vec<(String, String)>,
@@ -275,10 +278,12 @@ pub struct Job<'a> {
     eq_base: Vec<f64>,
 }
 
-impl<'a> Job<'a> {
-    /// Prepare a diagnosis of `log` against `base`.
-    pub fn new(log: &'a Log, base: &Params, opts: Options) -> Result<Job<'a>> {
+impl Job {
+    /// Prepare a diagnosis of `log` (a [`Log`], moved in, or an `Arc` of
+    /// one, shared) against `base`.
+    pub fn new(log: impl Into<Arc<Log>>, base: &Params, opts: Options) -> Result<Job> {
         let eng = Engine::new(log, base, opts.horizon, opts.folds);
+        let log = &*eng.log;
         if eng.windows.len() < 2 * eng.folds {
             return Err(crate::Error::in_file(
                 &log.source,
@@ -1086,7 +1091,7 @@ impl Report {
     }
 }
 
-/// Diagnose `log` against `params`.
+/// Diagnose `log` against `params` (the job works on a copy of the log).
 pub fn diagnose(log: &Log, params: &Params, opts: Options) -> Result<Report> {
-    Ok(Job::new(log, params, opts)?.run())
+    Ok(Job::new(log.clone(), params, opts)?.run())
 }
