@@ -117,8 +117,14 @@ impl<const L: usize> Batch<L> {
     ) {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
-            // SAFETY: the processor has AVX2 (detected in Batch::new).
-            unsafe { step_lanes_avx2(&self.c, t, x, w, m, h) };
+            // The crate's one unsafe block (the workspace denies unsafe_code).
+            // SAFETY: step_lanes_avx2 is safe code compiled for AVX2; calling
+            // it is sound on a processor that has AVX2, which Batch::new
+            // detected (`avx2` is only ever true from that detection).
+            #[allow(unsafe_code)]
+            unsafe {
+                step_lanes_avx2(&self.c, t, x, w, m, h)
+            };
             return;
         }
         step_lanes_baseline(&self.c, t, x, w, m, h);
