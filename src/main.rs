@@ -1,7 +1,9 @@
 //! `quadlab`: the command-line interface of FORMATS §5 (natively), and the
 //! page (built for wasm32 by Trunk from web/index.html).
 
-#[cfg(any(test, target_arch = "wasm32", feature = "desktop"))]
+// The page: on wasm32, or natively as a window with `--features desktop`
+// (its logic's tests run with that feature: `cargo test --features desktop`).
+#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod app;
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;

@@ -90,7 +90,8 @@ impl DiagRun {
     }
 }
 
-/// The `quadlab diagnose --json` document of a finished run.
+/// The `quadlab diagnose --json` document of a finished run (for the hook).
+#[cfg(any(test, target_arch = "wasm32"))]
 pub fn report_json(r: &Report) -> String {
     r.to_json().to_string()
 }

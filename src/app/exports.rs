@@ -53,6 +53,7 @@ pub fn is_image(name: &str) -> bool {
 }
 
 /// The media type of a download.
+#[cfg(any(test, target_arch = "wasm32"))]
 pub fn mime(name: &str) -> &'static str {
     if is_image(name) {
         "image/png"
@@ -220,6 +221,7 @@ impl Shots {
     }
 
     /// Take the result of `id`, if it is done.
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub fn take(&mut self, id: u64) -> Option<Result<String, String>> {
         let i = self.done.iter().position(|(j, _)| *j == id)?;
         Some(self.done.swap_remove(i).1)
@@ -227,6 +229,7 @@ impl Shots {
 }
 
 /// `name` as the `&'static` name of a download, if it is one.
+#[cfg(any(test, target_arch = "wasm32"))]
 pub fn known(name: &str) -> Option<&'static str> {
     ALL.into_iter().find(|n| *n == name)
 }

@@ -21,8 +21,10 @@ pub struct Input {
     pub prev_camera: bool,
 }
 
+#[cfg(any(test, target_arch = "wasm32"))]
 const DEAD: f64 = 0.08;
 
+#[cfg(any(test, target_arch = "wasm32"))]
 fn dead(x: f64) -> f64 {
     if !x.is_finite() || x.abs() < DEAD {
         0.0

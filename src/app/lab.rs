@@ -142,6 +142,7 @@ pub struct Lab {
     pub cpu_ms: f64,
     pub frames: u64,
     /// Milliseconds from navigation start to the first frame (page only).
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub first_frame_ms: Option<f64>,
     /// Where the 3D view is on the screen (CSS px: x, y, w, h).
     pub view3d: Option<[f32; 4]>,
@@ -161,6 +162,7 @@ pub struct Lab {
     pub timings: [f64; 4],
     /// The last diagnosis run through the hook: stages, longest stage (ms),
     /// total (ms).
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub diag_stats: Option<(usize, f64, f64)>,
     /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
     pub mc: Option<McJob>,
@@ -203,6 +205,7 @@ impl Lab {
             frame_ms: 0.0,
             cpu_ms: 0.0,
             frames: 0,
+            #[cfg(any(test, target_arch = "wasm32"))]
             first_frame_ms: None,
             view3d: None,
             show_request: None,
@@ -210,6 +213,7 @@ impl Lab {
             last_share: None,
             url_setup: None,
             timings: [0.0; 4],
+            #[cfg(any(test, target_arch = "wasm32"))]
             diag_stats: None,
             mc: None,
             mc_result: None,
@@ -504,6 +508,7 @@ impl Lab {
     /// Fly `seconds` of simulated time now, in slices of the most a frame
     /// simulates (for tests and scripting: `window.quadlab.fast_forward`);
     /// stops where the flight stops. Returns the flight's time.
+    #[cfg(target_arch = "wasm32")]
     pub fn fast_forward(&mut self, seconds: f64) -> f64 {
         let mut left = if seconds.is_finite() {
             seconds.clamp(0.0, 3600.0)
@@ -524,11 +529,13 @@ impl Lab {
     }
 
     /// Fit bench CSV text as `quadlab fit --kind KIND --json` does.
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub fn fit_json(&mut self, csv: &str, kind: &str) -> Result<String, String> {
         quadlab_core::identification::fit_csv_json(csv, "csv", kind).map_err(|e| e.to_string())
     }
 
     /// `{"running", "t", "fps", ...}` for `window.quadlab.status()`.
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub fn status_json(&self) -> String {
         json!({
             "running": self.running,
@@ -568,6 +575,7 @@ impl Lab {
 
 /// The wasm memory's size in bytes (pages of 64 KiB; it only grows), or
 /// null natively.
+#[cfg(any(test, target_arch = "wasm32"))]
 fn wasm_memory_bytes() -> Option<u64> {
     #[cfg(target_arch = "wasm32")]
     {

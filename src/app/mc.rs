@@ -249,6 +249,7 @@ impl McResult {
     }
 
     /// A JSON summary for `window.quadlab.status()` / `bands()`.
+    #[cfg(any(test, target_arch = "wasm32"))]
     pub fn summary(&self, with_bands: bool) -> serde_json::Value {
         let mut v = serde_json::json!({
             "runs": self.bands.runs,

@@ -1,18 +1,18 @@
-//! The page (and the desktop window): an eframe app over quadlab-core.
+//! The page (and the desktop window): an eframe app over quadlab-core,
+//! compiled for wasm32 or natively with `--features desktop` (and tested
+//! natively with it: `cargo test --features desktop`).
 //!
 //! Plain-Rust parts, unit-tested natively: [`lab`] (the working state and its
 //! actions), [`flight`] (the run and its bounded records), [`mc`] (Monte
 //! Carlo bands of a fit, flown a slice per frame), [`share`] (the URL
 //! fragment), [`ring`] (bounded buffers), [`scene`] (3D geometry and
 //! cameras), [`exports`] (the downloads offered and their content). The UI
-//! parts (compiled for wasm32 or with `--features desktop`): [`App`] here,
-//! the panels, [`view3d`] (wgpu paint callback), [`plots`], `download`
-//! (the buttons, the browser's Blob and `<a download>`, screen images as
-//! PNG) and, in the page only, [`hook`] (`window.quadlab`).
+//! parts: [`App`] here, the panels, [`view3d`] (wgpu paint callback),
+//! [`plots`], `download` (the buttons, the browser's Blob and `<a
+//! download>`, screen images as PNG) and, in the page only, [`hook`]
+//! (`window.quadlab`); what only the hook calls is compiled for wasm32 (and
+//! for the tests) alone.
 
-// Natively (tests, the desktop window) some of this is used by the page's
-// hook only.
-#![cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 // `!(x > eps)` is meant to catch NaN too; tests set fields of a default
 // setup one by one for readability; the fit panel's apply closures are
 // spelled out where they are made.
@@ -32,22 +32,14 @@ pub mod ring;
 pub mod scene;
 pub mod share;
 
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod download;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod files;
 #[cfg(target_arch = "wasm32")]
 pub mod hook;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod input;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod panels;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub mod plots;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod ui;
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub mod view3d;
 
-#[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 pub use ui::App;

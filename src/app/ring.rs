@@ -14,7 +14,6 @@ pub struct Ring<T> {
     cap: usize,
 }
 
-#[allow(dead_code)] // the whole API is tested, not all used by the UI
 impl<T> Ring<T> {
     /// An empty ring holding at most `cap` (≥ 1) items.
     pub fn new(cap: usize) -> Self {
@@ -34,16 +33,19 @@ impl<T> Ring<T> {
     }
 
     /// Number of items held.
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.buf.len()
     }
 
     /// Whether empty.
+    #[cfg(test)]
     pub fn is_empty(&self) -> bool {
         self.buf.is_empty()
     }
 
     /// The capacity.
+    #[cfg(test)]
     pub fn capacity(&self) -> usize {
         self.cap
     }
@@ -51,16 +53,6 @@ impl<T> Ring<T> {
     /// Oldest first.
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = &T> + ExactSizeIterator + Clone {
         self.buf.iter()
-    }
-
-    /// The newest item.
-    pub fn last(&self) -> Option<&T> {
-        self.buf.back()
-    }
-
-    /// Remove everything.
-    pub fn clear(&mut self) {
-        self.buf.clear();
     }
 }
 
@@ -75,7 +67,6 @@ pub struct Decimated<T> {
     skipped: usize,
 }
 
-#[allow(dead_code)]
 impl<T: Clone> Decimated<T> {
     /// An empty buffer of at most `cap` (≥ 4) points.
     pub fn new(cap: usize) -> Self {
@@ -118,6 +109,7 @@ impl<T: Clone> Decimated<T> {
     }
 
     /// Number of points kept.
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.buf.len()
     }
@@ -125,13 +117,6 @@ impl<T: Clone> Decimated<T> {
     /// Whether empty.
     pub fn is_empty(&self) -> bool {
         self.buf.is_empty()
-    }
-
-    /// Remove everything and reset the stride.
-    pub fn clear(&mut self) {
-        self.buf.clear();
-        self.stride = 1;
-        self.skipped = 0;
     }
 }
 
@@ -199,10 +184,9 @@ mod tests {
             r.push(i);
         }
         assert_eq!(r.iter().copied().collect::<Vec<_>>(), vec![7, 8, 9]);
-        assert_eq!(r.last(), Some(&9));
         assert_eq!(r.len(), 3);
-        r.clear();
-        assert!(r.is_empty());
+        assert!(!r.is_empty());
+        assert!(Ring::<u8>::new(3).is_empty());
     }
 
     #[test]

@@ -32,6 +32,7 @@ pub fn encode(setup: &Setup) -> String {
 }
 
 /// A full URL: `base` (any fragment of it removed) with the setup's fragment.
+#[cfg(any(test, target_arch = "wasm32"))]
 pub fn url(base: &str, setup: &Setup) -> String {
     let base = base.split('#').next().unwrap_or(base);
     format!("{base}#{}", encode(setup))
