@@ -34,6 +34,7 @@ pub mod synth;
 pub mod windows;
 
 use crate::error::Result;
+use crate::identification::stats::correlation;
 use crate::io::json::num;
 use crate::model::Params;
 use candidates::Candidate;
@@ -209,27 +210,6 @@ fn paired_t(base: &[f64], cand: &[f64]) -> f64 {
         return if mean > 0.0 { f64::INFINITY } else { 0.0 };
     }
     mean / (var / n as f64).sqrt()
-}
-
-fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    if n < 3 {
-        return 0.0;
-    }
-    let ma = a.iter().take(n).sum::<f64>() / n as f64;
-    let mb = b.iter().take(n).sum::<f64>() / n as f64;
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for i in 0..n {
-        let (x, y) = (a[i] - ma, b[i] - mb);
-        sab += x * y;
-        saa += x * x;
-        sbb += y * y;
-    }
-    if saa <= 0.0 || sbb <= 0.0 {
-        0.0
-    } else {
-        sab / (saa * sbb).sqrt()
-    }
 }
 
 const EQ_LABELS: [&str; 6] = [
@@ -561,7 +541,7 @@ impl Job {
                 .map(|(a, b)| a - b)
                 .collect();
             let energy: f64 = sig.iter().map(|x| x * x).sum();
-            let c = pearson(&base, &sig);
+            let c = correlation(&base, &sig);
             if best.is_none_or(|(_, e, _)| energy > e) {
                 best = Some((eng.eq_channels[k], energy, c));
             }

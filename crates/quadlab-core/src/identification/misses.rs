@@ -39,7 +39,7 @@
 //! least 2 % of the baseline error. `none` means no candidate qualifies.
 
 use super::lsq::{lsq, LinFit};
-use super::stats::f_sf;
+use super::stats::{correlation, f_sf};
 use super::{sig, Base, Design, FitReport, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
@@ -613,27 +613,6 @@ pub fn diagnose(d: &BenchData, report: &FitReport) -> Result<Misses> {
         skipped,
         indistinguishable: alike,
     })
-}
-
-/// Pearson correlation.
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len()) as f64;
-    if n < 2.0 {
-        return 0.0;
-    }
-    let ma = a.iter().sum::<f64>() / n;
-    let mb = b.iter().sum::<f64>() / n;
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma) * (x - ma);
-        sbb += (y - mb) * (y - mb);
-    }
-    if saa > 0.0 && sbb > 0.0 {
-        sab / (saa * sbb).sqrt()
-    } else {
-        0.0
-    }
 }
 
 impl Misses {

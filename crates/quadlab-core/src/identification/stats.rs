@@ -1,6 +1,7 @@
-//! The distributions the fits need for their intervals and tests: Student's t
-//! (95 % intervals of the estimates), Fisher's F (is an added term worth it),
-//! and the normal quantile for very many degrees of freedom.
+//! The statistics the fits and the diagnoses share: Student's t (95 %
+//! intervals of the estimates), Fisher's F (is an added term worth it), the
+//! normal quantile for very many degrees of freedom, and Pearson's
+//! correlation.
 //!
 //! Both t and F reduce to the regularized incomplete beta function
 //! I_x(a, b) (Abramowitz & Stegun 26.5.27 for t, 26.6.2 for F), evaluated
@@ -219,6 +220,35 @@ pub fn f_sf(f: f64, d1: f64, d2: f64) -> f64 {
     beta_inc(0.5 * d2, 0.5 * d1, d2 / (d2 + d1 * f))
 }
 
+/// Pearson's correlation of the pairs (a_i, b_i),
+/// r = Σ(a − ā)(b − b̄) / √(Σ(a − ā)² · Σ(b − b̄)²), in [−1, 1].
+///
+/// Over the common length: with `a` and `b` of different lengths only the
+/// first min(|a|, |b|) pairs count, means included. Where r is undefined it
+/// is 0 (no linear relation measured): fewer than two pairs, or either side
+/// constant (or not finite).
+pub fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    if n < 2 {
+        return 0.0;
+    }
+    let (a, b) = (&a[..n], &b[..n]);
+    let ma = a.iter().sum::<f64>() / n as f64;
+    let mb = b.iter().sum::<f64>() / n as f64;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let (x, y) = (x - ma, y - mb);
+        sab += x * y;
+        saa += x * x;
+        sbb += y * y;
+    }
+    if saa > 0.0 && sbb > 0.0 {
+        sab / (saa * sbb).sqrt()
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,5 +302,62 @@ mod tests {
         assert!((p - 2.0 * (1.0 - t_cdf(t, 7.0))).abs() < 1e-13);
         // Tabulated F(2, 10) upper 5 % point is 4.1028.
         assert!((f_sf(4.102_821, 2.0, 10.0) - 0.05).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_perfectly_linear_relation_correlates_at_plus_or_minus_one() {
+        let a: Vec<f64> = (0..50).map(|i| 0.3 * i as f64 - 2.0).collect();
+        let up: Vec<f64> = a.iter().map(|x| 4.0 * x + 1.0).collect();
+        let down: Vec<f64> = a.iter().map(|x| -0.5 * x + 7.0).collect();
+        assert!((correlation(&a, &up) - 1.0).abs() < 1e-14);
+        assert!((correlation(&a, &down) + 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn known_cases_give_their_exact_correlation() {
+        // Deviations (−1, 0, 1) and (−1, 1, 0): r = 1/√(2·2)·1 = 1/2.
+        assert!((correlation(&[1.0, 2.0, 3.0], &[1.0, 3.0, 2.0]) - 0.5).abs() < 1e-15);
+        // A cosine and a sine over whole periods are uncorrelated.
+        let n = 64;
+        let ph = |i: usize| std::f64::consts::TAU * i as f64 / n as f64;
+        let c: Vec<f64> = (0..n).map(|i| ph(i).cos()).collect();
+        let s: Vec<f64> = (0..n).map(|i| ph(i).sin()).collect();
+        assert!(correlation(&c, &s).abs() < 1e-14);
+    }
+
+    #[test]
+    fn correlation_ignores_shifts_and_scales_but_not_their_sign() {
+        let a: Vec<f64> = (0..40).map(|i| ((i * 7919) % 101) as f64).collect();
+        let b: Vec<f64> = (0..40)
+            .map(|i| ((i * 104_729) % 37) as f64 + 0.1 * i as f64)
+            .collect();
+        let r = correlation(&a, &b);
+        assert!(r.abs() > 0.01 && r.abs() < 0.99, "{r}");
+        let a2: Vec<f64> = a.iter().map(|x| 3.0 * x - 100.0).collect();
+        let b2: Vec<f64> = b.iter().map(|x| 1e-3 * x + 5.0).collect();
+        assert!((correlation(&a2, &b2) - r).abs() < 1e-12);
+        let b3: Vec<f64> = b.iter().map(|x| -2.0 * x).collect();
+        assert!((correlation(&a, &b3) + r).abs() < 1e-12);
+        assert_eq!(correlation(&a, &b), correlation(&b, &a));
+    }
+
+    #[test]
+    fn unequal_lengths_correlate_their_common_prefix() {
+        let a = [1.0, 2.0, 3.0, 4.0];
+        let b = [2.0, 4.0, 6.0, 8.0, -100.0, 55.0];
+        assert_eq!(correlation(&a, &b), correlation(&a, &b[..4]));
+        assert!((correlation(&a, &b) - 1.0).abs() < 1e-15);
+        assert_eq!(correlation(&b, &a), correlation(&a, &b));
+    }
+
+    #[test]
+    fn an_undefined_correlation_is_zero() {
+        assert_eq!(correlation(&[], &[]), 0.0);
+        assert_eq!(correlation(&[1.0], &[2.0]), 0.0);
+        assert_eq!(correlation(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]), 0.0);
+        assert_eq!(correlation(&[1.0, 2.0, 3.0], &[5.0, 5.0, 5.0]), 0.0);
+        assert_eq!(correlation(&[1.0, f64::NAN, 3.0], &[1.0, 2.0, 3.0]), 0.0);
+        // Two pairs lie on a line.
+        assert_eq!(correlation(&[1.0, 2.0], &[5.0, 3.0]), -1.0);
     }
 }
