@@ -164,7 +164,7 @@ pub fn run(o: Opts) -> Outcome {
     let report = fit_files(&data, kind, &opts)?;
     let misses = if diagnose {
         match data.as_slice() {
-            [one] => Some(misses::diagnose(one, &report)?),
+            [one] => Some(misses::explain(one, &report)?),
             _ => return Err(usage("fit --diagnose: takes one file")),
         }
     } else {

@@ -118,7 +118,7 @@ fn crazyflie_logs_fit_and_diagnose() {
         // Crazyflie 2.x rotors: k ≈ 2e-8 N·s² (per rotor, weight/4).
         assert!((1e-8..4e-8).contains(&k), "{name}: k = {k}");
         assert!(ts.r2 > 0.95, "{name}: R² {}", ts.r2);
-        let m = misses::diagnose(&d, &ts).unwrap();
+        let m = misses::explain(&d, &ts).unwrap();
         println!(
             "{name} thrust-speed: k = {k:.4e}, R² {:.4}; misses: {} (gain {:.2})",
             ts.r2, m.verdict, m.gain
@@ -126,7 +126,7 @@ fn crazyflie_logs_fit_and_diagnose() {
         assert_ne!(m.verdict, "none");
         assert!(m.gain > 0.3, "{name}: {}", m.to_text());
         let tp = fit(&d, Kind::ThrustPwm, &opts()).unwrap();
-        let m = misses::diagnose(&d, &tp).unwrap();
+        let m = misses::explain(&d, &tp).unwrap();
         println!(
             "{name} thrust-pwm: kHa = {:.4e} N/count, kHb = {:.4e} N; misses: {} (gain {:.2}), extended {:?}",
             tp.value("kHa"),

@@ -135,7 +135,7 @@ impl BenchPanel {
         let Some(d) = &self.data else { return };
         match identification::fit(d, self.kind, &FitOptions::default()) {
             Ok(r) => {
-                self.misses = Some(misses::diagnose(d, &r).map_err(|e| e.to_string()));
+                self.misses = Some(misses::explain(d, &r).map_err(|e| e.to_string()));
                 lab.fit = Some(r.to_json());
                 self.report = Some(r);
                 self.error = None;

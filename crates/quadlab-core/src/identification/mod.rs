@@ -22,7 +22,7 @@
 //!
 //! Entry points: [`fit`] (one file), [`fit_files`] (several files, for
 //! `motor-constants`), [`fit_csv_json`] (CSV text in, the `--json` document
-//! out, for the page); [`misses::diagnose`] for what a fit misses;
+//! out, for the page); [`misses::explain`] for what a fit misses;
 //! [`inertia_parts::compute`] for the inertia from parts.
 
 pub mod inertia_parts;
