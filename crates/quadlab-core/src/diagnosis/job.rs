@@ -1,0 +1,304 @@
+//! The staged diagnosis: [`Job`] runs one stage per call (the baseline,
+//! each candidate, the refinement of the best, the search for a further
+//! effect, the report), so the page can show progress without freezing.
+//! How a candidate is fitted and scored is in `fitting`; how the report is
+//! put together from the job's state, in `summary`.
+
+mod fitting;
+mod summary;
+
+use super::candidates::{self, Candidate};
+use super::engine::{Engine, Errors};
+use super::log::Log;
+use super::report::{CandidateResult, Report};
+use super::windows;
+use crate::error::Result;
+use crate::model::Params;
+use std::sync::Arc;
+
+/// Settings of a diagnosis.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Prediction horizon (s); default 1 s.
+    pub horizon: Option<f64>,
+    /// Folds of the cross-validation over windows.
+    pub folds: usize,
+    /// Score (held-out likelihood ratio, without the one window it improves
+    /// most) a candidate must exceed.
+    pub significance: f64,
+    /// Held-out gain a candidate must exceed.
+    pub min_gain: f64,
+    /// Most effects in the extended model.
+    pub max_effects: usize,
+    /// How many candidates are refined by prediction error.
+    pub refine: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            horizon: None,
+            folds: 3,
+            significance: 8.0,
+            min_gain: 0.02,
+            max_effects: 3,
+            refine: 3,
+        }
+    }
+}
+
+/// A baseline error (in noise units) well beyond the noise: an RMS of
+/// three times the noise over the windows of a log.
+const UNEXPLAINED_NOISE: f64 = 3.0;
+
+/// Whether a candidate names a cause: it beats the noise on held-out data,
+/// even without its best window, and its value is not at a bound of what is
+/// plausible for the vehicle.
+fn significant(o: &Options, r: &CandidateResult) -> bool {
+    r.robust_score > o.significance && r.gain > o.min_gain && !r.at_bound
+}
+
+/// Whether a candidate's fit left physics: a held-out error that is not a
+/// number, or ten times the error without it.
+fn diverged(r: &CandidateResult) -> bool {
+    !r.heldout_error.is_finite() || r.gain < -9.0
+}
+
+/// Stages of a diagnosis, for progress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    Baseline,
+    Candidates,
+    Refine,
+    Next,
+    Report,
+    Done,
+}
+
+/// A diagnosis in progress: call [`Job::step`] until it returns `true`.
+/// It owns its log (shared through an `Arc` with its [`Engine`]), so it can
+/// be kept between calls, as the page does, one stage per frame.
+pub struct Job {
+    opts: Options,
+    eng: Engine,
+    base: Params,
+    cands: Vec<Candidate>,
+    skipped: Vec<(String, String)>,
+    /// Candidates tried and dropped, with the reason.
+    dropped: Vec<(String, String)>,
+    stage: Stage,
+    /// The model so far (baseline plus chosen effects), one per fold (the
+    /// chosen effects fitted without that fold).
+    current: Vec<Params>,
+    /// Cross-validated errors of `current` and of the baseline.
+    current_cv: Errors,
+    baseline_cv: Errors,
+    chosen: Vec<CandidateResult>,
+    round: Vec<CandidateResult>,
+    first_round: Vec<CandidateResult>,
+    next_cand: usize,
+    report: Option<Report>,
+    eq_base: Vec<f64>,
+}
+
+impl Job {
+    /// Prepare a diagnosis of `log` (a [`Log`], moved in, or an `Arc` of
+    /// one, shared) against `base`.
+    pub fn new(log: impl Into<Arc<Log>>, base: &Params, opts: Options) -> Result<Job> {
+        let eng = Engine::new(log, base, opts.horizon, opts.folds);
+        let log = &*eng.log;
+        if eng.windows.len() < 2 * eng.folds {
+            return Err(crate::Error::in_file(
+                &log.source,
+                format!(
+                    "too short to diagnose: {} samples over {:.2} s give {} prediction windows, at least {} needed{}",
+                    log.len(),
+                    log.t[log.len() - 1] - log.t[0],
+                    eng.windows.len(),
+                    2 * eng.folds,
+                    windows::shortage(log, &eng.channels, &eng.windows)
+                ),
+            ));
+        }
+        if eng.channels.is_empty() {
+            return Err(crate::Error::in_file(
+                &log.source,
+                "no measured channel that the rig moves",
+            ));
+        }
+        let (cands, skipped) = candidates::candidates(log, &eng.series, base);
+        let eq_base = eng.eq_residuals(base, None);
+        let folds = eng.folds;
+        Ok(Job {
+            opts,
+            eq_base,
+            eng,
+            base: base.clone(),
+            cands,
+            skipped,
+            dropped: Vec::new(),
+            stage: Stage::Baseline,
+            current: vec![base.clone(); folds],
+            current_cv: Errors::default(),
+            baseline_cv: Errors::default(),
+            chosen: Vec::new(),
+            round: Vec::new(),
+            first_round: Vec::new(),
+            next_cand: 0,
+            report: None,
+        })
+    }
+
+    /// Fraction done, 0..1, and what is being done.
+    pub fn progress(&self) -> (f64, String) {
+        let n = self.cands.len().max(1) as f64;
+        let round = self.chosen.len() as f64;
+        let f = match self.stage {
+            Stage::Baseline => 0.0,
+            Stage::Candidates => 0.05 + 0.6 * (self.next_cand as f64 / n) / (1.0 + round),
+            Stage::Refine => 0.7,
+            Stage::Next => 0.8,
+            Stage::Report => 0.95,
+            Stage::Done => 1.0,
+        };
+        let what = match self.stage {
+            Stage::Baseline => "baseline".to_string(),
+            Stage::Candidates => format!(
+                "candidate {} of {}: {}",
+                (self.next_cand + 1).min(self.cands.len()),
+                self.cands.len(),
+                self.cands
+                    .get(self.next_cand)
+                    .map_or(String::new(), |c| c.label())
+            ),
+            Stage::Refine => "refining the best candidates".to_string(),
+            Stage::Next => "looking for a further effect".to_string(),
+            Stage::Report => "report".to_string(),
+            Stage::Done => "done".to_string(),
+        };
+        (f.min(1.0), what)
+    }
+
+    fn significant(&self, r: &CandidateResult) -> bool {
+        significant(&self.opts, r)
+    }
+
+    /// Whether no cause explains an error well beyond the noise: the
+    /// baseline is at least [`UNEXPLAINED_NOISE`] times the noise, no
+    /// candidate is significant, and the model predicts the log worse than
+    /// holding the state does by more than twice, even over the chosen
+    /// horizon (the shortest at which it could help). A model that merely
+    /// does not beat holding the state (an unstable vehicle whose attitude
+    /// the log does not measure) leaves an error the log cannot resolve, not
+    /// a cause: that is `none`.
+    fn unexplained(&self, base_e: f64) -> bool {
+        let ch = &self.eng.choice;
+        let at = ch.tried.iter().find(|t| t.horizon == ch.chosen);
+        base_e >= UNEXPLAINED_NOISE && at.is_some_and(|t| t.model > 2.0 * t.hold)
+    }
+
+    /// Run one stage; true when the report is ready.
+    pub fn step(&mut self) -> bool {
+        match self.stage {
+            Stage::Baseline => {
+                self.baseline_cv = self.cv_errors(None);
+                self.current_cv = self.baseline_cv.clone();
+                self.stage = Stage::Candidates;
+                self.next_cand = 0;
+            }
+            Stage::Candidates => {
+                if let Some(c) = self.cands.get(self.next_cand).cloned() {
+                    let dropped = match self.try_candidate(&c) {
+                        Some(r) if diverged(&r) => Some(format!(
+                            "its fit diverged: held-out error {:.3e} against {:.3e} without it",
+                            r.heldout_error,
+                            self.current_cv.total()
+                        )),
+                        Some(r) => {
+                            self.round.push(r);
+                            None
+                        }
+                        None => Some("no fit: the data do not move its parameters".into()),
+                    };
+                    if let Some(why) = dropped {
+                        if !self.dropped.iter().any(|(n, _)| *n == c.label()) {
+                            self.dropped.push((c.label(), why));
+                        }
+                    }
+                    self.next_cand += 1;
+                } else {
+                    self.stage = Stage::Refine;
+                }
+            }
+            Stage::Refine => {
+                self.round
+                    .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
+                // One motor_imbalance entry: the best rotor.
+                let mut seen_imb = false;
+                self.round.retain(|r| {
+                    if r.name == "motor_imbalance" {
+                        if seen_imb {
+                            return false;
+                        }
+                        seen_imb = true;
+                    }
+                    true
+                });
+                let k = self.opts.refine.min(self.round.len());
+                for i in 0..k {
+                    let r = self.refine(&self.round[i]);
+                    self.round[i] = r;
+                }
+                let opts = self.opts.clone();
+                let sig = |r: &CandidateResult| significant(&opts, r);
+                self.round.sort_by(|a, b| {
+                    sig(b)
+                        .cmp(&sig(a))
+                        .then(a.heldout_error.total_cmp(&b.heldout_error))
+                });
+                self.stage = Stage::Next;
+            }
+            Stage::Next => {
+                let round = std::mem::take(&mut self.round);
+                if self.chosen.is_empty() {
+                    self.first_round = round.clone();
+                }
+                let best = round.first().filter(|r| self.significant(r)).cloned();
+                match best {
+                    Some(b) if self.chosen.len() < self.opts.max_effects => {
+                        for f in 0..self.eng.folds {
+                            self.current[f] = b.cand.apply(&self.current[f], &b.thetas[f]);
+                        }
+                        self.current_cv = self.cv_errors(None);
+                        self.cands.retain(|c| c.name != b.name);
+                        self.chosen.push(b);
+                        if self.chosen.len() < self.opts.max_effects && !self.cands.is_empty() {
+                            self.stage = Stage::Candidates;
+                            self.next_cand = 0;
+                        } else {
+                            self.stage = Stage::Report;
+                        }
+                    }
+                    _ => self.stage = Stage::Report,
+                }
+            }
+            Stage::Report => {
+                self.report = Some(self.build_report());
+                self.stage = Stage::Done;
+            }
+            Stage::Done => {}
+        }
+        self.stage == Stage::Done
+    }
+
+    /// The report, once [`Job::step`] returned true.
+    pub fn report(&self) -> Option<&Report> {
+        self.report.as_ref()
+    }
+
+    /// Run all stages.
+    pub fn run(mut self) -> Report {
+        while !self.step() {}
+        self.report.take().unwrap_or_else(|| self.build_report())
+    }
+}

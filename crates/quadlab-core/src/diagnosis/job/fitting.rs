@@ -1,0 +1,227 @@
+//! How the job fits a candidate and scores it: by equation error fold by
+//! fold (several starts for the non-linear laws, chosen by the predictions),
+//! refined by prediction error, scored on the held-out windows, and the
+//! evidence that gave it away.
+
+use super::Job;
+use crate::diagnosis::candidates::Candidate;
+use crate::diagnosis::engine::{Errors, Part};
+use crate::diagnosis::lm;
+use crate::diagnosis::report::CandidateResult;
+use crate::diagnosis::stats::{lr_scores, paired_t};
+use crate::identification::stats::correlation;
+use crate::model::Params;
+
+const EQ_LABELS: [&str; 6] = [
+    "x acceleration",
+    "y acceleration",
+    "z acceleration",
+    "roll acceleration",
+    "pitch acceleration",
+    "yaw acceleration",
+];
+
+impl Job {
+    /// Cross-validated errors of `current[f]` with `cand` at `thetas[f]`.
+    pub(super) fn cv_errors(&self, cand: Option<(&Candidate, &[Vec<f64>])>) -> Errors {
+        let mut e = Errors::default();
+        for f in 0..self.eng.folds {
+            let p = match cand {
+                Some((c, th)) => c.apply(&self.current[f], &th[f]),
+                None => self.current[f].clone(),
+            };
+            e.merge(&self.eng.errors(&p, Part::Test(f)));
+        }
+        e
+    }
+
+    /// Equation-error fit of `cand` on top of `base` on the training samples
+    /// of `fold` (all samples for None), from each start.
+    ///
+    /// With several starts (a law non-linear in its parameter: the motor's
+    /// time constant, the propeller radius of the ground effect) the answer
+    /// is chosen among the fits and the starts themselves by the prediction
+    /// error on the training windows, not by equation error: the measured
+    /// accelerations are smoothed derivatives of noisy data, and a law that
+    /// also scales the rotor moments (the ground effect) can look worse in
+    /// the roll and pitch accelerations at its true value than without it,
+    /// where the predictions say plainly otherwise.
+    pub(super) fn eq_fit(
+        &self,
+        cand: &Candidate,
+        base: &Params,
+        fold: Option<usize>,
+    ) -> Option<Vec<f64>> {
+        let eng = &self.eng;
+        let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
+        for start in self.promising_starts(cand, base, fold) {
+            let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
+            let r = lm::minimize(f, &start, cand.scale(), cand.lower(), cand.upper(), 25);
+            if r.sensitivity.iter().all(|&s| s == 0.0) {
+                continue;
+            }
+            fits.push((r.cost, r.theta));
+        }
+        let part = fold.map_or(Part::All, Part::Train);
+        if fits.is_empty() {
+            // The equation error does not see it (a moment on angles the
+            // log does not measure): fit the predictions, which do.
+            let budget = eng.windows_for(3000);
+            let f = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), part, budget);
+            let start = cand.starts().first()?;
+            let r = lm::minimize(f, start, cand.scale(), cand.lower(), cand.upper(), 10);
+            return r.sensitivity.iter().any(|&s| s != 0.0).then_some(r.theta);
+        }
+        if fits.len() < 2 {
+            return fits.pop().map(|(_, t)| t);
+        }
+        let budget = eng.windows_for(3000);
+        let pred_cost = |th: &[f64]| -> f64 {
+            eng.window_residuals(&cand.apply(base, th), part, budget)
+                .iter()
+                .map(|v| v * v)
+                .sum()
+        };
+        let tries = fits
+            .into_iter()
+            .map(|(_, t)| t)
+            .chain(self.promising_starts(cand, base, fold));
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for th in tries {
+            let c = pred_cost(&th);
+            if c.is_finite() && best.as_ref().is_none_or(|(b, _)| c < *b) {
+                best = Some((c, th));
+            }
+        }
+        best.map(|(_, t)| t)
+    }
+
+    /// The starts an equation-error fit begins from: all of them when they
+    /// are few; of a grid (more than three), the two whose predictions on
+    /// the training windows are best (a grid stands for a law whose
+    /// equation error has no slope to follow between its points).
+    pub(super) fn promising_starts(
+        &self,
+        cand: &Candidate,
+        base: &Params,
+        fold: Option<usize>,
+    ) -> Vec<Vec<f64>> {
+        let starts = cand.starts();
+        if starts.len() <= 3 {
+            return starts.to_vec();
+        }
+        let eng = &self.eng;
+        let part = fold.map_or(Part::All, Part::Train);
+        let budget = eng.windows_for(3000);
+        let mut ranked: Vec<(f64, Vec<f64>)> = starts
+            .iter()
+            .map(|th| {
+                let r = eng.window_residuals(&cand.apply(base, th), part, budget);
+                (r.iter().map(|v| v * v).sum::<f64>(), th.clone())
+            })
+            .filter(|(c, _)| c.is_finite())
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ranked.into_iter().take(2).map(|(_, th)| th).collect()
+    }
+
+    /// Fit one candidate on top of the current model by equation error, fold
+    /// by fold, and score it by cross-validation.
+    pub(super) fn try_candidate(&self, cand: &Candidate) -> Option<CandidateResult> {
+        let mut thetas = Vec::with_capacity(self.eng.folds);
+        for f in 0..self.eng.folds {
+            thetas.push(self.eq_fit(cand, &self.current[f], Some(f))?);
+        }
+        Some(self.score(cand, thetas))
+    }
+
+    pub(super) fn score(&self, cand: &Candidate, thetas: Vec<Vec<f64>>) -> CandidateResult {
+        let cv = self.cv_errors(Some((cand, &thetas)));
+        let e0 = self.current_cv.total();
+        let e1 = cv.total();
+        let gain = if e0 > 0.0 { 1.0 - e1 / e0 } else { 0.0 };
+        let before = self.current_cv.by_window();
+        let after = cv.by_window();
+        let consistency = paired_t(&before, &after);
+        let (score, robust_score) = lr_scores(&before, &after);
+        let k = thetas.len().max(1) as f64;
+        let mean: Vec<f64> = (0..cand.spec.free.len())
+            .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
+            .collect();
+        CandidateResult {
+            name: cand.name.to_string(),
+            label: cand.label(),
+            params: cand.params_json(&mean),
+            gain,
+            score,
+            robust_score,
+            consistency,
+            at_bound: cand.at_bound(&mean),
+            heldout_error: e1,
+            evidence: None,
+            theta: mean,
+            thetas,
+            cand: cand.clone(),
+        }
+    }
+
+    /// Refine by prediction error on each fold's training windows.
+    pub(super) fn refine(&self, r: &CandidateResult) -> CandidateResult {
+        let eng = &self.eng;
+        let cand = &r.cand;
+        let mut thetas = Vec::with_capacity(eng.folds);
+        for f in 0..eng.folds {
+            let base = &self.current[f];
+            let budget = eng.windows_for(6000);
+            let fun =
+                |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
+            let start = &r.thetas[f];
+            let res = lm::minimize(fun, start, cand.scale(), cand.lower(), cand.upper(), 10);
+            thetas.push(res.theta);
+        }
+        self.score(cand, thetas)
+    }
+
+    /// The parameters of a chosen effect fitted to every window: equation
+    /// error from the folds' mean, then prediction error.
+    pub(super) fn fit_all(&self, r: &CandidateResult, base: &Params) -> Vec<f64> {
+        let eng = &self.eng;
+        let cand = &r.cand;
+        let budget = eng.windows_for(12000);
+        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, budget);
+        lm::minimize(fun, &r.theta, cand.scale(), cand.lower(), cand.upper(), 20).theta
+    }
+
+    /// Which equation-error channel shows the effect's signature most, and how
+    /// closely the baseline's residual follows it there.
+    pub(super) fn evidence(&self, r: &CandidateResult) -> Option<(String, f64)> {
+        let eng = &self.eng;
+        let ext = r.cand.apply(&self.base, &r.theta);
+        let e_ext = eng.eq_residuals(&ext, None);
+        let m = eng.eq_channels.len();
+        if m == 0 || e_ext.len() != self.eq_base.len() {
+            return None;
+        }
+        // The signature: how much the effect changes the predicted
+        // acceleration, = residual(base) − residual(ext).
+        let mut best: Option<(usize, f64, f64)> = None;
+        for k in 0..m {
+            let base: Vec<f64> = self.eq_base.iter().skip(k).step_by(m).copied().collect();
+            let sig: Vec<f64> = self
+                .eq_base
+                .iter()
+                .zip(&e_ext)
+                .skip(k)
+                .step_by(m)
+                .map(|(a, b)| a - b)
+                .collect();
+            let energy: f64 = sig.iter().map(|x| x * x).sum();
+            let c = correlation(&base, &sig);
+            if best.is_none_or(|(_, e, _)| energy > e) {
+                best = Some((eng.eq_channels[k], energy, c));
+            }
+        }
+        best.filter(|(_, e, _)| *e > 0.0)
+            .map(|(c, _, corr)| (EQ_LABELS[c].to_string(), corr))
+    }
+}

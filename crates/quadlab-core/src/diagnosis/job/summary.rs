@@ -1,0 +1,208 @@
+//! The report assembled from a finished job: the extended model (the
+//! chosen effects fitted to every window), the verdict, the errors per
+//! channel, the worst windows, the residual plot and the explanation.
+
+use super::{Job, UNEXPLAINED_NOISE};
+use crate::diagnosis::log::{CHANNELS, UNITS};
+use crate::diagnosis::report::{
+    cause_sentence, unexplained_sentence, CandidateResult, ChannelError, Report, ResidualSeries,
+    WorstWindow,
+};
+use crate::diagnosis::residual;
+use crate::model::Params;
+
+impl Job {
+    pub(super) fn build_report(&self) -> Report {
+        let eng = &self.eng;
+        let base_e = self.baseline_cv.total();
+        let ext_cv = &self.current_cv;
+        let ext_e = if self.chosen.is_empty() {
+            base_e
+        } else {
+            ext_cv.total()
+        };
+        let gain = if self.chosen.is_empty() || base_e <= 0.0 {
+            0.0
+        } else {
+            1.0 - ext_e / base_e
+        };
+        // The extended model: the chosen effects fitted to every window.
+        let mut extended = self.base.clone();
+        let mut effects: Vec<CandidateResult> = Vec::new();
+        for c in &self.chosen {
+            let mut c = c.clone();
+            c.theta = self.fit_all(&c, &extended);
+            c.params = c.cand.params_json(&c.theta);
+            c.at_bound = c.cand.at_bound(&c.theta);
+            extended = c.cand.apply(&extended, &c.theta);
+            c.evidence = self.evidence(&c);
+            effects.push(c);
+        }
+        for r in &self.first_round {
+            if !effects.iter().any(|e| e.name == r.name) {
+                effects.push(r.clone());
+            }
+        }
+        let residual = (base_e >= UNEXPLAINED_NOISE).then(|| residual::locate(eng, &extended));
+        let verdict = match self.chosen.first() {
+            Some(c) => c.name.clone(),
+            None if self.unexplained(base_e) => "unexplained".to_string(),
+            None => "none".to_string(),
+        };
+        let channels: Vec<ChannelError> = eng
+            .channels
+            .iter()
+            .map(|&c| ChannelError {
+                name: CHANNELS[c],
+                unit: UNITS[c],
+                baseline_rmse: self.baseline_cv.rmse(c),
+                extended_rmse: if self.chosen.is_empty() {
+                    self.baseline_cv.rmse(c)
+                } else {
+                    ext_cv.rmse(c)
+                },
+            })
+            .collect();
+        // Where the baseline is worst: its worst windows, and in each the
+        // channel with the largest error.
+        let mut order = self.baseline_cv.per_window.clone();
+        order.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let base_model = eng.model_of(&self.base);
+        let base_rotors = eng.rotors(&self.base);
+        let worst: Vec<WorstWindow> = order
+            .iter()
+            .take(3)
+            .map(|&(w, sse)| {
+                let (a, b) = eng.windows[w];
+                let mut per = [0.0f64; 12];
+                eng.simulate_window(&base_model, &base_rotors, w, |k, row| {
+                    for &c in &eng.channels {
+                        let d = eng.normalised_residual(c, k, row);
+                        per[c] += d * d;
+                    }
+                });
+                let ch = eng
+                    .channels
+                    .iter()
+                    .copied()
+                    .max_by(|&x, &y| per[x].total_cmp(&per[y]))
+                    .unwrap_or(0);
+                let per_sample = (b - a).max(1) * eng.channels.len().max(1);
+                WorstWindow {
+                    t0: eng.log.t[a],
+                    t1: eng.log.t[b],
+                    error: (sse / per_sample as f64).sqrt(),
+                    channel: CHANNELS[ch],
+                }
+            })
+            .collect();
+        let (residual_t, residuals) = self.residual_plot(&extended);
+        let mut explanation = self.explain(&effects, base_e, ext_e);
+        if verdict == "unexplained" {
+            if let Some(r) = &residual {
+                explanation.push_str(&unexplained_sentence(r));
+            }
+        }
+        if let Some(n) = &extended.name {
+            if !self.chosen.is_empty() {
+                extended.name = Some(format!(
+                    "{n}+{}",
+                    self.chosen
+                        .iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join("+")
+                ));
+            }
+        }
+        Report {
+            verdict,
+            gain,
+            baseline_error: base_e,
+            extended_error: ext_e,
+            effects,
+            extended_effects: self.chosen.iter().map(|c| c.name.clone()).collect(),
+            explanation,
+            metric: format!(
+                "noise-normalised RMS error of {:.2} s-horizon predictions re-initialised from the measured state, {}-fold cross-validated over {} windows (each scored by parameters fitted without it)",
+                eng.horizon,
+                eng.folds,
+                eng.windows.len()
+            ),
+            channels,
+            worst,
+            residual_t,
+            residuals,
+            skipped: self.skipped.clone(),
+            dropped: self.dropped.clone(),
+            extended_params: extended,
+            residual,
+            rig: eng.log.rig.name().to_string(),
+            samples: eng.log.len(),
+            windows: eng.windows.len(),
+            horizon: eng.choice.clone(),
+        }
+    }
+
+    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<ResidualSeries>) {
+        let eng = &self.eng;
+        let b = eng.residual_series(&self.base);
+        let e = eng.residual_series(extended);
+        let step = b.len().div_ceil(600).max(1);
+        let t: Vec<f64> = b.iter().step_by(step).map(|(t, _)| *t).collect();
+        let mut out = Vec::new();
+        for (k, &c) in eng.channels.iter().enumerate() {
+            let bb: Vec<f64> = b.iter().step_by(step).map(|(_, r)| r[k]).collect();
+            let ee: Vec<f64> = e.iter().step_by(step).map(|(_, r)| r[k]).collect();
+            out.push((CHANNELS[c], bb, ee));
+        }
+        (t, out)
+    }
+
+    fn explain(&self, effects: &[CandidateResult], base_e: f64, ext_e: f64) -> String {
+        let eng = &self.eng;
+        let worst = eng
+            .channels
+            .iter()
+            .copied()
+            .max_by(|&a, &b| self.baseline_cv.nsse[a].total_cmp(&self.baseline_cv.nsse[b]));
+        let where_ = worst.map_or(String::new(), |c| {
+            format!(
+                "The baseline's prediction error is largest in {} ({:.3e} {} RMS over {:.2} s horizons, {:.1} times its noise). ",
+                CHANNELS[c],
+                self.baseline_cv.rmse(c),
+                UNITS[c],
+                eng.horizon,
+                (self.baseline_cv.nsse[c] / self.baseline_cv.n[c].max(1) as f64).sqrt()
+            )
+        });
+        let Some(first) = effects.first().filter(|_| !self.chosen.is_empty()) else {
+            let best = effects.first();
+            return format!(
+                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %), so the model explains the log to within its noise.",
+                best.map_or("-".to_string(), |b| b.label.clone()),
+                100.0 * best.map_or(0.0, |b| b.gain),
+                best.map_or(0.0, |b| b.score),
+                best.map_or(0.0, |b| b.robust_score),
+                self.opts.significance,
+                100.0 * self.opts.min_gain
+            );
+        };
+        let mut s = where_;
+        s.push_str(&cause_sentence(first, first.evidence.as_ref()));
+        s.push_str(&format!(
+            " Adding it removes {:.0} % of the held-out error ({:.3} → {:.3}).",
+            100.0 * (1.0 - ext_e / base_e.max(1e-300)),
+            base_e,
+            ext_e
+        ));
+        if self.chosen.len() > 1 {
+            let more: Vec<String> = self.chosen[1..]
+                .iter()
+                .map(|c| format!("{} (a further {:.0} %)", c.label, 100.0 * c.gain))
+                .collect();
+            s.push_str(&format!(" The log also shows {}.", more.join(" and ")));
+        }
+        s
+    }
+}
