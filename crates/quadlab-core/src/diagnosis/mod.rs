@@ -25,7 +25,8 @@
 //! Where each part is: [`log`] reads a log, [`estimate`] the states and the
 //! noise, [`windows`] cuts the prediction windows, [`engine`] computes both
 //! errors, [`horizon`] chooses the horizon, [`candidates`] and [`causes`]
-//! list what can be tried; `job.rs` holds [`Job`], the stages (with
+//! list what can be tried (fitted by the crate's one Levenberg–Marquardt
+//! solver, [`crate::identification::nonlinear`]); `job.rs` holds [`Job`], the stages (with
 //! `job/fitting.rs`, how a candidate is fitted and scored, and
 //! `job/summary.rs`, the report put together), `stats.rs` the held-out
 //! scores, `report.rs` the [`Report`] with its JSON and text, [`residual`]
@@ -38,7 +39,6 @@ pub mod engine;
 pub mod estimate;
 pub mod horizon;
 mod job;
-pub mod lm;
 pub mod log;
 mod report;
 pub mod residual;

@@ -1,15 +1,218 @@
-//! Nonlinear least squares by Levenberg–Marquardt, for the fits whose model
-//! is not linear in its parameters (the motor's step response).
+//! Nonlinear least squares by Levenberg–Marquardt: quadlab's one solver,
+//! for the diagnosis' fits (bounded, finite-difference Jacobian) and for the
+//! bench fits whose model is not linear in its parameters (the motor's step
+//! response: exact Jacobian, no bounds, standard errors).
 //!
-//! Each step solves min ‖J·δ + r‖² + λ‖D·δ‖² (D = column norms of J, Moré's
-//! scaling) as the least-squares problem of the stacked matrix [J; √λ·D]
-//! through a QR factorization — the normal equations are never formed. At
-//! the minimum the covariance is the Gauss–Newton one, σ̂²·(JᵀJ)⁻¹ with
-//! σ̂² = RSS/(n − p), computed as σ̂²·R⁻¹R⁻ᵀ from the QR of the column-scaled
-//! Jacobian.
+//! [`minimize`] minimises ½·|r(θ)|² (Levenberg 1944, Marquardt 1963): at
+//! each iterate it forms JᵀJ and Jᵀr from the Jacobian's columns (never J
+//! as a matrix), solves the damped normal equations
+//! (JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr by Cholesky (nalgebra), projects θ + δ onto
+//! the bounds when there are any, and accepts the step if the cost falls
+//! (λ ← max(0.3·λ, 1e-9)), else raises λ tenfold and tries again, at most
+//! `tries` times (the diagnosis: eight). It stops when no step lowers the
+//! cost, when one lowers it by less than `rel_tol` of it, or after
+//! `max_iter` iterations. Residuals that
+//! are not finite (a θ outside the model's domain) count as a step that
+//! fails.
+//!
+//! [`levenberg_marquardt`] is the statistical fit on top of it: at the
+//! minimum the covariance is the Gauss–Newton one, σ̂²·(JᵀJ)⁻¹ with
+//! σ̂² = RSS/(n − p), computed as σ̂²·R⁻¹R⁻ᵀ from the QR of the
+//! column-scaled Jacobian, with an error naming a parameter the data do not
+//! determine.
 
 use crate::error::{Error, Result};
+use crate::num::MinMax;
 use nalgebra::{DMatrix, DVector};
+
+/// The box θ is kept in: each parameter projected onto [lower, upper]
+/// after every step.
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds<'a> {
+    pub lower: &'a [f64],
+    pub upper: &'a [f64],
+}
+
+/// How the Jacobian ∂r/∂θ is had.
+#[derive(Clone, Copy)]
+pub enum Jacobian<'a> {
+    /// Forward differences: parameter j stepped by 1e-4·max(|θ_j|,
+    /// scale_j), inwards at an upper bound.
+    Differences { scale: &'a [f64] },
+    /// Exact: fills the n × p matrix ∂r/∂θ at θ.
+    Exact(&'a dyn Fn(&[f64], &mut DMatrix<f64>)),
+}
+
+/// What [`minimize`] is asked to do.
+#[derive(Clone, Copy)]
+pub struct Settings<'a> {
+    pub jacobian: Jacobian<'a>,
+    pub bounds: Option<Bounds<'a>>,
+    pub max_iter: usize,
+    /// Steps tried per iteration, λ tenfold each time, before giving up.
+    pub tries: usize,
+    /// Stop once an accepted step lowers the cost by less than this
+    /// fraction of it.
+    pub rel_tol: f64,
+}
+
+impl<'a> Settings<'a> {
+    /// The diagnosis' fits: finite differences of steps set by `scale`, θ
+    /// kept within [`lower`, `upper`], at most `max_iter` iterations,
+    /// stopping at a relative fall below 1e-9.
+    pub fn bounded(scale: &'a [f64], lower: &'a [f64], upper: &'a [f64], max_iter: usize) -> Self {
+        Settings {
+            jacobian: Jacobian::Differences { scale },
+            bounds: Some(Bounds { lower, upper }),
+            max_iter,
+            tries: 8,
+            rel_tol: 1e-9,
+        }
+    }
+}
+
+/// What a fit returns.
+#[derive(Clone, Debug)]
+pub struct LmResult {
+    pub theta: Vec<f64>,
+    /// ½·|r|² at θ.
+    pub cost: f64,
+    /// The residuals r(θ).
+    pub residuals: Vec<f64>,
+    /// Number of residual evaluations.
+    pub evals: usize,
+    /// Iterations done (Jacobians formed).
+    pub iterations: usize,
+    /// |∂r/∂θ_j| at the last Jacobian, per parameter (0: not identifiable).
+    pub sensitivity: Vec<f64>,
+}
+
+fn cost(r: &[f64]) -> f64 {
+    0.5 * r.iter().map(|v| v * v).sum::<f64>()
+}
+
+/// The Jacobian's columns at `x` (residuals `r`), or None when a
+/// difference's residuals do not have r's length.
+fn columns(
+    f: &mut impl FnMut(&[f64]) -> Vec<f64>,
+    x: &[f64],
+    r: &[f64],
+    s: &Settings,
+    evals: &mut usize,
+) -> Option<Vec<Vec<f64>>> {
+    let p = x.len();
+    let m = r.len();
+    match s.jacobian {
+        Jacobian::Exact(jac) => {
+            let mut j = DMatrix::zeros(m, p);
+            jac(x, &mut j);
+            Some(
+                (0..p)
+                    .map(|c| j.column(c).iter().copied().collect())
+                    .collect(),
+            )
+        }
+        Jacobian::Differences { scale } => {
+            let mut cols: Vec<Vec<f64>> = Vec::with_capacity(p);
+            for j in 0..p {
+                let mut h = 1e-4 * x[j].abs().fmax(scale[j]);
+                // Step inwards at an upper bound.
+                if s.bounds.is_some_and(|b| x[j] + h > b.upper[j]) {
+                    h = -h;
+                }
+                let mut xp = x.to_vec();
+                xp[j] += h;
+                let rp = f(&xp);
+                *evals += 1;
+                if rp.len() != m {
+                    return None;
+                }
+                cols.push(rp.iter().zip(r).map(|(a, b)| (a - b) / h).collect());
+            }
+            Some(cols)
+        }
+    }
+}
+
+/// Minimise ½·|f(θ)|² from `x0` (the module's method).
+pub fn minimize(mut f: impl FnMut(&[f64]) -> Vec<f64>, x0: &[f64], s: &Settings) -> LmResult {
+    let p = x0.len();
+    let clamp = |x: &mut Vec<f64>| {
+        if let Some(b) = &s.bounds {
+            for j in 0..x.len() {
+                x[j] = x[j].clamp(b.lower[j], b.upper[j]);
+            }
+        }
+    };
+    let mut x = x0.to_vec();
+    clamp(&mut x);
+    let mut r = f(&x);
+    let mut evals = 1;
+    let mut c = cost(&r);
+    let mut lambda = 1e-3;
+    let mut sens = vec![0.0; p];
+    let mut iterations = 0;
+    let done = |theta, cost, residuals, evals, iterations, sensitivity| LmResult {
+        theta,
+        cost,
+        residuals,
+        evals,
+        iterations,
+        sensitivity,
+    };
+    for _ in 0..s.max_iter {
+        iterations += 1;
+        let Some(cols) = columns(&mut f, &x, &r, s, &mut evals) else {
+            return done(x, c, r, evals, iterations, sens);
+        };
+        // JᵀJ and Jᵀr, accumulated without forming J as a matrix.
+        let mut jtj = DMatrix::<f64>::zeros(p, p);
+        let mut g = DVector::<f64>::zeros(p);
+        for a in 0..p {
+            sens[a] = cols[a].iter().map(|v| v * v).sum::<f64>().sqrt();
+            g[a] = cols[a].iter().zip(&r).map(|(u, v)| u * v).sum();
+            for b in a..p {
+                let v: f64 = cols[a].iter().zip(&cols[b]).map(|(u, w)| u * w).sum();
+                jtj[(a, b)] = v;
+                jtj[(b, a)] = v;
+            }
+        }
+        let mut improved = false;
+        for _ in 0..s.tries {
+            let mut a = jtj.clone();
+            for j in 0..p {
+                a[(j, j)] += lambda * jtj[(j, j)].fmax(1e-12);
+            }
+            let Some(ch) = a.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let delta = ch.solve(&(-&g));
+            let mut xn: Vec<f64> = (0..p).map(|j| x[j] + delta[j]).collect();
+            clamp(&mut xn);
+            let rn = f(&xn);
+            evals += 1;
+            let cn = cost(&rn);
+            if cn.is_finite() && cn < c {
+                let rel = (c - cn) / c.fmax(1e-300);
+                x = xn;
+                r = rn;
+                c = cn;
+                lambda = (lambda * 0.3).fmax(1e-9);
+                improved = true;
+                if rel < s.rel_tol {
+                    return done(x, c, r, evals, iterations, sens);
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    done(x, c, r, evals, iterations, sens)
+}
 
 /// The result of a nonlinear fit.
 #[derive(Debug, Clone)]
@@ -34,9 +237,12 @@ fn sumsq(v: &[f64]) -> f64 {
     v.iter().map(|e| e * e).sum()
 }
 
-/// Minimise Σ r_i(x)² from `x0`. `resid(x, r)` fills the n residuals
-/// (data − model) and returns false where x is outside the model's domain;
-/// `jac(x, J)` fills ∂r/∂x (n × p). `names` name the parameters in errors.
+/// Fit by minimising Σ r_i(x)² from `x0` ([`minimize`], unbounded, exact
+/// Jacobian, λ up to 1e30 times its floor, to a relative fall of 1e-14 or 500
+/// iterations), with standard
+/// errors. `resid(x, r)` fills the n residuals (data − model) and returns
+/// false where x is outside the model's domain; `jac(x, J)` fills ∂r/∂x
+/// (n × p). `names` name the parameters in errors.
 pub fn levenberg_marquardt(
     n: usize,
     x0: &[f64],
@@ -51,75 +257,33 @@ pub fn levenberg_marquardt(
             p + 1
         )));
     }
-    let mut x = x0.to_vec();
-    let mut r = vec![0.0; n];
-    if !resid(&x, &mut r) || r.iter().any(|v| !v.is_finite()) {
+    // Outside the domain, residuals that are not numbers: a step there fails.
+    let f = |x: &[f64]| {
+        let mut r = vec![0.0; n];
+        if !resid(x, &mut r) {
+            r.fill(f64::NAN);
+        }
+        r
+    };
+    if f(x0).iter().any(|v| !v.is_finite()) {
         return Err(Error::msg(
             "nonlinear fit: the starting point is outside the model",
         ));
     }
-    let mut rss = sumsq(&r);
-    let mut j = DMatrix::zeros(n, p);
-    let mut lambda: f64 = 1e-3;
-    let mut trial = vec![0.0; n];
-    let mut iterations = 0;
-    for it in 0..500 {
-        iterations = it + 1;
-        jac(&x, &mut j);
-        let d: Vec<f64> = (0..p).map(|c| j.column(c).norm().max(1e-300)).collect();
-        let mut improved = false;
-        for _ in 0..60 {
-            // Stacked system [J; √λ D] δ = [−r; 0].
-            let mut a = DMatrix::zeros(n + p, p);
-            a.rows_mut(0, n).copy_from(&j);
-            for c in 0..p {
-                a[(n + c, c)] = lambda.sqrt() * d[c];
-            }
-            let mut b = DVector::zeros(n + p);
-            for i in 0..n {
-                b[i] = -r[i];
-            }
-            let qr = a.qr();
-            let rr = qr.r();
-            qr.q_tr_mul(&mut b);
-            let Some(delta) = rr.solve_upper_triangular(&b.rows(0, p).into_owned()) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let xt: Vec<f64> = x.iter().zip(delta.iter()).map(|(a, b)| a + b).collect();
-            if resid(&xt, &mut trial) && trial.iter().all(|v| v.is_finite()) {
-                let rss_t = sumsq(&trial);
-                if rss_t < rss {
-                    let rel = (rss - rss_t) / rss.max(f64::MIN_POSITIVE);
-                    let step = delta
-                        .iter()
-                        .zip(&x)
-                        .map(|(dx, x)| (dx / x.abs().max(1e-300)).abs())
-                        .fold(0.0, f64::max);
-                    x = xt;
-                    std::mem::swap(&mut r, &mut trial);
-                    rss = rss_t;
-                    lambda = (lambda / 3.0).max(1e-12);
-                    improved = true;
-                    if rel < 1e-14 || step < 1e-12 {
-                        return finish(n, x, r, rss, &jac, names, iterations);
-                    }
-                    break;
-                }
-            }
-            lambda *= 4.0;
-            if lambda > 1e16 {
-                break;
-            }
-        }
-        if !improved {
-            // No step lowers the sum any more: at the minimum (to rounding).
-            return finish(n, x, r, rss, &jac, names, iterations);
-        }
-    }
-    finish(n, x, r, rss, &jac, names, iterations)
+    let settings = Settings {
+        jacobian: Jacobian::Exact(&jac),
+        bounds: None,
+        max_iter: 500,
+        tries: 30,
+        rel_tol: 1e-14,
+    };
+    let m = minimize(f, x0, &settings);
+    let rss = sumsq(&m.residuals);
+    finish(n, m.theta, m.residuals, rss, &jac, names, m.iterations)
 }
 
+/// The covariance at the minimum (the module's docs), or which parameter the
+/// data do not determine.
 fn finish(
     n: usize,
     x: Vec<f64>,
@@ -179,7 +343,30 @@ mod tests {
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
     #[test]
-    fn exponential_decay_is_recovered() {
+    fn a_bounded_fit_recovers_an_exponential_and_respects_its_bounds() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
+        let y: Vec<f64> = t.iter().map(|&t| 2.0 * (-t / 0.3f64).exp()).collect();
+        let f = |th: &[f64]| -> Vec<f64> {
+            t.iter()
+                .zip(&y)
+                .map(|(&t, &y)| th[0] * (-t / th[1]).exp() - y)
+                .collect()
+        };
+        let scale = [1.0, 0.1];
+        let s = Settings::bounded(&scale, &[0.0, 1e-3], &[10.0, 10.0], 100);
+        let r = minimize(f, &[1.0, 0.1], &s);
+        assert!(
+            (r.theta[0] - 2.0).abs() < 1e-6 && (r.theta[1] - 0.3).abs() < 1e-6,
+            "{:?}",
+            r.theta
+        );
+        let s = Settings::bounded(&scale, &[0.0, 1e-3], &[1.5, 10.0], 100);
+        let r = minimize(f, &[1.0, 0.1], &s);
+        assert!(r.theta[0] <= 1.5);
+    }
+
+    #[test]
+    fn an_exponential_decay_is_recovered_with_its_standard_errors() {
         // y = 3·exp(−t/0.7) + 0.5, exact data, from a poor start.
         let t: Vec<f64> = (0..40).map(|i| i as f64 * 0.1).collect();
         let y: Vec<f64> = t.iter().map(|t| 3.0 * (-t / 0.7).exp() + 0.5).collect();
@@ -209,5 +396,35 @@ mod tests {
         assert!((f.x[0] - 3.0).abs() < 1e-8, "{:?}", f.x);
         assert!((f.x[1] - 0.7).abs() < 1e-8, "{:?}", f.x);
         assert!((f.x[2] - 0.5).abs() < 1e-8, "{:?}", f.x);
+        assert!(
+            f.se.iter().all(|s| s.is_finite() && *s < 1e-6),
+            "{:?}",
+            f.se
+        );
+    }
+
+    #[test]
+    fn a_step_outside_the_domain_is_refused_and_a_start_outside_it_is_an_error() {
+        // y = exp(−t/T): steps to T ≤ 0 are outside; the fit stays inside.
+        let t: Vec<f64> = (0..30).map(|i| i as f64 * 0.1).collect();
+        let y: Vec<f64> = t.iter().map(|t| (-t / 0.05f64).exp()).collect();
+        let resid = |x: &[f64], r: &mut [f64]| {
+            if x[0] <= 0.0 {
+                return false;
+            }
+            for i in 0..t.len() {
+                r[i] = y[i] - (-t[i] / x[0]).exp();
+            }
+            true
+        };
+        let jac = |x: &[f64], j: &mut DMatrix<f64>| {
+            for i in 0..t.len() {
+                j[(i, 0)] = -(-t[i] / x[0]).exp() * t[i] / (x[0] * x[0]);
+            }
+        };
+        let f = levenberg_marquardt(t.len(), &[0.3], &["T"], resid, jac).unwrap();
+        assert!((f.x[0] - 0.05).abs() < 1e-6, "{:?}", f.x);
+        let e = levenberg_marquardt(t.len(), &[-1.0], &["T"], resid, jac).unwrap_err();
+        assert!(e.to_string().contains("outside the model"), "{e}");
     }
 }

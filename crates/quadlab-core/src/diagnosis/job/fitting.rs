@@ -6,9 +6,9 @@
 use super::Job;
 use crate::diagnosis::candidates::Candidate;
 use crate::diagnosis::engine::{Errors, Part};
-use crate::diagnosis::lm;
 use crate::diagnosis::report::CandidateResult;
 use crate::diagnosis::stats::{lr_scores, paired_t};
+use crate::identification::nonlinear::{minimize, Settings};
 use crate::identification::stats::correlation;
 use crate::model::Params;
 
@@ -56,7 +56,11 @@ impl Job {
         let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
         for start in self.promising_starts(cand, base, fold) {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
-            let r = lm::minimize(f, &start, cand.scale(), cand.lower(), cand.upper(), 25);
+            let r = minimize(
+                f,
+                &start,
+                &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 25),
+            );
             if r.sensitivity.iter().all(|&s| s == 0.0) {
                 continue;
             }
@@ -69,7 +73,11 @@ impl Job {
             let budget = eng.windows_for(3000);
             let f = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), part, budget);
             let start = cand.starts().first()?;
-            let r = lm::minimize(f, start, cand.scale(), cand.lower(), cand.upper(), 10);
+            let r = minimize(
+                f,
+                start,
+                &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10),
+            );
             return r.sensitivity.iter().any(|&s| s != 0.0).then_some(r.theta);
         }
         if fits.len() < 2 {
@@ -176,7 +184,11 @@ impl Job {
             let fun =
                 |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
             let start = &r.thetas[f];
-            let res = lm::minimize(fun, start, cand.scale(), cand.lower(), cand.upper(), 10);
+            let res = minimize(
+                fun,
+                start,
+                &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10),
+            );
             thetas.push(res.theta);
         }
         self.score(cand, thetas)
@@ -189,7 +201,12 @@ impl Job {
         let cand = &r.cand;
         let budget = eng.windows_for(12000);
         let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, budget);
-        lm::minimize(fun, &r.theta, cand.scale(), cand.lower(), cand.upper(), 20).theta
+        minimize(
+            fun,
+            &r.theta,
+            &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 20),
+        )
+        .theta
     }
 
     /// Which equation-error channel shows the effect's signature most, and how
