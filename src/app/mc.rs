@@ -3,18 +3,16 @@
 //! so the page stays live, then the 5/50/95 % bands of every channel and the
 //! runs' positions for the 3D view's ghost cloud.
 //!
-//! The numerics are quadlab-core's [`montecarlo`]: the same draws
-//! ([`Uncertainty::sample`], redrawn outside the domain as `fly_bands`
-//! does), the same runs ([`RunSpec::fly_runs`]: the plant drawn, the
-//! controller designed on the estimates, open space, on the grid of the
-//! nominal flight, four runs stepped in lockstep) and the same
-//! [`montecarlo::bands`]; only the loop is cut into slices here. With the
-//! same seed the page's bands are `quadlab fly --monte-carlo`'s (a test
-//! below checks it against [`montecarlo::fly_bands`]).
+//! The numerics are quadlab-core's [`montecarlo::Plan`], the one that
+//! `quadlab fly --monte-carlo` flies ([`montecarlo::fly_bands`]): the
+//! nominal flight, the draws and re-draws, the runs (four in lockstep) and
+//! the bands. The page only flies it a group of runs per frame
+//! ([`McJob::step_for`]); with the same seed its bands are the CLI's (a test
+//! below checks it).
 
-use quadlab_core::control::{ControllerConfig, Flight, FlyOptions, Scenario};
+use quadlab_core::control::{ControllerConfig, FlyOptions, Scenario};
 use quadlab_core::integrator::batch::LANES;
-use quadlab_core::montecarlo::{self, Bands, RunSpec, Uncertainty, CHANNELS};
+use quadlab_core::montecarlo::{Bands, McOptions, Plan, Uncertainty, CHANNELS};
 use quadlab_core::Params;
 
 /// Most runs the page flies.
@@ -24,36 +22,13 @@ pub const MAX_POINTS: usize = 400;
 /// Longest flight (s): a longer scenario (the manual one) is cut.
 pub const MAX_DURATION: f64 = 60.0;
 
-/// Every channel of [`CHANNELS`], in order.
-const ALL_CHANNELS: [usize; CHANNELS.len()] = {
-    let mut a = [0; CHANNELS.len()];
-    let mut i = 0;
-    while i < a.len() {
-        a[i] = i;
-        i += 1;
-    }
-    a
-};
-
 /// A Monte Carlo being flown.
 pub struct McJob {
     /// The fit, as `k = … ± … (thrust-speed)`.
     pub what: String,
-    plants: Vec<Params>,
-    controller_model: Params,
-    gains: ControllerConfig,
-    scenario: Scenario,
-    opts: FlyOptions,
-    every: usize,
-    points: usize,
-    dt: f64,
-    /// `[run][time][channel]`, channels [`CHANNELS`].
-    values: Vec<f64>,
-    nominal: Vec<f64>,
+    plan: Plan,
     /// Runs flown so far.
     pub done: usize,
-    stopped_early: usize,
-    redrawn: usize,
 }
 
 /// The bands of a finished Monte Carlo.
@@ -72,8 +47,39 @@ pub struct McResult {
     pub redrawn: usize,
 }
 
+/// The page's message for a core error: it names the Monte Carlo once.
+fn message(e: quadlab_core::Error) -> String {
+    let s = e.to_string();
+    if s.starts_with("Monte Carlo") {
+        s
+    } else {
+        format!("Monte Carlo: {s}")
+    }
+}
+
+/// The options of the page's Monte Carlo: `runs` (1 to [`MAX_RUNS`]) runs
+/// of every channel, [`MAX_POINTS`] points, every run kept (the ghosts).
+fn options(runs: usize, seed: u64) -> McOptions {
+    McOptions {
+        runs: runs.clamp(1, MAX_RUNS),
+        seed,
+        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        max_points: MAX_POINTS,
+        threads: 1,
+        keep_runs: true,
+    }
+}
+
+/// The flight options: the scenario's duration, at most [`MAX_DURATION`].
+fn fly_options(scenario: &Scenario) -> FlyOptions {
+    FlyOptions {
+        duration: Some(scenario.duration.min(MAX_DURATION)),
+        ..Default::default()
+    }
+}
+
 impl McJob {
-    /// Draw `runs` parameter sets from `unc` (seed `seed`) mapped onto
+    /// Plan `runs` runs drawn from `unc` (seed `seed`) mapped onto
     /// `vehicle`, and fly the nominal (the grid); the runs fly in
     /// [`McJob::step_for`].
     pub fn new(
@@ -84,141 +90,62 @@ impl McJob {
         runs: usize,
         seed: u64,
     ) -> Result<McJob, String> {
-        let runs = runs.clamp(1, MAX_RUNS);
-        let e = |e: quadlab_core::Error| format!("Monte Carlo: {e}");
-        let nominal_params = unc.apply(vehicle, &unc.mean).map_err(e)?;
-        let mut sc = scenario.clone();
-        sc.room = None;
-        let duration = sc.duration.min(MAX_DURATION);
-        let opts = FlyOptions {
-            duration: Some(duration),
-            continue_on_collision: Some(true),
-            ..Default::default()
-        };
-        let updates = {
-            let mut f =
-                Flight::new(&nominal_params, &nominal_params, gains, &sc, &opts).map_err(e)?;
-            let mut n = 1usize;
-            while f.tick() {
-                n += 1;
-            }
-            n
-        };
-        let every = updates.div_ceil(MAX_POINTS).max(1);
-        let points = updates.div_ceil(every);
-        // The same draws as fly_bands.
-        let mut plants = Vec::with_capacity(runs);
-        let mut redrawn = 0usize;
-        let mut s = seed;
-        while plants.len() < runs {
-            for x in unc.sample(runs - plants.len(), s) {
-                match unc.apply(vehicle, &x) {
-                    Ok(p) => plants.push(p),
-                    Err(_) => redrawn += 1,
-                }
-            }
-            if redrawn > 10 * runs {
-                return Err(format!(
-                    "Monte Carlo: most draws of {} leave the parameter's domain",
-                    unc.describe()
-                ));
-            }
-            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        }
-        let mut job = McJob {
+        let plan = Plan::new(
+            vehicle,
+            unc,
+            gains,
+            scenario,
+            &fly_options(scenario),
+            &options(runs, seed),
+        )
+        .map_err(message)?;
+        Ok(McJob {
             what: unc.describe(),
-            plants,
-            controller_model: nominal_params.clone(),
-            gains: gains.clone(),
-            scenario: sc,
-            opts,
-            every,
-            points,
-            dt: gains.dt(),
-            values: vec![0.0; runs * points * CHANNELS.len()],
-            nominal: vec![0.0; points * CHANNELS.len()],
+            plan,
             done: 0,
-            stopped_early: 0,
-            redrawn,
-        };
-        let mut nominal = std::mem::take(&mut job.nominal);
-        job.spec().fly(&nominal_params, &mut nominal).map_err(e)?;
-        job.nominal = nominal;
-        Ok(job)
+        })
     }
 
     /// Runs in all.
     pub fn runs(&self) -> usize {
-        self.plants.len()
+        self.plan.runs()
     }
 
     /// Whether every run has flown.
     pub fn finished(&self) -> bool {
-        self.done >= self.plants.len()
-    }
-
-    /// The runs' shared part, as the core flies them.
-    fn spec(&self) -> RunSpec<'_> {
-        RunSpec {
-            controller_model: &self.controller_model,
-            gains: &self.gains,
-            scenario: &self.scenario,
-            opts: &self.opts,
-            idx: &ALL_CHANNELS,
-            every: self.every,
-            points: self.points,
-        }
+        self.plan.finished()
     }
 
     /// Fly runs for about `budget_ms` (at least one group of [`LANES`],
     /// flown in lockstep as the core does); true once all have.
     pub fn step_for(&mut self, budget_ms: f64, now: &dyn Fn() -> f64) -> Result<bool, String> {
         let t0 = now();
-        let stride = self.spec().stride();
-        while !self.finished() {
-            let (r0, r1) = (self.done, (self.done + LANES).min(self.plants.len()));
-            let mut out = std::mem::take(&mut self.values);
-            let res = self
-                .spec()
-                .fly_runs(&self.plants[r0..r1], &mut out[r0 * stride..r1 * stride]);
-            self.values = out;
-            self.stopped_early += res.map_err(|e| format!("Monte Carlo: {e}"))?;
-            self.done = r1;
+        while !self.plan.fly_next(LANES).map_err(message)? {
+            self.done = self.plan.done();
             if now() - t0 >= budget_ms {
-                break;
+                return Ok(false);
             }
         }
-        Ok(self.finished())
+        self.done = self.plan.done();
+        Ok(true)
     }
 
     /// The bands, once finished.
     pub fn result(&self) -> Option<McResult> {
-        if !self.finished() {
-            return None;
-        }
-        let nc = CHANNELS.len();
-        let runs = self.runs();
-        let t: Vec<f64> = (0..self.points)
-            .map(|i| (i * self.every) as f64 * self.dt)
-            .collect();
-        let channels: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
-        let bands = montecarlo::bands(&t, &channels, &self.values, runs);
-        let nominal = (0..nc)
-            .map(|c| (0..self.points).map(|i| self.nominal[i * nc + c]).collect())
-            .collect();
-        let positions = self
+        let r = self.plan.result(true)?;
+        let positions = r
             .values
-            .chunks_exact(nc)
+            .chunks_exact(CHANNELS.len())
             .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
             .collect();
         Some(McResult {
             what: self.what.clone(),
-            bands,
-            nominal,
+            bands: r.bands,
+            nominal: r.nominal,
             positions,
-            step: self.every as f64 * self.dt,
-            stopped_early: self.stopped_early,
-            redrawn: self.redrawn,
+            step: self.plan.step(),
+            stopped_early: r.stopped_early,
+            redrawn: r.redrawn,
         })
     }
 }
@@ -333,7 +260,7 @@ pub fn band_series(t: &[f64], lo: &[f64], mid: &[f64], hi: &[f64]) -> BandSeries
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadlab_core::montecarlo::McOptions;
+    use quadlab_core::montecarlo;
 
     fn k_fit(p: &Params, rel: f64) -> Uncertainty {
         let se = rel * p.k;
