@@ -14,9 +14,11 @@
 //!   `--battery-mah MAH --battery-voltage V`, `--usable F` (0.8).
 
 use super::{finite, load_params, positive, print_json, read_file, usage, write_file, Outcome};
-use quadlab_core::identification::{fit_files, misses, Axis, FitOptions, FitReport, Kind};
+use quadlab_core::identification::{
+    fit_files, misses, Axis, FitOptions, FitReport, Kind, VehicleChange,
+};
 use quadlab_core::io::bench::{BenchData, PwmUnit};
-use quadlab_core::io::json::{num, parse_text};
+use quadlab_core::io::json::parse_text;
 use quadlab_core::{Error, Params, Result};
 use serde_json::{Map, Value};
 
@@ -201,7 +203,9 @@ pub fn run(o: Opts) -> Outcome {
 }
 
 /// Merge the fitted values into a parameters file; returns the path and the
-/// keys written. Every other key of the base is kept.
+/// keys written. The fit changes the base's parameters as it changes the
+/// page's model ([`FitReport::apply_to`]); the keys it changed are written
+/// into the base's JSON, every other key of which is kept as it was.
 fn merge_params(
     r: &FitReport,
     data: &[BenchData],
@@ -224,89 +228,80 @@ fn merge_params(
         }
     };
     let src = base.unwrap_or(path).to_string();
+    if !v.is_object() {
+        return Err(Error::in_file(&src, "expected a JSON object"));
+    }
+    let out_params = |e: Error| Error::msg(format!("--out-params: {e}"));
+    let change = r.to_vehicle().map_err(out_params)?;
+    let invalid = |e: Error| {
+        Error::msg(format!(
+            "--out-params: the merged parameters do not validate, {path} not written: {e}"
+        ))
+    };
+    let mut fitted = Params::from_value(&v, path).map_err(invalid)?;
+    r.apply_to(&mut fitted).map_err(out_params)?;
     let Value::Object(obj) = &mut v else {
         return Err(Error::in_file(&src, "expected a JSON object"));
     };
-    let mut keys = Vec::new();
-    match r.kind {
-        Kind::ThrustPwm => {
-            let mut p = Map::new();
-            p.insert("kHa".into(), num(r.value("kHa")));
-            p.insert("kHb".into(), num(r.value("kHb")));
-            obj.insert("pwm".into(), Value::Object(p));
-            keys.push("pwm.kHa".into());
-            keys.push("pwm.kHb".into());
-            if data.iter().any(|d| d.pwm_unit == PwmUnit::Counts) {
-                eprintln!("quadlab: note: the pwm line written to {path} is per Crazyflie count (0..65535), not per µs");
-            }
+    write_change(obj, &fitted.to_value(), &change, &src)?;
+    if matches!(change, VehicleChange::PwmLine(_))
+        && data.iter().any(|d| d.pwm_unit == PwmUnit::Counts)
+    {
+        eprintln!("quadlab: note: the pwm line written to {path} is per Crazyflie count (0..65535), not per µs");
+    }
+    // The result must load; otherwise nothing is written.
+    Params::from_value(&v, path).map_err(invalid)?;
+    let text = serde_json::to_string_pretty(&v).map_err(|e| Error::msg(e.to_string()))?;
+    write_file(path, &(text + "\n"))?;
+    Ok((path.to_string(), change.keys()))
+}
+
+/// Copy what `change` changed from `fitted` (the fitted parameters as JSON)
+/// into the parameters file `obj` (read from `src`).
+fn write_change(
+    obj: &mut Map<String, Value>,
+    fitted: &Value,
+    change: &VehicleChange,
+    src: &str,
+) -> Result<()> {
+    let top = |key: &str| fitted.get(key).cloned().unwrap_or(Value::Null);
+    match change {
+        VehicleChange::PwmLine(_) => {
+            obj.insert("pwm".into(), top("pwm"));
         }
-        Kind::ThrustSpeed => {
-            obj.insert("k".into(), num(r.value("k")));
-            keys.push("k".into());
+        VehicleChange::K(_) => {
+            obj.insert("k".into(), top("k"));
         }
-        Kind::TorqueThrust => {
-            obj.insert("R_H".into(), num(r.value("R_H")));
-            keys.push("R_H".into());
+        VehicleChange::B(_) | VehicleChange::DragB(_) => {
+            obj.insert("b".into(), top("b"));
         }
-        Kind::TorqueSpeed => {
-            obj.insert("b".into(), num(r.value("b")));
-            keys.push("b".into());
+        VehicleChange::RH(_) => {
+            obj.insert("R_H".into(), top("R_H"));
         }
-        Kind::DragPower => {
-            obj.insert("b".into(), num(r.value("k_D")));
-            keys.push("b (= k_D)".into());
-        }
-        Kind::InertiaStep => {
-            let axis = r.extra.get("axis").and_then(Value::as_str).ok_or_else(|| {
-                Error::msg("--out-params: which inertia component? give --axis x|y|z (or # axis: / # rig: in the file)")
-            })?;
-            let j = Axis::parse(axis)?.index();
+        VehicleChange::Inertia { axis, .. } => {
+            let j = axis.index();
             let arr = obj
                 .get_mut("inertia")
                 .and_then(Value::as_array_mut)
                 .filter(|a| a.len() == 3)
                 .ok_or_else(|| {
-                    Error::key(&src, "inertia", "expected an array of 3 numbers to update")
+                    Error::key(src, "inertia", "expected an array of 3 numbers to update")
                 })?;
-            arr[j] = num(r.value("I"));
-            keys.push(format!("inertia[{j}]"));
+            arr[j] = top("inertia").get(j).cloned().unwrap_or(Value::Null);
         }
-        Kind::MotorStep => {
-            if r.extra.get("T_unit").and_then(Value::as_str) != Some("s") {
-                return Err(Error::msg(
-                    "--out-params: T is in samples (no time column): give --dt to write motor_lag.tau_m in seconds",
-                ));
-            }
+        VehicleChange::MotorLag(_) => {
             let effects = obj
                 .entry("effects")
                 .or_insert_with(|| Value::Object(Map::new()));
             let Value::Object(e) = effects else {
-                return Err(Error::key(&src, "effects", "expected an object"));
+                return Err(Error::key(src, "effects", "expected an object"));
             };
-            let mut m = Map::new();
-            m.insert("tau_m".into(), num(r.value("T")));
-            e.insert("motor_lag".into(), Value::Object(m));
-            keys.push("effects.motor_lag.tau_m".into());
-        }
-        Kind::ThrustPwm2 | Kind::MotorConstants | Kind::Power => {
-            return Err(Error::msg(format!(
-                "--out-params: {} has no key in the parameters file (FORMATS §2){}",
-                r.kind.name(),
-                if r.kind == Kind::ThrustPwm2 {
-                    "; the file's pwm line is thrust-pwm"
-                } else {
-                    ""
-                }
-            )))
+            let lag = top("effects")
+                .get("motor_lag")
+                .cloned()
+                .unwrap_or(Value::Null);
+            e.insert("motor_lag".into(), lag);
         }
     }
-    // The result must load; otherwise nothing is written.
-    Params::from_value(&v, path).map_err(|e| {
-        Error::msg(format!(
-            "--out-params: the merged parameters do not validate, {path} not written: {e}"
-        ))
-    })?;
-    let text = serde_json::to_string_pretty(&v).map_err(|e| Error::msg(e.to_string()))?;
-    write_file(path, &(text + "\n"))?;
-    Ok((path.to_string(), keys))
+    Ok(())
 }

@@ -12,7 +12,7 @@
 #[cfg(target_arch = "wasm32")]
 use wasm_bindgen_test::wasm_bindgen_test as test;
 
-use quadlab_core::identification::{fit, FitOptions, FitReport, Kind};
+use quadlab_core::identification::{fit, Axis, FitOptions, FitReport, Kind};
 use quadlab_core::io::bench::BenchData;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -348,7 +348,7 @@ fn paper_numbers_recovered_from_synthetic_benches() {
         i.value, i.stderr, r.text_extra[0]
     );
     assert!((i.value - 0.015).abs() < 5e-4 && i.ci95.0 < 0.015 && 0.015 < i.ci95.1);
-    assert_eq!(r.extra["component"], "Ixx");
+    assert_eq!(r.axis, Some(Axis::X));
     // Izz = 0.031 from 0.055 N·m on the gimbal bench (moment given as option).
     let mut text = hinge(&mut rng, 0.031, 0.055, false)
         .replace("# rig: hinge-x\n# moment: 0.055\n", "")
@@ -367,5 +367,5 @@ fn paper_numbers_recovered_from_synthetic_benches() {
     let i = r.get("I").unwrap();
     println!("paper: Izz = {:.5} ± {:.5} kg·m²", i.value, i.stderr);
     assert!((i.value - 0.031).abs() < 1.5e-3 && i.ci95.0 < 0.031 && 0.031 < i.ci95.1);
-    assert_eq!(r.extra["component"], "Izz");
+    assert_eq!(r.axis, Some(Axis::Z));
 }

@@ -56,63 +56,6 @@ impl Default for BenchPanel {
     }
 }
 
-/// What a fit gives the model, if anything: (what, apply).
-fn applicable(r: &FitReport) -> Option<(String, Box<dyn Fn(&mut quadlab_core::Params)>)> {
-    let v = |n: &str| r.value(n);
-    match r.kind {
-        Kind::ThrustSpeed => {
-            let k = v("k");
-            Some((format!("k = {k:.4e} N·s²"), Box::new(move |p| p.k = k)))
-        }
-        Kind::TorqueSpeed => {
-            let b = v("b");
-            Some((format!("b = {b:.4e} N·m·s²"), Box::new(move |p| p.b = b)))
-        }
-        Kind::TorqueThrust => {
-            let rh = v("R_H");
-            Some((
-                format!("R_H = {rh:.4e} m, and b = R_H·k"),
-                Box::new(move |p| {
-                    p.r_h = Some(rh);
-                    p.b = rh * p.k;
-                }),
-            ))
-        }
-        Kind::ThrustPwm => {
-            let (a, b) = (v("kHa"), v("kHb"));
-            Some((
-                format!("the pwm line kHa = {a:.4e} N/µs, kHb = {b:.4} N"),
-                Box::new(move |p| p.pwm = Some(quadlab_core::model::PwmLine { kha: a, khb: b })),
-            ))
-        }
-        Kind::InertiaStep => {
-            let i = v("I");
-            let axis = r
-                .extra
-                .get("axis")
-                .and_then(|a| a.as_str())
-                .and_then(|a| ["x", "y", "z"].iter().position(|x| *x == a))?;
-            let name = ["Ixx", "Iyy", "Izz"][axis];
-            Some((
-                format!("{name} = {i:.4e} kg·m²"),
-                Box::new(move |p| p.inertia[axis] = i),
-            ))
-        }
-        Kind::MotorStep => {
-            let t = v("T");
-            Some((
-                format!("motor_lag with tau_m = T = {t:.4} s"),
-                Box::new(move |p| {
-                    let _ = p
-                        .effects
-                        .set_json("motor_lag", &serde_json::json!({ "tau_m": t }));
-                }),
-            ))
-        }
-        _ => None,
-    }
-}
-
 impl BenchPanel {
     /// Load CSV text; a bad file keeps what was loaded before.
     pub fn load(&mut self, name: &str, text: &str, lab: &mut Lab) {
@@ -237,11 +180,14 @@ impl BenchPanel {
         for n in &r.notes {
             ui.label(egui::RichText::new(format!("note: {n}")).weak());
         }
-        if let Some((what, apply)) = applicable(r) {
+        if let Ok(change) = r.to_vehicle() {
+            let what = change.describe();
             if ui.button(format!("Apply to the model: {what}")).clicked() {
                 let mut p = lab.setup.params.clone();
-                apply(&mut p);
-                match quadlab_core::Params::from_value(&p.to_value(), "fit") {
+                let applied = r
+                    .apply_to(&mut p)
+                    .and_then(|_| quadlab_core::Params::from_value(&p.to_value(), "fit"));
+                match applied {
                     Ok(p) => {
                         lab.setup.params = p;
                         lab.model_edited();

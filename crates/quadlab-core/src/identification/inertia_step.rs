@@ -411,9 +411,6 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     extra.insert("moment_from".into(), Value::String(moment_from.clone()));
     extra.insert("alpha".into(), num(alpha));
     extra.insert("alpha_stderr".into(), num(alpha_se));
-    if let Some(a) = axis {
-        extra.insert("axis".into(), Value::String(a.name().into()));
-    }
     let mut win = Map::new();
     win.insert("t_start".into(), num(t[s]));
     win.insert("t_end".into(), num(t[e - 1]));
@@ -435,15 +432,6 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         axis.map_or(String::new(), |a| format!(", axis {}", a.name()))
     )];
     let (aic, bic) = f.aic_bic();
-    let name = match axis {
-        Some(Axis::X) => "Ixx",
-        Some(Axis::Y) => "Iyy",
-        Some(Axis::Z) => "Izz",
-        None => "I",
-    };
-    if name != "I" {
-        extra.insert("component".into(), Value::String(name.into()));
-    }
     Ok(FitReport {
         kind,
         source: d.source.clone(),
@@ -472,6 +460,8 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
             "rad".into()
         },
         notes,
+        axis,
+        covariance: None,
         extra,
         text_extra,
         design: None,
@@ -499,7 +489,7 @@ mod tests {
         let d = BenchData::parse(&text, "h.csv").unwrap();
         let r = inertia_step(&d, &FitOptions::default()).unwrap();
         assert!((r.value("I") - 0.015).abs() < 1e-9, "{}", r.value("I"));
-        assert_eq!(r.extra["component"], "Ixx");
+        assert_eq!(r.axis, Some(Axis::X));
         // Window inside the parabola: from 0.2 s to before the stop.
         let t_stop = 0.2 + (2.0 * 0.6 / alpha).sqrt();
         let w = &r.extra["window"];
@@ -529,7 +519,7 @@ mod tests {
         let r = inertia_step(&d, &FitOptions::default()).unwrap();
         assert!((r.value("I") - 0.031).abs() < 1e-9, "{}", r.value("I"));
         assert_eq!(r.extra["method"], "rate line");
-        assert_eq!(r.extra["component"], "Iyy");
+        assert_eq!(r.axis, Some(Axis::Y));
     }
 
     #[test]

@@ -35,11 +35,14 @@ pub mod power;
 pub mod stats;
 pub mod thrust;
 pub mod torque;
+pub mod vehicle;
 
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
 use crate::io::json::{num, nums};
 use serde_json::{Map, Value};
+
+pub use vehicle::VehicleChange;
 
 /// A fit kind (FORMATS §5 plus quadlab's extra kinds).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -152,6 +155,14 @@ impl Axis {
     }
     pub fn name(self) -> &'static str {
         ["x", "y", "z"][self.index()]
+    }
+    /// The inertia component about the axis: `Ixx`, `Iyy` or `Izz`.
+    pub fn component(self) -> &'static str {
+        ["Ixx", "Iyy", "Izz"][self.index()]
+    }
+    /// The axis of a body index (0, 1, 2).
+    pub fn from_index(i: usize) -> Option<Axis> {
+        [Axis::X, Axis::Y, Axis::Z].get(i).copied()
     }
 }
 
@@ -321,7 +332,13 @@ pub struct FitReport {
     pub y_name: String,
     pub y_unit: String,
     pub notes: Vec<String>,
-    /// Kind-specific keys added to the JSON document.
+    /// `inertia-step`: the body axis the fit is about (the JSON's `axis`
+    /// and `component`).
+    pub axis: Option<Axis>,
+    /// The estimates' covariance, in the order of `params` (the JSON's
+    /// `covariance`), where the fit keeps one.
+    pub covariance: Option<Vec<Vec<f64>>>,
+    /// Kind-specific keys added to the JSON document, read by no caller.
     pub extra: Map<String, Value>,
     /// Kind-specific lines added to the readable table.
     pub text_extra: Vec<String>,
@@ -387,11 +404,15 @@ impl FitReport {
         for (k, v) in &self.extra {
             m.insert(k.clone(), v.clone());
         }
+        if let Some(a) = self.axis {
+            m.insert("axis".into(), Value::String(a.name().into()));
+            m.insert("component".into(), Value::String(a.component().into()));
+        }
         // The estimates' covariance (what a Monte Carlo run samples from), in
         // the order of `param_order`: the fit's own matrix where it keeps
         // one, σ² alone for a single estimate.
-        let cov = match self.extra.get("covariance") {
-            Some(c) => Some(c.clone()),
+        let cov = match &self.covariance {
+            Some(c) => Some(Value::Array(c.iter().map(|row| nums(row)).collect())),
             None if self.params.len() == 1 => {
                 Some(Value::Array(vec![nums(&[self.params[0].stderr.powi(2)])]))
             }
@@ -538,7 +559,6 @@ pub(crate) fn linear_report(
         extra.insert("speed_column".into(), Value::String(s.clone()));
     }
     extra.insert("rotors_per_cell".into(), Value::from(d.rotors));
-    extra.insert("covariance".into(), covariance_json(&f.cov, params.len()));
     Ok(FitReport {
         kind,
         source: d.source.clone(),
@@ -557,21 +577,21 @@ pub(crate) fn linear_report(
         y_name: design.y_name.clone(),
         y_unit: design.y_unit.clone(),
         notes,
+        axis: None,
+        covariance: Some(covariance_rows(&f.cov, params.len())),
         extra,
         text_extra: Vec::new(),
         design: Some(design),
     })
 }
 
-/// The leading `k` × `k` block of a covariance matrix as JSON rows (the
+/// The leading `k` × `k` block of a covariance matrix as rows (the
 /// `covariance` key of the `--json` document).
-pub(crate) fn covariance_json(cov: &nalgebra::DMatrix<f64>, k: usize) -> Value {
+pub(crate) fn covariance_rows(cov: &nalgebra::DMatrix<f64>, k: usize) -> Vec<Vec<f64>> {
     let k = k.min(cov.nrows()).min(cov.ncols());
-    Value::Array(
-        (0..k)
-            .map(|i| nums(&(0..k).map(|j| cov[(i, j)]).collect::<Vec<f64>>()))
-            .collect(),
-    )
+    (0..k)
+        .map(|i| (0..k).map(|j| cov[(i, j)]).collect())
+        .collect()
 }
 
 /// The residuals' lag-1 autocorrelation, with a warning when it is large.

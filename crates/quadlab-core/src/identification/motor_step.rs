@@ -298,8 +298,6 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     extra.insert("T_unit".into(), Value::String(t_unit.into()));
     extra.insert("c".into(), num(joint.x[2]));
     extra.insert("c_stderr".into(), num(joint.se[2]));
-    // Of K and T (the params, in that order).
-    extra.insert("covariance".into(), super::covariance_json(&joint.cov, 2));
     let mean = w.iter().sum::<f64>() / n as f64;
     let tss: f64 = w.iter().map(|v| (v - mean) * (v - mean)).sum();
     let fitted: Vec<f64> = w.iter().zip(&joint.residuals).map(|(y, r)| y - r).collect();
@@ -326,6 +324,9 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         y_name: "rotor speed".into(),
         y_unit: "rad/s".into(),
         notes,
+        axis: None,
+        // Of K and T (the params, in that order).
+        covariance: Some(super::covariance_rows(&joint.cov, 2)),
         extra,
         text_extra,
         design: None,

@@ -395,6 +395,8 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
         y_name: "motor voltage".into(),
         y_unit: "V".into(),
         notes,
+        axis: None,
+        covariance: None,
         extra,
         text_extra,
         design: None,

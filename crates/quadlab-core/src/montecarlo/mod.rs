@@ -13,7 +13,8 @@
 //!    platform and, the generator being fixed by its algorithm rather than
 //!    by rand's choice of `StdRng`, in every version; a test pins the first
 //!    draws).
-//! 3. [`Uncertainty::apply`]: each set mapped onto the vehicle's parameters:
+//! 3. [`Uncertainty::apply`]: each set mapped onto the vehicle's parameters
+//!    as the fit itself would be ([`VehicleChange`](crate::identification::VehicleChange)):
 //!    `thrust-speed` k → `k`; `torque-speed` b → `b`; `torque-thrust` R_H →
 //!    `R_H` and `b = R_H·k` (τ = R_H·f = R_H·k·ω²); `inertia-step` I → the
 //!    fitted axis of `inertia`; `motor-step` T → `motor_lag.tau_m`.

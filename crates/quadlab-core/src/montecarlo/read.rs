@@ -4,7 +4,7 @@
 
 use super::Uncertainty;
 use crate::error::{Error, Result};
-use crate::identification::FitReport;
+use crate::identification::{Axis, FitReport};
 use crate::io::json::{parse_text, Obj};
 use serde_json::Value;
 
@@ -93,13 +93,13 @@ impl Uncertainty {
             }
         };
         let axis = match o.map.get("axis").and_then(Value::as_str) {
-            Some("x") => Some(0),
-            Some("y") => Some(1),
-            Some("z") => Some(2),
+            Some("x") => Some(Axis::X),
+            Some("y") => Some(Axis::Y),
+            Some("z") => Some(Axis::Z),
             _ => match o.map.get("component").and_then(Value::as_str) {
-                Some("Ixx") => Some(0),
-                Some("Iyy") => Some(1),
-                Some("Izz") => Some(2),
+                Some("Ixx") => Some(Axis::X),
+                Some("Iyy") => Some(Axis::Y),
+                Some("Izz") => Some(Axis::Z),
                 _ => None,
             },
         };

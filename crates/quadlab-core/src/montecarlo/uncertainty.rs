@@ -3,6 +3,7 @@
 
 use super::KINDS;
 use crate::error::{Error, Result};
+use crate::identification::{Axis, Kind, VehicleChange};
 use crate::num::MinMax;
 use crate::Params;
 
@@ -17,8 +18,8 @@ pub struct Uncertainty {
     pub mean: Vec<f64>,
     /// Covariance of the estimates (symmetric, positive semi-definite).
     pub cov: Vec<Vec<f64>>,
-    /// `inertia-step`: the body axis (0, 1, 2) the fit names.
-    pub axis: Option<usize>,
+    /// `inertia-step`: the body axis the fit names.
+    pub axis: Option<Axis>,
     /// Whether `cov` is the fit's own matrix (false: built from the
     /// standard errors alone, the estimates taken as independent).
     pub full_covariance: bool,
@@ -103,58 +104,29 @@ impl Uncertainty {
     }
 
     /// The vehicle `base` with the estimates `x` (in `names` order) in place
-    /// of its own parameters (see the module notes); an error if `x` leaves
-    /// the parameter's domain (e.g. k <= 0).
+    /// of its own parameters, as the fit itself would change it
+    /// ([`VehicleChange`]); an error if `x` leaves the parameter's domain
+    /// (e.g. k <= 0).
     pub fn apply(&self, base: &Params, x: &[f64]) -> Result<Params> {
-        let get = |name: &str| -> Result<f64> {
+        let kind = Kind::parse(&self.kind)
+            .ok()
+            .filter(|_| KINDS.contains(&self.kind.as_str()));
+        let Some(kind) = kind else {
+            return Err(Error::msg(format!(
+                "fit kind '{}' does not map onto the flight model (Monte Carlo takes: {})",
+                self.kind,
+                KINDS.join(", ")
+            )));
+        };
+        let get = |name: &str| {
             self.names
                 .iter()
                 .position(|n| n == name)
                 .and_then(|i| x.get(i).copied())
-                .ok_or_else(|| {
-                    Error::msg(format!(
-                        "{} fit: no estimate '{name}' (estimates: {})",
-                        self.kind,
-                        self.names.join(", ")
-                    ))
-                })
         };
-        let positive = |name: &str, v: f64| -> Result<f64> {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::msg(format!(
-                    "{} fit: {name} = {v} is not > 0",
-                    self.kind
-                )))
-            }
-        };
+        let change = VehicleChange::of(kind, self.axis, get, || self.names.join(", "))?;
         let mut p = base.clone();
-        match self.kind.as_str() {
-            "thrust-speed" => p.k = positive("k", get("k")?)?,
-            "torque-speed" => p.b = positive("b", get("b")?)?,
-            "torque-thrust" => {
-                let r_h = positive("R_H", get("R_H")?)?;
-                p.r_h = Some(r_h);
-                p.b = r_h * p.k;
-            }
-            "inertia-step" => {
-                let axis = self.axis.ok_or_else(|| {
-                    Error::msg("inertia-step fit: the fit names no axis (fit with --axis x|y|z)")
-                })?;
-                p.inertia[axis] = positive("I", get("I")?)?;
-            }
-            "motor-step" => {
-                let tau_m = positive("T", get("T")?)?;
-                p.effects.motor_lag = Some(crate::effects::MotorLag { tau_m });
-            }
-            k => {
-                return Err(Error::msg(format!(
-                    "fit kind '{k}' does not map onto the flight model (Monte Carlo takes: {})",
-                    KINDS.join(", ")
-                )))
-            }
-        }
+        change.apply(&mut p);
         Ok(p)
     }
 
