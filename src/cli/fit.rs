@@ -18,7 +18,7 @@ use quadlab_core::identification::{
     fit_files, misses, Axis, FitOptions, FitReport, Kind, VehicleChange,
 };
 use quadlab_core::io::bench::{BenchData, PwmUnit};
-use quadlab_core::io::json::parse_text;
+use quadlab_core::json::parse_text;
 use quadlab_core::{Error, Params, Result};
 use serde_json::{Map, Value};
 

@@ -6,7 +6,8 @@
 //! Map (see ARCHITECTURE.md): [`model`] (parameters, rotor map, equations),
 //! [`effects`] (one file per effect), [`rigs`], [`integrator`], [`control`],
 //! [`identification`], [`diagnosis`], [`io`]; [`montecarlo`] (percentile
-//! bands of flights from a fit's uncertainty).
+//! bands of flights from a fit's uncertainty); [`json`] (reading JSON key by
+//! key, below the model, which reads its parameters with it).
 
 // Numerical code indexes several arrays with one loop variable and tests
 // `!(x > 0.0)` on purpose (it is true for NaN too).
@@ -19,6 +20,7 @@ pub mod error;
 pub mod identification;
 pub mod integrator;
 pub mod io;
+pub mod json;
 pub mod lanes;
 pub mod model;
 pub mod montecarlo;

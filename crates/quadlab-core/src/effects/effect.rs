@@ -11,7 +11,7 @@
 //! default to "no term", since most effects have only one of them.
 
 use crate::error::Result;
-use crate::io::json::Obj;
+use crate::json::Obj;
 use crate::lanes::{Real, M3, V3};
 use crate::rigs::Rig;
 use serde_json::{Map, Value};

@@ -7,7 +7,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{num, Obj};
+use crate::json::{num, Obj};
 use crate::lanes::Real;
 use crate::rigs::Rig;
 use serde_json::{Map, Value};

@@ -8,7 +8,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{num, Obj};
+use crate::json::{num, Obj};
 use crate::lanes::{Real, V3};
 use crate::rigs::Rig;
 use glam::DVec3;

@@ -11,7 +11,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{num, Obj};
+use crate::json::{num, Obj};
 use crate::rigs::Rig;
 use serde_json::{Map, Value};
 

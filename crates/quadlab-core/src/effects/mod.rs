@@ -52,7 +52,7 @@ pub use rotor_drag::RotorDrag;
 pub use wind::Wind;
 
 use crate::error::{Error, Result};
-use crate::io::json::Obj;
+use crate::json::Obj;
 use crate::lanes::{Lanes, Real, V3};
 use crate::rigs::Rig;
 use serde_json::{Map, Value};

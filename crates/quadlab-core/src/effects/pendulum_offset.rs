@@ -10,7 +10,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{num, Obj};
+use crate::json::{num, Obj};
 use crate::lanes::{Real, M3, V3};
 use crate::rigs::Rig;
 use glam::{DMat3, DVec3};

@@ -6,7 +6,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{nums, Obj};
+use crate::json::{nums, Obj};
 use crate::lanes::{Real, M3, V3};
 use crate::rigs::Rig;
 use glam::{DMat3, DVec3};

@@ -5,7 +5,7 @@
 
 use super::effect::*;
 use crate::error::Result;
-use crate::io::json::{nums, Obj};
+use crate::json::{nums, Obj};
 use crate::lanes::{Real, V3};
 use crate::rigs::Rig;
 use glam::DVec3;

@@ -27,7 +27,7 @@
 //! keys of its type. Unknown keys and bad values are errors naming the key.
 
 use crate::error::{Error, Result};
-use crate::io::json::{num, nums, parse_text, Obj};
+use crate::json::{num, nums, parse_text, Obj};
 use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value};
 

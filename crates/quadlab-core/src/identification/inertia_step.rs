@@ -37,7 +37,7 @@ use super::stats::{f_sf, t_quantile};
 use super::{sig, Axis, Estimate, FitOptions, FitReport, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::num;
+use crate::json::num;
 use serde_json::{Map, Value};
 
 const MIN_ROWS: usize = 8;

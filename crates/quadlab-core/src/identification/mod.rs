@@ -39,7 +39,7 @@ pub mod vehicle;
 
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::{num, nums};
+use crate::json::{num, nums};
 use serde_json::{Map, Value};
 
 pub use vehicle::VehicleChange;

@@ -34,7 +34,7 @@ use super::stats::t95;
 use super::{sig, Estimate, FitOptions, FitReport, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::num;
+use crate::json::num;
 use nalgebra::DMatrix;
 use serde_json::{Map, Value};
 
@@ -268,7 +268,7 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
                 m.insert("T_stderr".into(), num(f.se[2]));
                 m.insert(
                     "T_ci95".into(),
-                    crate::io::json::nums(&[f.x[2] - tq1 * f.se[2], f.x[2] + tq1 * f.se[2]]),
+                    crate::json::nums(&[f.x[2] - tq1 * f.se[2], f.x[2] + tq1 * f.se[2]]),
                 );
                 m.insert("w_final".into(), num(a));
                 m.insert("rmse".into(), num((f.rss / f.n as f64).sqrt()));

@@ -44,7 +44,7 @@ use super::thrust::thrust_speed;
 use super::{linear_report, lsq, sig, Base, Design, Estimate, FitReport, HoverOptions, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::num;
+use crate::json::num;
 use serde_json::{Map, Value};
 
 /// Electrical power per row (W): the `power` column, else voltage·current.
@@ -329,7 +329,7 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
     extra.insert("Kv_rpm_per_V".into(), num(kv * rpm));
     extra.insert(
         "Kv_rpm_per_V_ci95".into(),
-        crate::io::json::nums(&[kv_ci.0 * rpm, kv_ci.1 * rpm]),
+        crate::json::nums(&[kv_ci.0 * rpm, kv_ci.1 * rpm]),
     );
     extra.insert("ke".into(), num(ke));
     extra.insert("files".into(), Value::from(files.len()));
@@ -483,7 +483,7 @@ pub fn power(d: &BenchData, hover: &HoverOptions) -> Result<FitReport> {
         hv.insert("electrical_power_per_rotor".into(), num(ph));
         hv.insert(
             "electrical_power_per_rotor_ci95".into(),
-            crate::io::json::nums(&[ph - h, ph + h]),
+            crate::json::nums(&[ph - h, ph + h]),
         );
         hv.insert("electrical_power".into(), num(n_rot * ph));
         let mut lines = vec![format!(
@@ -558,7 +558,7 @@ pub fn power(d: &BenchData, hover: &HoverOptions) -> Result<FitReport> {
             hv.insert("flight_time_s".into(), num(t));
             hv.insert(
                 "flight_time_s_ci95".into(),
-                crate::io::json::nums(&[t_lo, t_hi]),
+                crate::json::nums(&[t_lo, t_hi]),
             );
             lines.push(format!(
                 "  flight time in hover with {e} Wh ({:.0} % usable): {:.1} min (95 % [{:.1}, {:.1}])",

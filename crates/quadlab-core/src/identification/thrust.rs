@@ -16,7 +16,7 @@
 use super::{linear_report, lsq, Base, Design, FitReport, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::num;
+use crate::json::num;
 use serde_json::{Map, Value};
 
 fn pwm_design(d: &BenchData, kind: Kind, base: Base) -> Result<Design> {
@@ -225,7 +225,7 @@ pub fn thrust_speed(d: &BenchData) -> Result<FitReport> {
             p.insert((*name).into(), num(f.beta[j]));
             se.insert((*name).into(), num(f.se[j]));
             let (lo, hi) = f.ci95(j);
-            ci.insert((*name).into(), crate::io::json::nums(&[lo, hi]));
+            ci.insert((*name).into(), crate::json::nums(&[lo, hi]));
         }
         m.insert("model".into(), Value::String("f = k·ω² + k1·ω".into()));
         m.insert("params".into(), Value::Object(p));

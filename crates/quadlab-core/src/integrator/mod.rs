@@ -7,7 +7,8 @@ pub mod reference;
 pub mod rk4;
 pub mod simulate;
 
+pub use crate::io::inputs::Inputs;
+pub use crate::io::trajectory::{Trajectory, TRAJ_COLS};
 pub use simulate::{
-    initial_state, simulate, state_to_row, Diverged, Init, Inputs, SimOptions, Simulator,
-    Trajectory, INIT_KEYS, TRAJ_COLS,
+    initial_state, simulate, state_to_row, Diverged, Init, SimOptions, Simulator, INIT_KEYS,
 };

@@ -9,70 +9,17 @@
 use super::batch::{step_split, Batch};
 use super::delay::DelayLine;
 use crate::error::{Error, Result};
+use crate::io::inputs::Inputs;
+use crate::io::trajectory::Trajectory;
 use crate::model::dynamics::{ix, AttitudeForm, Command, Model, State, NX};
 use crate::model::frames::{euler_from_rotation, quat_from_euler, unwrap_near};
 use crate::num::MinMax;
 use crate::rigs::Rig;
 
-/// Columns of the trajectory file (FORMATS §3.2), in order.
-pub const TRAJ_COLS: [&str; 13] = [
-    "t", "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
-];
-
 /// Keys an initial state may set: the trajectory columns and the rotor speeds.
 pub const INIT_KEYS: [&str; 16] = [
     "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r", "w1", "w2", "w3", "w4",
 ];
-
-/// Zero-order-hold inputs.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Inputs {
-    /// Times, strictly increasing (s).
-    pub t: Vec<f64>,
-    /// Commanded rotor speeds (rad/s).
-    pub w: Vec<[f64; 4]>,
-    /// External body moments (N·m); zeros when the file has none.
-    pub m: Vec<[f64; 3]>,
-}
-
-impl Inputs {
-    /// The command held from row `i`.
-    pub fn command(&self, i: usize) -> Command {
-        Command {
-            w: self.w[i],
-            m: self.m.get(i).copied().unwrap_or([0.0; 3]),
-        }
-    }
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-    /// Whether there are no rows.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-}
-
-/// A trajectory: the columns of FORMATS §3.2 and the actual rotor speeds.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trajectory {
-    pub t: Vec<f64>,
-    /// x, y, z, vx, vy, vz, roll, pitch, yaw, p, q, r
-    pub x: Vec<[f64; 12]>,
-    /// Actual rotor speeds (the commands without `motor_lag`).
-    pub rotor: Vec<[f64; 4]>,
-}
-
-impl Trajectory {
-    /// A column by trajectory name (`x` … `r`).
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = TRAJ_COLS.iter().position(|c| *c == name)?;
-        if j == 0 {
-            return Some(self.t.clone());
-        }
-        Some(self.x.iter().map(|r| r[j - 1]).collect())
-    }
-}
 
 /// An initial state: any subset of [`INIT_KEYS`]; the rest is zero (rotor
 /// speeds default to the first command).
@@ -101,8 +48,8 @@ impl Init {
     /// Read `{"x": .., "roll": .., ...}`; unknown keys and non-numbers are
     /// errors naming the key.
     pub fn from_json_str(text: &str, source: &str) -> Result<Init> {
-        let v = crate::io::json::parse_text(text, source)?;
-        let o = crate::io::json::Obj::new(&v, source, "")?;
+        let v = crate::json::parse_text(text, source)?;
+        let o = crate::json::Obj::new(&v, source, "")?;
         o.only(&INIT_KEYS)?;
         let mut init = Init::default();
         for k in INIT_KEYS {

@@ -7,8 +7,37 @@
 
 use super::table::Table;
 use crate::error::{Error, Result};
-use crate::integrator::Inputs;
+use crate::model::dynamics::Command;
 use crate::model::params::Params;
+
+/// Zero-order-hold inputs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// Times, strictly increasing (s).
+    pub t: Vec<f64>,
+    /// Commanded rotor speeds (rad/s).
+    pub w: Vec<[f64; 4]>,
+    /// External body moments (N·m); zeros when the file has none.
+    pub m: Vec<[f64; 3]>,
+}
+
+impl Inputs {
+    /// The command held from row `i`.
+    pub fn command(&self, i: usize) -> Command {
+        Command {
+            w: self.w[i],
+            m: self.m.get(i).copied().unwrap_or([0.0; 3]),
+        }
+    }
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
 
 /// Rotor speeds (rad/s) from the `pwm1..pwm4` columns (µs) through the
 /// parameters' pwm map f = kHa·pwm + kHb, ω = sqrt(max(f, 0)/k): the one

@@ -1,12 +1,16 @@
-//! Files: the general CSV rules, inputs, trajectories, logs, bench exports,
-//! and JSON helpers (FORMATS §2, §3).
+//! Files: the general CSV rules, inputs, trajectories, logs and bench
+//! exports (FORMATS §3). io reads and writes files; it knows the model's
+//! types, but neither the model nor the integrator knows io.
 
 pub mod bench;
 pub mod inputs;
-pub mod json;
 pub mod table;
 pub mod text;
 pub mod trajectory;
 
 pub use table::Table;
 pub use text::file_text;
+
+/// The JSON helpers lived here; `crate::json` is their home (a path kept
+/// for the files still naming it).
+pub use crate::json;

@@ -1,8 +1,33 @@
 //! The trajectory file of FORMATS §3.2: `t, x, y, z, vx, vy, vz, roll, pitch,
 //! yaw, p, q, r`, numbers written in the shortest form that reads back exactly.
 
-use crate::integrator::{Trajectory, TRAJ_COLS};
 use std::fmt::Write;
+
+/// Columns of the trajectory file (FORMATS §3.2), in order.
+pub const TRAJ_COLS: [&str; 13] = [
+    "t", "x", "y", "z", "vx", "vy", "vz", "roll", "pitch", "yaw", "p", "q", "r",
+];
+
+/// A trajectory: the columns of FORMATS §3.2 and the actual rotor speeds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    /// x, y, z, vx, vy, vz, roll, pitch, yaw, p, q, r
+    pub x: Vec<[f64; 12]>,
+    /// Actual rotor speeds (the commands without `motor_lag`).
+    pub rotor: Vec<[f64; 4]>,
+}
+
+impl Trajectory {
+    /// A column by trajectory name (`x` … `r`).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = TRAJ_COLS.iter().position(|c| *c == name)?;
+        if j == 0 {
+            return Some(self.t.clone());
+        }
+        Some(self.x.iter().map(|r| r[j - 1]).collect())
+    }
+}
 
 /// The trajectory as CSV text; `extra` columns (name, values per row) follow.
 pub fn write_trajectory(tr: &Trajectory, extra: &[(&str, Vec<f64>)]) -> String {

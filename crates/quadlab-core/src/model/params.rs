@@ -12,7 +12,7 @@
 
 use crate::effects::{Effects, Vehicle};
 use crate::error::Result;
-use crate::io::json::{num, nums, parse_text, Obj};
+use crate::json::{num, nums, parse_text, Obj};
 use serde_json::{Map, Value};
 
 /// Rotor layout (FORMATS §1).

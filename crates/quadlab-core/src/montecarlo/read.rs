@@ -5,7 +5,7 @@
 use super::Uncertainty;
 use crate::error::{Error, Result};
 use crate::identification::{Axis, FitReport};
-use crate::io::json::{parse_text, Obj};
+use crate::json::{parse_text, Obj};
 use serde_json::Value;
 
 impl Uncertainty {
