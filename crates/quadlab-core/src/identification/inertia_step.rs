@@ -180,82 +180,68 @@ fn onset(t: &[f64], y: &[f64], power: i32) -> usize {
     best.1
 }
 
-/// `inertia-step`: I = M/α from the angle's parabola or the rate's line.
-pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
-    let kind = Kind::InertiaStep;
-    let axis = axis_of(d, opts)?;
-    let rate = pick(d, axis, ["p", "q", "r"], "rate");
-    let angle = pick(d, axis, ["roll", "pitch", "yaw"], "angle");
-    let (series, use_rate) = match (rate, angle) {
-        (Some(r), _) => (r, true),
-        (None, Some(a)) => (a, false),
-        (None, None) => {
-            return Err(d.missing("inertia-step (an angle or a rate)", &["angle", "rate"]));
-        }
-    };
-    let y = d
-        .need(&series.name, kind.name(), &[series.name.as_str()])?
-        .to_vec();
-    if d.has("t") {
-        // An empty time cell is an error at its place, not a fall back to
-        // row numbers.
-        d.need("t", kind.name(), &["t"])?;
-    }
-    let (t, is_time) = d.time_or_index();
-    let t: Vec<f64> = if is_time {
-        t
-    } else if let Some(dt) = opts.dt {
-        t.iter().map(|i| i * dt).collect()
-    } else {
-        return Err(d.missing(
-            "inertia-step (time, or --dt for evenly spaced rows)",
-            &["t"],
-        ));
-    };
-    let n = y.len();
-    if n < MIN_ROWS {
-        return Err(Error::in_file(
-            &d.source,
-            format!("inertia-step: too few rows: {n}, at least {MIN_ROWS} needed"),
-        ));
-    }
+/// The moment's column and where it acts: the first run of rows at ≥ half
+/// its largest magnitude, and its mean there (a note if it varies by more
+/// than 1 %).
+struct MomentRun<'a> {
+    column: Option<&'a crate::io::bench::Series>,
+    /// Rows [start, end) where the moment acts.
+    rows: Option<(usize, usize)>,
+    mean: Option<f64>,
+}
 
-    // The moment, and the rows where it acts.
-    let mut notes = Vec::new();
-    let mcol = pick(d, axis, ["mx", "my", "mz"], "moment");
-    let mut run: Option<(usize, usize)> = None;
-    let mut m_col_value = None;
-    if let Some(mc) = mcol {
-        // Every row of the moment column: an empty cell would end the run
-        // of the moment early and silently.
-        let mv = d.need(&mc.name, kind.name(), &[mc.name.as_str()])?;
-        let big = mv
-            .iter()
-            .filter(|v| v.is_finite())
-            .fold(0.0_f64, |a, v| a.max(v.abs()));
-        if big > 0.0 {
-            let on = |v: f64| v.is_finite() && v.abs() >= 0.5 * big;
-            if let Some(s) = mv.iter().position(|&v| on(v)) {
-                let e = mv[s..].iter().position(|&v| !on(v)).map_or(n, |k| s + k);
-                let mean = mv[s..e].iter().sum::<f64>() / (e - s) as f64;
-                let sd = (mv[s..e]
-                    .iter()
-                    .map(|v| (v - mean) * (v - mean))
-                    .sum::<f64>()
-                    / (e - s) as f64)
-                    .sqrt();
-                if sd > 0.01 * mean.abs() {
-                    notes.push(format!(
-                        "'{}' varies by {:.1} % while on: its mean is used",
-                        mc.column,
-                        100.0 * sd / mean.abs()
-                    ));
-                }
-                run = Some((s, e));
-                m_col_value = Some(mean);
-            }
-        }
+fn moment_run<'a>(
+    d: &'a BenchData,
+    axis: Option<Axis>,
+    n: usize,
+    notes: &mut Vec<String>,
+) -> Result<MomentRun<'a>> {
+    let column = pick(d, axis, ["mx", "my", "mz"], "moment");
+    let mut run = MomentRun {
+        column,
+        rows: None,
+        mean: None,
+    };
+    let Some(mc) = column else {
+        return Ok(run);
+    };
+    // Every row of the moment column: an empty cell would end the run
+    // of the moment early and silently.
+    let mv = d.need(&mc.name, Kind::InertiaStep.name(), &[mc.name.as_str()])?;
+    let big = mv
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, |a, v| a.max(v.abs()));
+    if !(big > 0.0) {
+        return Ok(run);
     }
+    let on = |v: f64| v.is_finite() && v.abs() >= 0.5 * big;
+    let Some(s) = mv.iter().position(|&v| on(v)) else {
+        return Ok(run);
+    };
+    let e = mv[s..].iter().position(|&v| !on(v)).map_or(n, |k| s + k);
+    let mean = mv[s..e].iter().sum::<f64>() / (e - s) as f64;
+    let sd = (mv[s..e]
+        .iter()
+        .map(|v| (v - mean) * (v - mean))
+        .sum::<f64>()
+        / (e - s) as f64)
+        .sqrt();
+    if sd > 0.01 * mean.abs() {
+        notes.push(format!(
+            "'{}' varies by {:.1} % while on: its mean is used",
+            mc.column,
+            100.0 * sd / mean.abs()
+        ));
+    }
+    run.rows = Some((s, e));
+    run.mean = Some(mean);
+    Ok(run)
+}
+
+/// The constant moment M and where it comes from: `--moment`, else the
+/// moment column's mean, else `# moment:`.
+fn moment_of(d: &BenchData, opts: &FitOptions, run: &MomentRun) -> Result<(f64, String)> {
     let meta_moment = match d.meta("moment") {
         Some(v) => Some(
             v.parse::<f64>()
@@ -271,9 +257,15 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         ),
         None => None,
     };
-    let (moment, moment_from) = match (opts.moment, m_col_value, meta_moment) {
+    let (moment, moment_from) = match (opts.moment, run.mean, meta_moment) {
         (Some(m), _, _) => (m, "the --moment option".to_string()),
-        (None, Some(m), _) => (m, format!("column '{}'", mcol.map_or("", |c| c.column.as_str()))),
+        (None, Some(m), _) => (
+            m,
+            format!(
+                "column '{}'",
+                run.column.map_or("", |c| c.column.as_str())
+            ),
+        ),
         (None, None, Some(m)) => (m, "# moment: metadata".to_string()),
         _ => {
             return Err(Error::in_file(
@@ -291,9 +283,51 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
             "inertia-step: the moment must be finite and non-zero, found {moment}"
         )));
     }
+    Ok((moment, moment_from))
+}
 
-    // Window start.
-    let (lo, hi) = run.unwrap_or((0, n));
+/// The series fitted (the rate where there is one, else the angle) and
+/// whether it is the rate.
+fn series_of(d: &BenchData, axis: Option<Axis>) -> Result<(&crate::io::bench::Series, bool)> {
+    let rate = pick(d, axis, ["p", "q", "r"], "rate");
+    let angle = pick(d, axis, ["roll", "pitch", "yaw"], "angle");
+    match (rate, angle) {
+        (Some(r), _) => Ok((r, true)),
+        (None, Some(a)) => Ok((a, false)),
+        (None, None) => Err(d.missing("inertia-step (an angle or a rate)", &["angle", "rate"])),
+    }
+}
+
+/// The rows' times (s) and whether the file gave them (else `--dt`).
+fn times(d: &BenchData, opts: &FitOptions) -> Result<(Vec<f64>, bool)> {
+    if d.has("t") {
+        // An empty time cell is an error at its place, not a fall back to
+        // row numbers.
+        d.need("t", Kind::InertiaStep.name(), &["t"])?;
+    }
+    let (t, is_time) = d.time_or_index();
+    if is_time {
+        Ok((t, true))
+    } else if let Some(dt) = opts.dt {
+        Ok((t.iter().map(|i| i * dt).collect(), false))
+    } else {
+        Err(d.missing(
+            "inertia-step (time, or --dt for evenly spaced rows)",
+            &["t"],
+        ))
+    }
+}
+
+/// The window's first row: where the moment comes on, else one row past
+/// the onset of motion (so that no row at rest enters); an error when
+/// fewer than [`MIN_ROWS`] rows remain.
+fn window_start(
+    d: &BenchData,
+    (t, y): (&[f64], &[f64]),
+    run: Option<(usize, usize)>,
+    use_rate: bool,
+) -> Result<(usize, usize)> {
+    let (lo, hi) = run.unwrap_or((0, y.len()));
     if hi - lo < MIN_ROWS {
         return Err(Error::in_file(
             &d.source,
@@ -306,10 +340,8 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     let s = if run.is_some() {
         lo
     } else {
-        // One row past the detected onset, so that no row at rest enters.
         (onset(&t[lo..hi], &y[lo..hi], if use_rate { 1 } else { 2 }) + lo + 1).min(hi)
     };
-    let deg = if use_rate { 1 } else { 2 };
     if hi - s < MIN_ROWS {
         return Err(Error::in_file(
             &d.source,
@@ -319,9 +351,21 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
             ),
         ));
     }
-    // Window end: first where the data break away from the law (a stop),
-    // then the longest window before it with no significant higher powers.
-    let hi = first_break(&t, &y, s, hi, deg);
+    Ok((s, hi))
+}
+
+/// The window's end (exclusive): first where the data break away from the
+/// law (a stop, [`first_break`]), then the longest window before it in
+/// which the next two powers of τ are not significant (F test at 1 %); the
+/// shortest window, with a note, when none passes.
+fn window_end(
+    (t, y): (&[f64], &[f64]),
+    s: usize,
+    hi: usize,
+    deg: usize,
+    notes: &mut Vec<String>,
+) -> usize {
+    let hi = first_break(t, y, s, hi, deg);
     let mut cands: Vec<usize> = Vec::new();
     let room = hi - s - MIN_ROWS;
     let steps = room.min(120);
@@ -329,9 +373,8 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         cands.push(s + MIN_ROWS + (room * k).checked_div(steps).unwrap_or(0));
     }
     cands.dedup();
-    let mut chosen = None;
     for &e in cands.iter().rev() {
-        let (Ok(base), Ok(ext)) = (poly(&t, &y, s, e, deg), poly(&t, &y, s, e, deg + 2)) else {
+        let (Ok(base), Ok(ext)) = (poly(t, y, s, e, deg), poly(t, y, s, e, deg + 2)) else {
             continue;
         };
         let d2 = ext.dof() as f64;
@@ -341,26 +384,24 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         // Exact data (to rounding): nothing to test.
         let scale = y[s..e].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         if (base.rss / (e - s) as f64).sqrt() <= 1e-10 * scale {
-            chosen = Some(e);
-            break;
+            return e;
         }
         let fstat = ((base.rss - ext.rss) / 2.0) / (ext.rss / d2).max(f64::MIN_POSITIVE);
         if f_sf(fstat, 2.0, d2) > 0.01 {
-            chosen = Some(e);
-            break;
+            return e;
         }
     }
-    let e = chosen.unwrap_or_else(|| {
-        notes.push(format!(
-            "no window of constant acceleration passes the test: the shortest ({MIN_ROWS} rows) is used"
-        ));
-        s + MIN_ROWS
-    });
-    let f = poly(&t, &y, s, e, deg)
-        .map_err(|er| Error::in_file(&d.source, format!("inertia-step: {er}")))?;
-    let span = (t[e - 1] - t[s]).abs().max(f64::MIN_POSITIVE);
-    // α from the scaled coefficient: angle: c2/span² = α/2; rate: c1/span = α.
-    let (alpha, alpha_se, (alo, ahi)) = if use_rate {
+    notes.push(format!(
+        "no window of constant acceleration passes the test: the shortest ({MIN_ROWS} rows) is used"
+    ));
+    s + MIN_ROWS
+}
+
+/// α, its standard error and its 95 % interval from the fit's scaled
+/// coefficient over a window `span` long: angle: c2/span² = α/2; rate:
+/// c1/span = α.
+fn acceleration(f: &super::lsq::LinFit, span: f64, use_rate: bool) -> (f64, f64, (f64, f64)) {
+    if use_rate {
         let k = 1.0 / span;
         let (a, b) = f.ci95(1);
         (f.beta[1] * k, f.se[1] * k, (a * k, b * k))
@@ -368,14 +409,24 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         let k = 2.0 / (span * span);
         let (a, b) = f.ci95(2);
         (f.beta[2] * k, f.se[2] * k, (a * k, b * k))
-    };
+    }
+}
+
+/// I = M/α with its standard error by the delta method, |M|·se(α)/α², and
+/// the interval mapped through M/α; an error when the series does not
+/// accelerate, or accelerates against the moment.
+fn inertia_of(
+    d: &BenchData,
+    column: &str,
+    moment: f64,
+    (alpha, alpha_se, (alo, ahi)): (f64, f64, (f64, f64)),
+) -> Result<Estimate> {
     let inertia = moment / alpha;
     if !inertia.is_finite() {
         return Err(Error::in_file(
             &d.source,
             format!(
-                "inertia-step: '{}' does not accelerate (α = {alpha}): no inertia to find",
-                series.column
+                "inertia-step: '{column}' does not accelerate (α = {alpha}): no inertia to find"
             ),
         ));
     }
@@ -383,8 +434,7 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         return Err(Error::in_file(
             &d.source,
             format!(
-                "inertia-step: the {} accelerates at {} rad/s² against the moment {moment} N·m: check the sign of the moment or the axis",
-                series.column,
+                "inertia-step: the {column} accelerates at {} rad/s² against the moment {moment} N·m: check the sign of the moment or the axis",
                 sig(alpha)
             ),
         ));
@@ -396,7 +446,48 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     } else {
         (moment / ahi.max(alo), f64::INFINITY)
     };
-    let unit_t = if is_time { "s" } else { "s (from --dt)" };
+    Ok(Estimate {
+        name: "I".into(),
+        value: inertia,
+        stderr: i_se,
+        ci95: ci,
+        unit: "kg·m²".into(),
+    })
+}
+
+/// `inertia-step`: I = M/α from the angle's parabola or the rate's line.
+pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
+    let kind = Kind::InertiaStep;
+    let axis = axis_of(d, opts)?;
+    let (series, use_rate) = series_of(d, axis)?;
+    let y = d
+        .need(&series.name, kind.name(), &[series.name.as_str()])?
+        .to_vec();
+    let (t, is_time) = times(d, opts)?;
+    let n = y.len();
+    if n < MIN_ROWS {
+        return Err(Error::in_file(
+            &d.source,
+            format!("inertia-step: too few rows: {n}, at least {MIN_ROWS} needed"),
+        ));
+    }
+    let mut notes = Vec::new();
+    let run = moment_run(d, axis, n, &mut notes)?;
+    let (moment, moment_from) = moment_of(d, opts, &run)?;
+    let deg = if use_rate { 1 } else { 2 };
+    let (s, hi) = window_start(d, (&t, &y), run.rows, use_rate)?;
+    let e = window_end((&t, &y), s, hi, deg, &mut notes);
+    let f = poly(&t, &y, s, e, deg)
+        .map_err(|er| Error::in_file(&d.source, format!("inertia-step: {er}")))?;
+    let span = (t[e - 1] - t[s]).abs().max(f64::MIN_POSITIVE);
+    let accel = acceleration(&f, span, use_rate);
+    let estimate = inertia_of(d, &series.column, moment, accel)?;
+    let (alpha, alpha_se, _) = accel;
+    let window = Window {
+        t: (t[s], t[e - 1]),
+        lines: (d.line(s), d.line(e - 1)),
+        rows: e - s,
+    };
     let mut extra = Map::new();
     extra.insert(
         "method".into(),
@@ -411,22 +502,17 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
     extra.insert("moment_from".into(), Value::String(moment_from.clone()));
     extra.insert("alpha".into(), num(alpha));
     extra.insert("alpha_stderr".into(), num(alpha_se));
-    let mut win = Map::new();
-    win.insert("t_start".into(), num(t[s]));
-    win.insert("t_end".into(), num(t[e - 1]));
-    win.insert("first_line".into(), Value::from(d.line(s)));
-    win.insert("last_line".into(), Value::from(d.line(e - 1)));
-    win.insert("rows".into(), Value::from(e - s));
-    extra.insert("window".into(), Value::Object(win));
+    extra.insert("window".into(), window.to_json());
     let text_extra = vec![format!(
-        "{} of '{}' from t = {} to {} {unit_t} (lines {}–{}, {} rows): α = {} ± {} rad/s², M = {moment} N·m from {moment_from}{}",
+        "{} of '{}' from t = {} to {} {} (lines {}–{}, {} rows): α = {} ± {} rad/s², M = {moment} N·m from {moment_from}{}",
         if use_rate { "line" } else { "parabola" },
         series.column,
-        sig(t[s]),
-        sig(t[e - 1]),
-        d.line(s),
-        d.line(e - 1),
-        e - s,
+        sig(window.t.0),
+        sig(window.t.1),
+        if is_time { "s" } else { "s (from --dt)" },
+        window.lines.0,
+        window.lines.1,
+        window.rows,
         sig(alpha),
         sig(alpha_se),
         axis.map_or(String::new(), |a| format!(", axis {}", a.name()))
@@ -437,13 +523,7 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         source: d.source.clone(),
         format: d.format.name().into(),
         model: kind.model().into(),
-        params: vec![Estimate {
-            name: "I".into(),
-            value: inertia,
-            stderr: i_se,
-            ci95: ci,
-            unit: "kg·m²".into(),
-        }],
+        params: vec![estimate],
         rmse: f.rmse(),
         r2: f.r2(),
         n: f.n,
@@ -466,6 +546,27 @@ pub fn inertia_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         text_extra,
         design: None,
     })
+}
+
+/// The window of constant acceleration: its first and last times, file
+/// lines and rows.
+struct Window {
+    t: (f64, f64),
+    lines: (usize, usize),
+    rows: usize,
+}
+
+impl Window {
+    /// The JSON's `window`.
+    fn to_json(&self) -> Value {
+        let mut win = Map::new();
+        win.insert("t_start".into(), num(self.t.0));
+        win.insert("t_end".into(), num(self.t.1));
+        win.insert("first_line".into(), Value::from(self.lines.0));
+        win.insert("last_line".into(), Value::from(self.lines.1));
+        win.insert("rows".into(), Value::from(self.rows));
+        Value::Object(win)
+    }
 }
 
 #[cfg(test)]
