@@ -120,99 +120,100 @@ struct MotorRows {
     w: f64,
 }
 
-/// `motor-constants`: Kv, R and I0 from one or several files of one motor.
-pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
-    let kind = Kind::MotorConstants;
-    let what = kind.name();
+/// How a file gives the motor's own voltage and current (module notes):
+/// its mode, and the ESC's idle current subtracted (A, per rotor).
+type FileMode = (Mode, f64);
+
+/// The stage-1 rows of file `fi` (V_m, I_m, ω where the motor's own voltage
+/// and current are known) pushed onto `rows`; returns the file's mode.
+fn motor_rows(
+    fi: usize,
+    d: &BenchData,
+    rows: &mut Vec<MotorRows>,
+    notes: &mut Vec<String>,
+) -> Result<FileMode> {
+    let what = Kind::MotorConstants.name();
     let needs = ["voltage", "current", "w"];
-    let mut stage1: Vec<MotorRows> = Vec::new();
-    let mut per_file = Vec::new();
-    let mut notes = Vec::new();
-    for (fi, d) in files.iter().enumerate() {
-        let v = d.need("voltage", what, &needs)?;
-        let i = d.need("current", what, &needs)?;
-        let w = d.need("w", what, &needs)?;
-        let per = d.rotors as f64;
-        let mode = if d.has("duty") {
-            Mode::Duty
-        } else if d.has("pwm") && d.meta("esc") != Some("none") {
-            Mode::FullThrottle
-        } else {
-            Mode::Direct
-        };
-        let duty = if mode == Mode::Duty {
-            Some(d.need("duty", what, &["duty"])?)
-        } else {
-            None
-        };
-        let idle: Vec<f64> = (0..d.rows())
-            .filter(|&r| w[r] == 0.0 && i[r] > 0.0)
-            .map(|r| i[r] / per)
-            .collect();
-        let i_idle = if mode == Mode::FullThrottle && !idle.is_empty() {
-            idle.iter().sum::<f64>() / idle.len() as f64
-        } else {
-            0.0
-        };
-        let mut taken = 0;
-        match mode {
-            Mode::Duty => {
-                let duty = duty.unwrap_or(&[]);
-                for r in 0..d.rows() {
-                    let du = duty.get(r).copied().unwrap_or(f64::NAN);
-                    if du > 0.05 && du <= 1.0 + 1e-9 && i[r] > 0.0 {
-                        stage1.push(MotorRows {
-                            file: fi,
-                            row: r,
-                            v: du * v[r],
-                            i: i[r] / per / du,
-                            w: w[r],
-                        });
-                    }
-                }
-            }
-            Mode::Direct => {
-                for r in 0..d.rows() {
-                    if i[r] > 0.0 && w[r] >= 0.0 {
-                        stage1.push(MotorRows {
-                            file: fi,
-                            row: r,
-                            v: v[r],
-                            i: i[r] / per,
-                            w: w[r],
-                        });
-                    }
-                }
-            }
-            Mode::FullThrottle => {
-                let pwm = d.need("pwm", what, &["pwm"])?;
-                let top = pwm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                for r in 0..d.rows() {
-                    if pwm[r] >= top - 1e-9 * top.abs() && w[r] > 0.0 && i[r] / per > i_idle {
-                        stage1.push(MotorRows {
-                            file: fi,
-                            row: r,
-                            v: v[r],
-                            i: i[r] / per - i_idle,
-                            w: w[r],
-                        });
-                        taken += 1;
-                    }
-                }
-                if taken > 0 {
-                    notes.push(format!(
-                        "{}: behind an ESC, the motor's voltage is known at full throttle only: {taken} row(s) at {top} µs{}",
-                        d.source,
-                        if i_idle > 0.0 { format!(", ESC idle current {i_idle:.3} A subtracted") } else { String::new() }
-                    ));
+    let v = d.need("voltage", what, &needs)?;
+    let i = d.need("current", what, &needs)?;
+    let w = d.need("w", what, &needs)?;
+    let per = d.rotors as f64;
+    let mode = if d.has("duty") {
+        Mode::Duty
+    } else if d.has("pwm") && d.meta("esc") != Some("none") {
+        Mode::FullThrottle
+    } else {
+        Mode::Direct
+    };
+    let duty = if mode == Mode::Duty {
+        Some(d.need("duty", what, &["duty"])?)
+    } else {
+        None
+    };
+    let idle: Vec<f64> = (0..d.rows())
+        .filter(|&r| w[r] == 0.0 && i[r] > 0.0)
+        .map(|r| i[r] / per)
+        .collect();
+    let i_idle = if mode == Mode::FullThrottle && !idle.is_empty() {
+        idle.iter().sum::<f64>() / idle.len() as f64
+    } else {
+        0.0
+    };
+    let mut push = |row: usize, v: f64, i: f64| {
+        rows.push(MotorRows {
+            file: fi,
+            row,
+            v,
+            i,
+            w: w[row],
+        })
+    };
+    match mode {
+        Mode::Duty => {
+            let duty = duty.unwrap_or(&[]);
+            for r in 0..d.rows() {
+                let du = duty.get(r).copied().unwrap_or(f64::NAN);
+                if du > 0.05 && du <= 1.0 + 1e-9 && i[r] > 0.0 {
+                    push(r, du * v[r], i[r] / per / du);
                 }
             }
         }
-        per_file.push((mode, i_idle));
+        Mode::Direct => {
+            for r in 0..d.rows() {
+                if i[r] > 0.0 && w[r] >= 0.0 {
+                    push(r, v[r], i[r] / per);
+                }
+            }
+        }
+        Mode::FullThrottle => {
+            let pwm = d.need("pwm", what, &["pwm"])?;
+            let top = pwm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let mut taken = 0;
+            for r in 0..d.rows() {
+                if pwm[r] >= top - 1e-9 * top.abs() && w[r] > 0.0 && i[r] / per > i_idle {
+                    push(r, v[r], i[r] / per - i_idle);
+                    taken += 1;
+                }
+            }
+            if taken > 0 {
+                notes.push(format!(
+                    "{}: behind an ESC, the motor's voltage is known at full throttle only: {taken} row(s) at {top} µs{}",
+                    d.source,
+                    if i_idle > 0.0 { format!(", ESC idle current {i_idle:.3} A subtracted") } else { String::new() }
+                ));
+            }
+        }
     }
-    let n1 = stage1.len();
+    Ok((mode, i_idle))
+}
+
+/// Stage 1: V_m = R·I_m + k_e·ω by least squares; an error with fewer than
+/// three rows (with a hint behind an ESC).
+fn voltage_fit(rows: &[MotorRows], modes: &[FileMode]) -> Result<lsq::LinFit> {
+    let what = Kind::MotorConstants.name();
+    let n1 = rows.len();
     if n1 < 3 {
-        let hint = if per_file.iter().any(|(m, _)| *m == Mode::FullThrottle) {
+        let hint = if modes.iter().any(|(m, _)| *m == Mode::FullThrottle) {
             "; behind an ESC only the rows at full throttle show the motor's own voltage, so give several \
              files of the same motor (other propellers or batteries), or a 'duty' column"
         } else {
@@ -222,33 +223,52 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
             "{what}: too few rows with the motor's voltage and current known: {n1}, at least 3 needed{hint}"
         )));
     }
-    let ci: Vec<f64> = stage1.iter().map(|r| r.i).collect();
-    let cw: Vec<f64> = stage1.iter().map(|r| r.w).collect();
-    let y: Vec<f64> = stage1.iter().map(|r| r.v).collect();
+    let ci: Vec<f64> = rows.iter().map(|r| r.i).collect();
+    let cw: Vec<f64> = rows.iter().map(|r| r.w).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.v).collect();
     let f1 = lsq::lsq(&[ci, cw], &["current", "w"], &y)
         .map_err(|e| Error::msg(format!("{what}: {e}")))?;
-    let (r_ohm, ke) = (f1.beta[0], f1.beta[1]);
+    let ke = f1.beta[1];
     if !super::positive(ke) {
         return Err(Error::msg(format!(
             "{what}: the back-EMF constant comes out {ke:.4e} V·s/rad (not positive): the rows do not follow V = R·I + ω/Kv"
         )));
     }
-    let t = t95(f1.dof());
-    let kv = 1.0 / ke;
-    let kv_se = f1.se[1] / (ke * ke);
-    let (ke_lo, ke_hi) = f1.ci95(1);
-    let kv_ci = if ke_lo > 0.0 {
-        (1.0 / ke_hi, 1.0 / ke_lo)
-    } else {
-        (1.0 / ke_hi, f64::INFINITY)
-    };
+    Ok(f1)
+}
 
-    // Stage 2: I0 from I_m = I0 + c_f·ω² with every spinning row.
+/// Kv = 1/k_e with its standard error se(k_e)/k_e² and the interval
+/// mapped through 1/k_e.
+fn kv_of(f1: &lsq::LinFit) -> Estimate {
+    let ke = f1.beta[1];
+    let kv = 1.0 / ke;
+    let (ke_lo, ke_hi) = f1.ci95(1);
+    Estimate {
+        name: "Kv".into(),
+        value: kv,
+        stderr: f1.se[1] / (ke * ke),
+        ci95: if ke_lo > 0.0 {
+            (1.0 / ke_hi, 1.0 / ke_lo)
+        } else {
+            (1.0 / ke_hi, f64::INFINITY)
+        },
+        unit: "(rad/s)/V".into(),
+    }
+}
+
+/// Stage 2: I0 from I_m = I0 + c_f·ω² on every spinning row, one I0 shared
+/// by all files and one c_f per file; each row's duty from R and k_e
+/// behind an ESC. Returns the fit and the file of each c_f column.
+fn no_load_fit(
+    files: &[BenchData],
+    modes: &[FileMode],
+    (r_ohm, ke): (f64, f64),
+) -> Result<(lsq::LinFit, Vec<usize>)> {
     let mut ones = Vec::new();
     let mut per_cols: Vec<Vec<f64>> = vec![Vec::new(); files.len()];
     let mut y2 = Vec::new();
     for (fi, d) in files.iter().enumerate() {
-        let (mode, i_idle) = per_file[fi];
+        let (mode, i_idle) = modes[fi];
         let (Some(v), Some(i), Some(w)) = (d.get("voltage"), d.get("current"), d.get("w")) else {
             continue;
         };
@@ -292,39 +312,31 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
         }
     }
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let f2 = lsq::lsq(&cols, &refs, &y2)
-        .map_err(|e| Error::msg(format!("{what}: no-load current: {e}")))?;
-    let i0 = f2.beta[0];
+    let f2 = lsq::lsq(&cols, &refs, &y2).map_err(|e| {
+        Error::msg(format!(
+            "{}: no-load current: {e}",
+            Kind::MotorConstants.name()
+        ))
+    })?;
+    Ok((f2, file_of_col))
+}
+
+/// The JSON's extra keys and the table's extra lines of `motor-constants`:
+/// Kv in RPM/V, k_e, the voltage rows (up to 500) and the no-load current
+/// fit with each file's drag coefficient b_f = c_f·k_t.
+fn motor_extra(
+    files: &[BenchData],
+    rows: &[MotorRows],
+    (f1, kv): (&lsq::LinFit, &Estimate),
+    (f2, file_of_col): (&lsq::LinFit, &[usize]),
+) -> (Map<String, Value>, Vec<String>) {
+    let ke = f1.beta[1];
     let mut b_files = Map::new();
     for (j, fi) in file_of_col.iter().enumerate() {
         b_files.insert(files[*fi].source.clone(), num(f2.beta[j + 1] * ke));
     }
-
-    let (aic, bic) = f1.aic_bic();
-    let params = vec![
-        Estimate {
-            name: "Kv".into(),
-            value: kv,
-            stderr: kv_se,
-            ci95: kv_ci,
-            unit: "(rad/s)/V".into(),
-        },
-        Estimate {
-            name: "R".into(),
-            value: r_ohm,
-            stderr: f1.se[0],
-            ci95: f1.ci95(0),
-            unit: "Ω".into(),
-        },
-        Estimate {
-            name: "I0".into(),
-            value: i0,
-            stderr: f2.se[0],
-            ci95: f2.ci95(0),
-            unit: "A".into(),
-        },
-    ];
     let rpm = 30.0 / std::f64::consts::PI;
+    let (kv, kv_ci) = (kv.value, kv.ci95);
     let mut extra = Map::new();
     extra.insert("Kv_rpm_per_V".into(), num(kv * rpm));
     extra.insert(
@@ -333,8 +345,8 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
     );
     extra.insert("ke".into(), num(ke));
     extra.insert("files".into(), Value::from(files.len()));
-    if stage1.len() <= 500 {
-        let list = stage1
+    if rows.len() <= 500 {
+        let list = rows
             .iter()
             .zip(&f1.residuals)
             .map(|(r, e)| {
@@ -369,8 +381,45 @@ pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
             sig(b.as_f64().unwrap_or(f64::NAN))
         ));
     }
+    (extra, text_extra)
+}
+
+/// `motor-constants`: Kv, R and I0 from one or several files of one motor.
+pub fn motor_constants(files: &[BenchData]) -> Result<FitReport> {
+    let kind = Kind::MotorConstants;
+    let mut stage1: Vec<MotorRows> = Vec::new();
+    let mut notes = Vec::new();
+    let modes = files
+        .iter()
+        .enumerate()
+        .map(|(fi, d)| motor_rows(fi, d, &mut stage1, &mut notes))
+        .collect::<Result<Vec<FileMode>>>()?;
+    let f1 = voltage_fit(&stage1, &modes)?;
+    let (r_ohm, ke) = (f1.beta[0], f1.beta[1]);
+    let kv = kv_of(&f1);
+    let (f2, file_of_col) = no_load_fit(files, &modes, (r_ohm, ke))?;
+    let (extra, text_extra) = motor_extra(files, &stage1, (&f1, &kv), (&f2, &file_of_col));
+    let (aic, bic) = f1.aic_bic();
+    let params = vec![
+        kv,
+        Estimate {
+            name: "R".into(),
+            value: r_ohm,
+            stderr: f1.se[0],
+            ci95: f1.ci95(0),
+            unit: "Ω".into(),
+        },
+        Estimate {
+            name: "I0".into(),
+            value: f2.beta[0],
+            stderr: f2.se[0],
+            ci95: f2.ci95(0),
+            unit: "A".into(),
+        },
+    ];
     notes.push(format!(
-        "I0's interval is conditional on R and Kv (t = {t:.3} with {} degrees of freedom for Kv and R)",
+        "I0's interval is conditional on R and Kv (t = {:.3} with {} degrees of freedom for Kv and R)",
+        t95(f1.dof()),
         f1.dof()
     ));
     Ok(FitReport {
