@@ -50,6 +50,11 @@
 //! A file without time (the Crazyflie logs, whose rows are evenly spaced)
 //! uses the row index as the sample number; see [`BenchData::time_or_index`].
 
+mod columns;
+mod read;
+
+pub use columns::describe;
+
 use crate::error::{Error, Result};
 use crate::io::table::{shown, Table};
 
@@ -134,238 +139,6 @@ pub struct BenchData {
     pub notes: Vec<String>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Q {
-    Time,
-    Pwm,
-    Speed,
-    SpeedOptical,
-    SpeedElectrical,
-    RotorSpeed(usize),
-    Thrust,
-    Torque,
-    Voltage,
-    Current,
-    Power,
-    Vbat,
-    Duty,
-    Angle(&'static str),
-    Rate(&'static str),
-    Moment(&'static str),
-    Derived,
-}
-
-/// Split `Thrust (gf)` / `weight[g]` / `thrust` into normalised name and unit.
-fn split_name_unit(cell: &str) -> (String, String) {
-    let s = cell.trim();
-    let (name, unit) = if let Some(open) = s.rfind('(').filter(|_| s.ends_with(')')) {
-        (&s[..open], &s[open + 1..s.len() - 1])
-    } else if let Some(open) = s.rfind('[').filter(|_| s.ends_with(']')) {
-        (&s[..open], &s[open + 1..s.len() - 1])
-    } else {
-        (s, "")
-    };
-    let name = name
-        .split_whitespace()
-        .collect::<Vec<_>>()
-        .join(" ")
-        .to_lowercase();
-    let unit: String = unit
-        .trim()
-        .to_lowercase()
-        .chars()
-        .map(|c| match c {
-            'µ' | 'μ' => 'u',
-            '·' | '⋅' | '*' | '-' | ' ' | '×' => '.',
-            c => c,
-        })
-        .collect();
-    (name, unit)
-}
-
-fn classify(name: &str, unit: &str) -> Option<Q> {
-    if name.contains("efficiency") || unit.contains("/w") {
-        return Some(Q::Derived);
-    }
-    let rotor = |prefix: &str| -> Option<usize> {
-        let rest = name.strip_prefix(prefix)?;
-        let i: usize = rest.parse().ok()?;
-        (1..=16).contains(&i).then_some(i)
-    };
-    if let Some(i) = rotor("rpm")
-        .or_else(|| rotor("omega"))
-        .or_else(|| rotor("w"))
-    {
-        return Some(Q::RotorSpeed(i));
-    }
-    Some(match name {
-        "t" | "time" => Q::Time,
-        "pwm" | "esc signal" | "esc" => Q::Pwm,
-        "w" | "omega" | "rpm" | "speed" | "rotor speed" | "motor speed" | "rotation speed" => {
-            Q::Speed
-        }
-        "motor optical speed" | "optical speed" => Q::SpeedOptical,
-        "motor electrical speed" | "electrical speed" => Q::SpeedElectrical,
-        "thrust" | "weight" => Q::Thrust,
-        "torque" => Q::Torque,
-        "voltage" | "v" => Q::Voltage,
-        "current" | "i" => Q::Current,
-        "power" | "electrical power" => Q::Power,
-        "p" if unit == "w" => Q::Power,
-        "vbat" | "battery voltage" => Q::Vbat,
-        "duty" => Q::Duty,
-        "angle" => Q::Angle("angle"),
-        "roll" => Q::Angle("roll"),
-        "pitch" => Q::Angle("pitch"),
-        "yaw" => Q::Angle("yaw"),
-        "rate" => Q::Rate("rate"),
-        "p" => Q::Rate("p"),
-        "q" => Q::Rate("q"),
-        "r" => Q::Rate("r"),
-        "moment" => Q::Moment("moment"),
-        "mx" => Q::Moment("mx"),
-        "my" => Q::Moment("my"),
-        "mz" => Q::Moment("mz"),
-        _ => return None,
-    })
-}
-
-/// (canonical name, factor to SI, accepted units) of a quantity and unit.
-fn convert(q: Q, name: &str, unit: &str) -> std::result::Result<(String, f64), &'static str> {
-    use std::f64::consts::PI;
-    let rpm = PI / 30.0;
-    let speed = |u: &str| match u {
-        "" if name.starts_with("rpm") => Ok(rpm),
-        "" | "rad/s" => Ok(1.0),
-        "rpm" | "1/min" => Ok(rpm),
-        "hz" | "rps" => Ok(2.0 * PI),
-        _ => Err("rad/s, RPM, Hz"),
-    };
-    let canon = |s: &str| s.to_string();
-    Ok(match q {
-        Q::Time => (
-            canon("t"),
-            match unit {
-                "" | "s" => 1.0,
-                "ms" => 1e-3,
-                "us" => 1e-6,
-                _ => return Err("s, ms, µs"),
-            },
-        ),
-        Q::Pwm => (
-            canon("pwm"),
-            match unit {
-                "" | "us" => 1.0,
-                _ => return Err("µs"),
-            },
-        ),
-        Q::Speed => (canon("w"), speed(unit)?),
-        Q::SpeedOptical => (canon("w_optical"), speed(unit)?),
-        Q::SpeedElectrical => (canon("w_electrical"), speed(unit)?),
-        Q::RotorSpeed(i) => (format!("w{i}"), speed(unit)?),
-        Q::Thrust => (
-            canon("thrust"),
-            match unit {
-                "" if name == "thrust" => 1.0,
-                // Bitcraze's system-id tools write the load cell's reading
-                // as `weight` in grams (their logs say `weight[g]`; a bare
-                // `weight` from the same tools is grams too).
-                "" if name == "weight" => G0 / 1000.0,
-                "n" => 1.0,
-                "gf" | "g" => G0 / 1000.0,
-                "kgf" | "kg" => G0,
-                "lbf" => 4.448_221_615_260_5,
-                "ozf" => 0.278_013_850_953_780_9,
-                _ => return Err("N, gf, kgf, lbf, ozf"),
-            },
-        ),
-        Q::Torque => (
-            canon("torque"),
-            match unit {
-                "" | "n.m" | "nm" => 1.0,
-                "n.mm" | "nmm" => 1e-3,
-                "kgf.m" => G0,
-                "kgf.cm" => G0 / 100.0,
-                "gf.cm" => G0 * 1e-5,
-                "ozf.in" => 0.278_013_850_953_780_9 * 0.0254,
-                "lbf.in" => 4.448_221_615_260_5 * 0.0254,
-                _ => return Err("N·m, N·mm, kgf·m, kgf·cm, gf·cm, ozf·in, lbf·in"),
-            },
-        ),
-        Q::Voltage | Q::Vbat => (
-            canon(if q == Q::Vbat { "vbat" } else { "voltage" }),
-            match unit {
-                "" | "v" => 1.0,
-                "mv" => 1e-3,
-                _ => return Err("V, mV"),
-            },
-        ),
-        Q::Current => (
-            canon("current"),
-            match unit {
-                "" | "a" => 1.0,
-                "ma" => 1e-3,
-                _ => return Err("A, mA"),
-            },
-        ),
-        Q::Power => (
-            canon("power"),
-            match unit {
-                "" | "w" => 1.0,
-                "mw" => 1e-3,
-                _ => return Err("W, mW"),
-            },
-        ),
-        Q::Duty => (
-            canon("duty"),
-            match unit {
-                "" => 1.0,
-                "%" => 0.01,
-                _ => return Err("a fraction or %"),
-            },
-        ),
-        Q::Angle(n) => (
-            canon(n),
-            match unit {
-                "" | "rad" => 1.0,
-                "deg" | "°" => PI / 180.0,
-                _ => return Err("rad, deg"),
-            },
-        ),
-        Q::Rate(n) => (
-            canon(n),
-            match unit {
-                "" | "rad/s" => 1.0,
-                "deg/s" | "°/s" => PI / 180.0,
-                _ => return Err("rad/s, deg/s"),
-            },
-        ),
-        Q::Moment(n) => (
-            canon(n),
-            match unit {
-                "" | "n.m" | "nm" => 1.0,
-                _ => return Err("N·m"),
-            },
-        ),
-        Q::Derived => (canon("derived"), 1.0),
-    })
-}
-
-/// A short human name of a canonical quantity with its unit, for messages.
-pub fn describe(name: &str) -> String {
-    match name {
-        "t" => "t (s)".into(),
-        "pwm" => "pwm (µs)".into(),
-        "w" => "w (rad/s, or RPM / rpm1..rpm4)".into(),
-        "thrust" => "thrust (N, or gf/kgf)".into(),
-        "torque" => "torque (N·m)".into(),
-        "voltage" => "voltage (V)".into(),
-        "current" => "current (A)".into(),
-        "power" => "power (W)".into(),
-        other => other.into(),
-    }
-}
-
 impl BenchData {
     /// Read a bench file from its text; `source` names it in messages.
     pub fn parse(text: &str, source: &str) -> Result<BenchData> {
@@ -373,222 +146,23 @@ impl BenchData {
         BenchData::from_table(&table)
     }
 
-    /// Build from a parsed table.
+    /// Build from a parsed table: the exporter, the columns in SI, the
+    /// speed that is `w`, a thrust turned round, the rotors per load cell.
     pub fn from_table(table: &Table) -> Result<BenchData> {
-        let src = table.source.as_str();
-        let lower: Vec<String> = table.header.iter().map(|h| h.to_lowercase()).collect();
-        let format = if lower
-            .iter()
-            .any(|h| h.starts_with("weight[g]") || h == "weight")
-            && lower.iter().any(|h| h.starts_with("rpm1"))
-        {
-            Format::Crazyflie
-        } else if lower.iter().any(|h| {
-            h.starts_with("esc signal")
-                || h.starts_with("motor electrical speed")
-                || h.starts_with("motor optical speed")
-        }) {
-            Format::RcBenchmark
-        } else {
-            Format::Canonical
-        };
-        let mut series: Vec<Series> = Vec::new();
-        let mut w_rotors: Vec<(usize, Series)> = Vec::new();
-        let mut others = Vec::new();
+        let format = read::format_of(table);
         let mut notes = Vec::new();
-        for (j, cell) in table.header.iter().enumerate() {
-            let (name, unit) = split_name_unit(cell);
-            let q = classify(&name, &unit);
-            let Some(q) = q else {
-                // Unknown: kept by name if it holds numbers only.
-                if !cell.is_empty() && table.is_numeric(j) {
-                    if let Some(Ok(v)) = table.column_sparse(cell) {
-                        others.push(Series {
-                            name: cell.clone(),
-                            column: cell.clone(),
-                            col: j + 1,
-                            values: v.to_vec(),
-                        });
-                    }
-                }
-                continue;
-            };
-            if q == Q::Derived {
-                continue;
-            }
-            let (canon, factor) = convert(q, &name, &unit).map_err(|accepted| {
-                Error::at(
-                    src,
-                    table.header_line,
-                    j + 1,
-                    format!("column '{cell}': unit '{unit}' not understood (accepted: {accepted})"),
-                )
-            })?;
-            if name == "weight" && unit.is_empty() {
-                notes.push(format!(
-                    "'{cell}' has no unit: read as grams(-force), as Bitcraze's tools write it"
-                ));
-            }
-            let raw = match table.column_sparse(cell) {
-                Some(r) => r?,
-                None => continue,
-            };
-            if raw.iter().all(|v| v.is_nan()) {
-                notes.push(format!("column '{cell}' is empty: ignored"));
-                continue;
-            }
-            let values: Vec<f64> = raw.iter().map(|v| v * factor).collect();
-            // A finite cell whose conversion overflows (1e308 kgf): an error
-            // at its place, not an inf for the fits.
-            if let Some(i) = values.iter().position(|v| v.is_infinite()) {
-                return Err(Error::at(
-                    src,
-                    table.row_lines[i],
-                    j + 1,
-                    format!(
-                        "column '{cell}': {:e} is beyond floating point in SI units",
-                        raw[i]
-                    ),
-                ));
-            }
-            let s = Series {
-                name: canon.clone(),
-                column: cell.clone(),
-                col: j + 1,
-                values,
-            };
-            if let Q::RotorSpeed(i) = q {
-                if let Some((_, prev)) = w_rotors.iter().find(|(k, _)| *k == i) {
-                    return Err(Error::at(
-                        src,
-                        table.header_line,
-                        j + 1,
-                        format!(
-                            "columns '{}' and '{cell}' both give the speed of rotor {i}",
-                            prev.column
-                        ),
-                    ));
-                }
-                w_rotors.push((i, s));
-                continue;
-            }
-            if let Some(prev) = series.iter().find(|p| p.name == canon) {
-                return Err(Error::at(
-                    src,
-                    table.header_line,
-                    j + 1,
-                    format!(
-                        "columns '{}' and '{cell}' both give {}",
-                        prev.column,
-                        describe(&canon)
-                    ),
-                ));
-            }
-            series.push(s);
-        }
-        w_rotors.sort_by_key(|(i, _)| *i);
-        let w_rotors: Vec<Series> = w_rotors.into_iter().map(|(_, s)| s).collect();
-
+        let read::Columns {
+            mut series,
+            w_rotors,
+            others,
+        } = read::columns(table, &mut notes)?;
         // Time, when present, must increase.
         if let Some(t) = series.iter().find(|s| s.name == "t") {
             table.time(&t.column)?;
         }
-
-        // Which speed is `w`.
-        let mut speed_source = None;
-        let optical = series.iter().position(|s| s.name == "w_optical");
-        let electrical = series.iter().position(|s| s.name == "w_electrical");
-        let has_w = series.iter().any(|s| s.name == "w");
-        let optical_used =
-            optical.filter(|&i| series[i].values.iter().any(|v| v.is_finite() && *v != 0.0));
-        let chosen = if has_w {
-            None
-        } else if let Some(i) = optical_used {
-            speed_source = Some(format!("'{}'", series[i].column));
-            Some(i)
-        } else if let Some(i) = electrical {
-            speed_source = Some(match optical {
-                Some(o) => format!(
-                    "'{}' (mechanical RPM as RCbenchmark exports it; '{}' is zero throughout)",
-                    series[i].column, series[o].column
-                ),
-                None => format!("'{}'", series[i].column),
-            });
-            Some(i)
-        } else {
-            if let Some(i) = optical {
-                speed_source = Some(format!("'{}' (zero throughout)", series[i].column));
-            }
-            optical
-        };
-        if let Some(i) = chosen {
-            series[i].name = "w".into();
-        }
-        series.retain(|s| s.name != "w_optical" && s.name != "w_electrical");
-        if has_w {
-            if let Some(s) = series.iter().find(|s| s.name == "w") {
-                speed_source = Some(format!("'{}'", s.column));
-            }
-        }
-        if !series.iter().any(|s| s.name == "w") && !w_rotors.is_empty() {
-            let n = table.rows();
-            let values = (0..n)
-                .map(|r| {
-                    let sum: f64 = w_rotors.iter().map(|s| s.values[r]).sum();
-                    sum / w_rotors.len() as f64
-                })
-                .collect();
-            let names: Vec<&str> = w_rotors.iter().map(|s| s.column.as_str()).collect();
-            speed_source = Some(format!("mean of {}", names.join(", ")));
-            series.push(Series {
-                name: "w".into(),
-                column: format!("mean of {}", names.join(", ")),
-                col: w_rotors[0].col,
-                values,
-            });
-        }
-
-        // A thrust that is negative while the rotor turns: the load cell is
-        // mounted the other way round, or the propeller pushes; the
-        // magnitude is what the fits want.
-        let spinning: Option<Vec<bool>> = series
-            .iter()
-            .find(|s| s.name == "w")
-            .map(|w| w.values.iter().map(|v| *v > 0.0).collect());
-        if let Some(th) = series.iter_mut().find(|s| s.name == "thrust") {
-            let sum: f64 = th
-                .values
-                .iter()
-                .enumerate()
-                .filter(|(i, v)| v.is_finite() && spinning.as_ref().is_none_or(|sp| sp[*i]))
-                .map(|(_, v)| v)
-                .sum();
-            if sum < 0.0 {
-                for v in th.values.iter_mut() {
-                    *v = -*v;
-                }
-                notes.push(format!(
-                    "'{}' is negative while the rotor turns (load cell mounted the other way, or a pusher \
-                     propeller): its sign is reversed",
-                    th.column
-                ));
-            }
-        }
-
-        let mut rotors = match format {
-            Format::Crazyflie => 4,
-            _ if !w_rotors.is_empty() => w_rotors.len(),
-            _ => 1,
-        };
-        if let Some(v) = table.meta("rotors") {
-            rotors = v.parse::<usize>().ok().filter(|&r| r >= 1).ok_or_else(|| {
-                Error::key(
-                    src,
-                    "# rotors",
-                    format!("must be a whole number >= 1, found '{v}'"),
-                )
-            })?;
-        }
+        let speed_source = read::choose_speed(&mut series, &w_rotors, table.rows());
+        read::turn_thrust_round(&mut series, &mut notes);
+        let rotors = read::rotors_of(table, format, w_rotors.len())?;
         let pwm_unit = if format == Format::Crazyflie {
             PwmUnit::Counts
         } else {
@@ -723,9 +297,9 @@ mod tests {
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
     const RCB: &str =
-        include_str!("../../../../tests/data/bench/rcbenchmark-strawson2018/a1_7.csv");
+        include_str!("../../../../../tests/data/bench/rcbenchmark-strawson2018/a1_7.csv");
     const CF: &str =
-        include_str!("../../../../tests/data/bench/crazyflie-bitcraze2021/cf21_stock2.csv");
+        include_str!("../../../../../tests/data/bench/crazyflie-bitcraze2021/cf21_stock2.csv");
 
     #[test]
     fn rcbenchmark_export_as_it_comes() {
