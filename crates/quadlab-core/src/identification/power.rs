@@ -503,7 +503,6 @@ pub fn power(d: &BenchData, hover: &HoverOptions) -> Result<FitReport> {
     let (cols, names) = design.base.columns(&x, "f");
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let fit = lsq::lsq(&cols, &refs, &design.y)?;
-    let mut hv = Map::new();
     if let Some(d_prop) = hover.prop_diameter {
         let area = std::f64::consts::PI * d_prop * d_prop / 4.0;
         let fm = 1.0 / (fit.beta[0] * (2.0 * hover.rho * area).sqrt());
@@ -513,117 +512,149 @@ pub fn power(d: &BenchData, hover: &HoverOptions) -> Result<FitReport> {
             fm, hover.rho
         ));
     }
-    if let Some(mass) = hover.mass {
-        if !super::positive(mass) || hover.rotors == 0 {
-            return Err(Error::msg(
-                "power: the vehicle mass must be > 0 and rotors >= 1",
-            ));
-        }
-        let n_rot = hover.rotors as f64;
-        let fh = mass * hover.g / n_rot;
-        let g = [fh.powf(1.5), 1.0];
-        let ph = fit.beta[0] * g[0] + fit.beta[1];
-        let var = g[0] * g[0] * fit.cov[(0, 0)]
-            + 2.0 * g[0] * g[1] * fit.cov[(0, 1)]
-            + g[1] * g[1] * fit.cov[(1, 1)];
-        let se = var.max(0.0).sqrt();
-        let h = t95(fit.dof()) * se;
-        hv.insert("thrust_per_rotor".into(), num(fh));
-        hv.insert("electrical_power_per_rotor".into(), num(ph));
-        hv.insert(
-            "electrical_power_per_rotor_ci95".into(),
-            crate::json::nums(&[ph - h, ph + h]),
-        );
-        hv.insert("electrical_power".into(), num(n_rot * ph));
-        let mut lines = vec![format!(
-            "hover of {mass} kg on {} rotors: f_h = {} N per rotor, electrical power {} W per rotor (95 % [{}, {}]), {} W in all",
-            hover.rotors,
-            sig(fh),
-            sig(ph),
-            sig(ph - h),
-            sig(ph + h),
-            sig(n_rot * ph)
-        )];
-        if fh > fmax {
-            r.notes.push(format!(
-                "hover thrust {} N per rotor is beyond the largest measured {} N: extrapolated",
-                sig(fh),
-                sig(fmax)
-            ));
-        }
-        if let Some(d_prop) = hover.prop_diameter {
-            let area = std::f64::consts::PI * d_prop * d_prop / 4.0;
-            let vh = (fh / (2.0 * hover.rho * area)).sqrt();
-            let pid = fh * vh;
-            hv.insert("induced_velocity".into(), num(vh));
-            hv.insert("ideal_power_per_rotor".into(), num(pid));
-            hv.insert("ideal_power".into(), num(n_rot * pid));
-            hv.insert("figure_of_merit_overall".into(), num(pid / ph));
-            lines.push(format!(
-                "  momentum theory: v_h = sqrt(f/(2ρA)) = {} m/s, ideal power {} W per rotor ({} W in all); ideal/electrical = {:.3}",
-                sig(vh),
-                sig(pid),
-                sig(n_rot * pid),
-                pid / ph
-            ));
-        }
-        if d.has("w") {
-            if let Ok(ts) = thrust_speed(d) {
-                let k = ts.value("k");
-                let wh = (fh / k).sqrt();
-                hv.insert("w_hover".into(), num(wh));
-                lines.push(format!(
-                    "  rotor speed at hover sqrt(f_h/k) = {} rad/s ({} RPM) with k = {} N·s²",
-                    sig(wh),
-                    sig(wh * 30.0 / std::f64::consts::PI),
-                    sig(k)
-                ));
-            }
-        }
-        if let Some(v) = vmean {
-            let cur = n_rot * ph / v;
-            hv.insert("battery_current".into(), num(cur));
-            lines.push(format!(
-                "  battery current at the bench's mean {:.2} V: {} A",
-                v,
-                sig(cur)
-            ));
-        }
-        if let Some(e) = hover.battery_wh {
-            if !(e > 0.0 && hover.usable > 0.0 && hover.usable <= 1.0) {
-                return Err(Error::msg(
-                    "power: battery energy must be > 0 Wh and the usable fraction in (0, 1]",
-                ));
-            }
-            let t = hover.usable * e * 3600.0 / (n_rot * ph);
-            let t_lo = hover.usable * e * 3600.0 / (n_rot * (ph + h));
-            let t_hi = if ph - h > 0.0 {
-                hover.usable * e * 3600.0 / (n_rot * (ph - h))
-            } else {
-                f64::INFINITY
-            };
-            hv.insert("battery_wh".into(), num(e));
-            hv.insert("usable_fraction".into(), num(hover.usable));
-            hv.insert("flight_time_s".into(), num(t));
-            hv.insert(
-                "flight_time_s_ci95".into(),
-                crate::json::nums(&[t_lo, t_hi]),
-            );
-            lines.push(format!(
-                "  flight time in hover with {e} Wh ({:.0} % usable): {:.1} min (95 % [{:.1}, {:.1}])",
-                hover.usable * 100.0,
-                t / 60.0,
-                t_lo / 60.0,
-                t_hi / 60.0
-            ));
-        }
-        r.text_extra.extend(lines);
-        r.extra.insert("hover".into(), Value::Object(hv));
-    } else {
-        r.text_extra
-            .push("(give the vehicle's mass, and its propeller diameter and battery, for the hover report)".into());
+    match hover.mass {
+        Some(mass) => hover_report(d, hover, mass, (&fit, fmax, vmean), &mut r)?,
+        None => r.text_extra.push(
+            "(give the vehicle's mass, and its propeller diameter and battery, for the hover report)"
+                .into(),
+        ),
     }
     Ok(r)
+}
+
+/// The hover report of `power` into `r`: the hover thrust per rotor
+/// f_h = m·g/n, the electrical power there with its 95 % interval (from the
+/// fit's covariance), momentum theory's induced velocity and ideal power
+/// with the propeller's diameter, the rotor speed sqrt(f_h/k) when the file
+/// has speeds, the battery current at the bench's mean voltage (`vmean`)
+/// and the flight time with a battery; a note when f_h is beyond the
+/// largest thrust measured (`fmax`).
+fn hover_report(
+    d: &BenchData,
+    hover: &HoverOptions,
+    mass: f64,
+    (fit, fmax, vmean): (&lsq::LinFit, f64, Option<f64>),
+    r: &mut FitReport,
+) -> Result<()> {
+    if !super::positive(mass) || hover.rotors == 0 {
+        return Err(Error::msg(
+            "power: the vehicle mass must be > 0 and rotors >= 1",
+        ));
+    }
+    let mut hv = Map::new();
+    let n_rot = hover.rotors as f64;
+    let fh = mass * hover.g / n_rot;
+    let g = [fh.powf(1.5), 1.0];
+    let ph = fit.beta[0] * g[0] + fit.beta[1];
+    let var = g[0] * g[0] * fit.cov[(0, 0)]
+        + 2.0 * g[0] * g[1] * fit.cov[(0, 1)]
+        + g[1] * g[1] * fit.cov[(1, 1)];
+    let se = var.max(0.0).sqrt();
+    let h = t95(fit.dof()) * se;
+    hv.insert("thrust_per_rotor".into(), num(fh));
+    hv.insert("electrical_power_per_rotor".into(), num(ph));
+    hv.insert(
+        "electrical_power_per_rotor_ci95".into(),
+        crate::json::nums(&[ph - h, ph + h]),
+    );
+    hv.insert("electrical_power".into(), num(n_rot * ph));
+    let mut lines = vec![format!(
+        "hover of {mass} kg on {} rotors: f_h = {} N per rotor, electrical power {} W per rotor (95 % [{}, {}]), {} W in all",
+        hover.rotors,
+        sig(fh),
+        sig(ph),
+        sig(ph - h),
+        sig(ph + h),
+        sig(n_rot * ph)
+    )];
+    if fh > fmax {
+        r.notes.push(format!(
+            "hover thrust {} N per rotor is beyond the largest measured {} N: extrapolated",
+            sig(fh),
+            sig(fmax)
+        ));
+    }
+    if let Some(d_prop) = hover.prop_diameter {
+        let area = std::f64::consts::PI * d_prop * d_prop / 4.0;
+        let vh = (fh / (2.0 * hover.rho * area)).sqrt();
+        let pid = fh * vh;
+        hv.insert("induced_velocity".into(), num(vh));
+        hv.insert("ideal_power_per_rotor".into(), num(pid));
+        hv.insert("ideal_power".into(), num(n_rot * pid));
+        hv.insert("figure_of_merit_overall".into(), num(pid / ph));
+        lines.push(format!(
+            "  momentum theory: v_h = sqrt(f/(2ρA)) = {} m/s, ideal power {} W per rotor ({} W in all); ideal/electrical = {:.3}",
+            sig(vh),
+            sig(pid),
+            sig(n_rot * pid),
+            pid / ph
+        ));
+    }
+    if d.has("w") {
+        if let Ok(ts) = thrust_speed(d) {
+            let k = ts.value("k");
+            let wh = (fh / k).sqrt();
+            hv.insert("w_hover".into(), num(wh));
+            lines.push(format!(
+                "  rotor speed at hover sqrt(f_h/k) = {} rad/s ({} RPM) with k = {} N·s²",
+                sig(wh),
+                sig(wh * 30.0 / std::f64::consts::PI),
+                sig(k)
+            ));
+        }
+    }
+    if let Some(v) = vmean {
+        let cur = n_rot * ph / v;
+        hv.insert("battery_current".into(), num(cur));
+        lines.push(format!(
+            "  battery current at the bench's mean {:.2} V: {} A",
+            v,
+            sig(cur)
+        ));
+    }
+    if let Some(e) = hover.battery_wh {
+        lines.push(flight_time(hover, e, (n_rot, ph, h), &mut hv)?);
+    }
+    r.text_extra.extend(lines);
+    r.extra.insert("hover".into(), Value::Object(hv));
+    Ok(())
+}
+
+/// The flight time in hover on a battery of `e` Wh, usable·E/(n·P_elec),
+/// with its 95 % interval from the power's (`ph ± h` W per rotor, `n_rot`
+/// rotors); its keys go into `hv`, its line is returned.
+fn flight_time(
+    hover: &HoverOptions,
+    e: f64,
+    (n_rot, ph, h): (f64, f64, f64),
+    hv: &mut Map<String, Value>,
+) -> Result<String> {
+    if !(e > 0.0 && hover.usable > 0.0 && hover.usable <= 1.0) {
+        return Err(Error::msg(
+            "power: battery energy must be > 0 Wh and the usable fraction in (0, 1]",
+        ));
+    }
+    let t = hover.usable * e * 3600.0 / (n_rot * ph);
+    let t_lo = hover.usable * e * 3600.0 / (n_rot * (ph + h));
+    let t_hi = if ph - h > 0.0 {
+        hover.usable * e * 3600.0 / (n_rot * (ph - h))
+    } else {
+        f64::INFINITY
+    };
+    hv.insert("battery_wh".into(), num(e));
+    hv.insert("usable_fraction".into(), num(hover.usable));
+    hv.insert("flight_time_s".into(), num(t));
+    hv.insert(
+        "flight_time_s_ci95".into(),
+        crate::json::nums(&[t_lo, t_hi]),
+    );
+    Ok(format!(
+        "  flight time in hover with {e} Wh ({:.0} % usable): {:.1} min (95 % [{:.1}, {:.1}])",
+        hover.usable * 100.0,
+        t / 60.0,
+        t_lo / 60.0,
+        t_hi / 60.0
+    ))
 }
 
 #[cfg(test)]
