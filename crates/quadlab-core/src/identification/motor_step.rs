@@ -166,24 +166,10 @@ fn fit_step(t: &[f64], w: &[f64]) -> Result<NlFit> {
     )
 }
 
-/// `motor-step`: K and T of K/(T·s + 1) from steps of `pwm` to `w`.
-pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
-    let kind = Kind::MotorStep;
-    let needs = ["pwm", "w"];
-    let u = d.need("pwm", kind.name(), &needs)?;
-    let w = d.need("w", kind.name(), &needs)?;
-    // The model's T is a time (s): the fit needs the rows' times, from a
-    // `t` column (every cell filled) or from --dt for evenly spaced rows.
-    let (t, t_unit) = match (d.has("t"), opts.dt) {
-        (true, _) => (d.need("t", kind.name(), &["t"])?.to_vec(), "s"),
-        (false, Some(dt)) if dt > 0.0 => ((0..d.rows()).map(|i| i as f64 * dt).collect(), "s"),
-        _ => {
-            return Err(d.missing(
-                "motor-step (the time of each row: a column t, or --dt for evenly spaced rows)",
-                &["pwm", "w", "t"],
-            ))
-        }
-    };
+/// The steps of the command: rows where pwm changes by more than 1 % of
+/// its range, each with the rows it is held (to the next step), those held
+/// for at least [`MIN_SEG`] rows; an error when there is none.
+fn held_steps(d: &BenchData, u: &[f64]) -> Result<Vec<(usize, usize)>> {
     let n = u.len();
     let (umin, umax) = u
         .iter()
@@ -216,31 +202,23 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
             ),
         ));
     }
-    let joint =
-        fit_record(&t, u, w).map_err(|e| Error::in_file(&d.source, format!("motor-step: {e}")))?;
-    let tq = t95(joint.dof());
-    let u_unit = d.pwm_unit.unit();
-    let k_unit = format!("(rad/s)/{u_unit}");
-    let est = |j: usize, name: &str, unit: &str| Estimate {
-        name: name.into(),
-        value: joint.x[j],
-        stderr: joint.se[j],
-        ci95: (joint.x[j] - tq * joint.se[j], joint.x[j] + tq * joint.se[j]),
-        unit: unit.into(),
-    };
-    let params = vec![est(0, "K", &k_unit), est(1, "T", t_unit)];
-    let notes = d.notes.clone();
+    Ok(held)
+}
+
+/// Each held step fitted alone ([`fit_step`]): its JSON (line, time, from,
+/// to, K, T with its interval, final ω, RMSE, or the error) and its line of
+/// the table pushed onto `text`; K from the step's rise, or from the
+/// previous step's final speed when it ends where this one starts.
+fn each_step(
+    d: &BenchData,
+    (t, u, w): (&[f64], &[f64], &[f64]),
+    held: &[(usize, usize)],
+    (u_unit, k_unit, t_unit): (&str, &str, &str),
+    text_extra: &mut Vec<String>,
+) -> Vec<Value> {
     let mut steps_json = Vec::new();
-    let mut text_extra = vec![
-        format!(
-            "steady state ω = c + K·pwm with c = {} ± {} rad/s; the record is simulated from its first row",
-            sig(joint.x[2]),
-            sig(joint.se[2])
-        ),
-        format!("{} step(s) held for {MIN_SEG} rows or more, each fitted alone:", held.len()),
-    ];
     let mut prev: Option<(usize, f64, f64)> = None; // (end row, a, var a)
-    for &(s, e) in &held {
+    for &(s, e) in held {
         let mut m = Map::new();
         m.insert("line".into(), Value::from(d.line(s)));
         m.insert("t".into(), num(t[s]));
@@ -293,6 +271,58 @@ pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
         }
         steps_json.push(Value::Object(m));
     }
+    steps_json
+}
+
+/// `motor-step`: K and T of K/(T·s + 1) from steps of `pwm` to `w`.
+pub fn motor_step(d: &BenchData, opts: &FitOptions) -> Result<FitReport> {
+    let kind = Kind::MotorStep;
+    let needs = ["pwm", "w"];
+    let u = d.need("pwm", kind.name(), &needs)?;
+    let w = d.need("w", kind.name(), &needs)?;
+    // The model's T is a time (s): the fit needs the rows' times, from a
+    // `t` column (every cell filled) or from --dt for evenly spaced rows.
+    let (t, t_unit) = match (d.has("t"), opts.dt) {
+        (true, _) => (d.need("t", kind.name(), &["t"])?.to_vec(), "s"),
+        (false, Some(dt)) if dt > 0.0 => ((0..d.rows()).map(|i| i as f64 * dt).collect(), "s"),
+        _ => {
+            return Err(d.missing(
+                "motor-step (the time of each row: a column t, or --dt for evenly spaced rows)",
+                &["pwm", "w", "t"],
+            ))
+        }
+    };
+    let n = u.len();
+    let held = held_steps(d, u)?;
+    let joint =
+        fit_record(&t, u, w).map_err(|e| Error::in_file(&d.source, format!("motor-step: {e}")))?;
+    let tq = t95(joint.dof());
+    let u_unit = d.pwm_unit.unit();
+    let k_unit = format!("(rad/s)/{u_unit}");
+    let est = |j: usize, name: &str, unit: &str| Estimate {
+        name: name.into(),
+        value: joint.x[j],
+        stderr: joint.se[j],
+        ci95: (joint.x[j] - tq * joint.se[j], joint.x[j] + tq * joint.se[j]),
+        unit: unit.into(),
+    };
+    let params = vec![est(0, "K", &k_unit), est(1, "T", t_unit)];
+    let notes = d.notes.clone();
+    let mut text_extra = vec![
+        format!(
+            "steady state ω = c + K·pwm with c = {} ± {} rad/s; the record is simulated from its first row",
+            sig(joint.x[2]),
+            sig(joint.se[2])
+        ),
+        format!("{} step(s) held for {MIN_SEG} rows or more, each fitted alone:", held.len()),
+    ];
+    let steps_json = each_step(
+        d,
+        (&t, u, w),
+        &held,
+        (u_unit, &k_unit, t_unit),
+        &mut text_extra,
+    );
     let mut extra = Map::new();
     extra.insert("steps".into(), Value::Array(steps_json));
     extra.insert("T_unit".into(), Value::String(t_unit.into()));
