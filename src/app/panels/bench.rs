@@ -145,67 +145,8 @@ impl BenchPanel {
         }
         ui.label(egui::RichText::new(self.kind.model()).italics());
         let Some(r) = &self.report else { return };
-        egui::Grid::new("estimates").striped(true).show(ui, |ui| {
-            ui.strong("param");
-            ui.strong("estimate ± stderr");
-            ui.strong("95 % interval");
-            ui.end_row();
-            for e in &r.params {
-                ui.monospace(&e.name);
-                ui.monospace(format!(
-                    "{} ± {} {}",
-                    identification::sig(e.value),
-                    identification::sig(e.stderr),
-                    e.unit
-                ));
-                ui.monospace(format!(
-                    "[{}, {}]",
-                    identification::sig(e.ci95.0),
-                    identification::sig(e.ci95.1)
-                ));
-                ui.end_row();
-            }
-        });
-        ui.label(format!(
-            "RMSE {} {}   R² {}   n {}",
-            identification::sig(r.rmse),
-            r.y_unit,
-            if r.r2.is_finite() {
-                format!("{:.5}", r.r2)
-            } else {
-                "-".into()
-            },
-            r.n
-        ));
-        for n in &r.notes {
-            ui.label(egui::RichText::new(format!("note: {n}")).weak());
-        }
-        if let Ok(change) = r.to_vehicle() {
-            let what = change.describe();
-            if ui.button(format!("Apply to the model: {what}")).clicked() {
-                let mut p = lab.setup.params.clone();
-                let applied = r
-                    .apply_to(&mut p)
-                    .and_then(|_| quadlab_core::Params::from_value(&p.to_value(), "fit"));
-                match applied {
-                    Ok(p) => {
-                        lab.setup.params = p;
-                        lab.model_edited();
-                        lab.info(format!(
-                            "applied {what} from {}",
-                            self.name.as_deref().unwrap_or("the fit")
-                        ));
-                    }
-                    Err(e) => {
-                        lab.error(format!("the fitted value does not make a valid model: {e}"))
-                    }
-                }
-            }
-        } else {
-            ui.label(
-                egui::RichText::new("(this fit has no parameter of the model to apply)").weak(),
-            );
-        }
+        estimates_ui(ui, r);
+        apply_ui(ui, r, lab, self.name.as_deref());
         monte_carlo_ui(ui, r, lab, &mut self.mc_runs, &mut self.mc_scale);
         plots(ui, r);
         section(ui, "What the fit misses", true, |ui| match &self.misses {
@@ -238,6 +179,71 @@ impl BenchPanel {
             }
             None => {}
         });
+    }
+}
+
+/// The estimates ± standard errors with their 95 % intervals, the fit's
+/// RMSE, R² and n, and its notes.
+fn estimates_ui(ui: &mut egui::Ui, r: &FitReport) {
+    egui::Grid::new("estimates").striped(true).show(ui, |ui| {
+        ui.strong("param");
+        ui.strong("estimate ± stderr");
+        ui.strong("95 % interval");
+        ui.end_row();
+        for e in &r.params {
+            ui.monospace(&e.name);
+            ui.monospace(format!(
+                "{} ± {} {}",
+                identification::sig(e.value),
+                identification::sig(e.stderr),
+                e.unit
+            ));
+            ui.monospace(format!(
+                "[{}, {}]",
+                identification::sig(e.ci95.0),
+                identification::sig(e.ci95.1)
+            ));
+            ui.end_row();
+        }
+    });
+    ui.label(format!(
+        "RMSE {} {}   R² {}   n {}",
+        identification::sig(r.rmse),
+        r.y_unit,
+        if r.r2.is_finite() {
+            format!("{:.5}", r.r2)
+        } else {
+            "-".into()
+        },
+        r.n
+    ));
+    for n in &r.notes {
+        ui.label(egui::RichText::new(format!("note: {n}")).weak());
+    }
+}
+
+/// "Apply to the model": the fit's estimates in place of the model's own
+/// parameters ([`FitReport::apply_to`]), when the fit has a parameter of the
+/// model; `name` is the bench file's.
+fn apply_ui(ui: &mut egui::Ui, r: &FitReport, lab: &mut Lab, name: Option<&str>) {
+    if let Ok(change) = r.to_vehicle() {
+        let what = change.describe();
+        if ui.button(format!("Apply to the model: {what}")).clicked() {
+            let mut p = lab.setup.params.clone();
+            let applied = r
+                .apply_to(&mut p)
+                .and_then(|_| quadlab_core::Params::from_value(&p.to_value(), "fit"));
+            match applied {
+                Ok(p) => {
+                    lab.setup.params = p;
+                    lab.model_edited();
+                    lab.info(format!("applied {what} from {}", name.unwrap_or("the fit")));
+                }
+                Err(e) => lab.error(format!("the fitted value does not make a valid model: {e}")),
+            }
+        }
+    } else {
+        ui.label(egui::RichText::new("(this fit has no parameter of the model to apply)").weak());
     }
 }
 
