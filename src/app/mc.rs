@@ -111,11 +111,6 @@ impl McJob {
         self.plan.runs()
     }
 
-    /// Whether every run has flown.
-    pub fn finished(&self) -> bool {
-        self.plan.finished()
-    }
-
     /// Fly runs for about `budget_ms` (at least one group of [`LANES`],
     /// flown in lockstep as the core does); true once all have.
     pub fn step_for(&mut self, budget_ms: f64, now: &dyn Fn() -> f64) -> Result<bool, String> {
