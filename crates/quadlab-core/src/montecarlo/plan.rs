@@ -346,13 +346,21 @@ mod tests {
         Uncertainty::new("thrust-speed", &["k"], &[p.k], vec![vec![se * se]]).unwrap()
     }
 
-    fn hover_bands(se: f64, runs: usize) -> FlightBands {
-        let p = Params::preset("luukkonen-450").unwrap();
-        let sc = Scenario::builtin("step-z").unwrap();
+    /// The 450 and `step-z` for `duration` seconds.
+    fn step_z(duration: f64) -> (Params, Scenario, FlyOptions) {
         let fly = FlyOptions {
-            duration: Some(2.0),
+            duration: Some(duration),
             ..Default::default()
         };
+        (
+            Params::preset("luukkonen-450").unwrap(),
+            Scenario::builtin("step-z").unwrap(),
+            fly,
+        )
+    }
+
+    fn hover_bands(se: f64, runs: usize) -> FlightBands {
+        let (p, sc, fly) = step_z(2.0);
         let mc = McOptions {
             runs,
             channels: vec!["z".into(), "vz".into(), "w1".into()],
@@ -459,12 +467,7 @@ mod tests {
 
     #[test]
     fn a_plan_flown_in_slices_gives_the_bits_of_a_plan_flown_at_once() {
-        let p = Params::preset("luukkonen-450").unwrap();
-        let sc = Scenario::builtin("step-z").unwrap();
-        let fly = FlyOptions {
-            duration: Some(1.0),
-            ..Default::default()
-        };
+        let (p, sc, fly) = step_z(1.0);
         let mc = McOptions {
             runs: 7,
             keep_runs: true,
