@@ -31,6 +31,43 @@ pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> 
     spread(items, threads, &f)
 }
 
+/// Split 0..n into `threads` contiguous parts and run `f(start, end)` on
+/// each (natively on scoped threads), results in order.
+pub fn run_parts<T: Send>(
+    n: usize,
+    threads: usize,
+    f: impl Fn(usize, usize) -> T + Sync,
+) -> Vec<T> {
+    let threads = threads.clamp(1, n.max(1));
+    let bounds: Vec<(usize, usize)> = (0..threads)
+        .map(|k| (k * n / threads, (k + 1) * n / threads))
+        .collect();
+    run_scoped(bounds, |(a, b)| f(a, b))
+}
+
+/// `job` on every item, each on its own scoped thread natively (one after
+/// the other on wasm, or for a single item), results in order: for items
+/// that own or borrow mutably what their thread works on.
+pub fn run_scoped<I: Send, T: Send>(items: Vec<I>, job: impl Fn(I) -> T + Sync) -> Vec<T> {
+    #[cfg(not(target_arch = "wasm32"))]
+    if items.len() > 1 {
+        return std::thread::scope(|s| {
+            let handles: Vec<_> = items
+                .into_iter()
+                .map(|item| {
+                    let job = &job;
+                    s.spawn(move || job(item))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
+        });
+    }
+    items.into_iter().map(job).collect()
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 fn spread<T: Sync, R: Send>(items: &[T], threads: usize, f: &(impl Fn(&T) -> R + Sync)) -> Vec<R> {
     use std::sync::atomic::{AtomicUsize, Ordering};
