@@ -1,11 +1,15 @@
-//! The closed loop: a plant (the simulator of one `Params`), a controller
-//! (with its own model, another `Params`), a scenario, the room.
+//! The closed loop: a plant (the simulator of one `Params` on a rig), a
+//! controller (with its own model, another `Params`), a scenario, the room.
 //!
 //! The controller runs at `rate_hz` (default 500 Hz) on the measured state
 //! (the exact state of the plant); its rotor commands are held until the
 //! next update (zero-order hold) while the plant integrates with RK4 of step
 //! `dt` ≤ 1 ms. At every update the 26 body points are checked against the
 //! room; the flight stops at the first contact unless told to go on.
+//!
+//! In free flight by default; on a bench rig ([`FlyOptions::rig`]) the same
+//! controller and plan fly the rig's simulator, as [`super::bench`] says:
+//! from its pivot, position setpoints held as level attitudes, no room.
 //!
 //! Two ways in:
 //! - [`fly`]: fly a scenario to its end and return the log (for the CLI and
@@ -20,6 +24,7 @@
 //! commands with the `simulate` command's zero-order hold reproduce the
 //! flight.
 
+use super::bench;
 use super::controller::{ControlOutput, Controller, ControllerConfig, Setpoint};
 use super::metrics::{trajectory_step_metrics, StepMetrics, StepSpec};
 use super::room::{Body, Clearance, Contact, Room};
@@ -45,6 +50,8 @@ pub struct FlyOptions {
     pub duration: Option<f64>,
     /// Overrides the scenario's `continue_on_collision`.
     pub continue_on_collision: Option<bool>,
+    /// How the vehicle is held (default: free flight).
+    pub rig: Rig,
 }
 
 impl Default for FlyOptions {
@@ -54,6 +61,7 @@ impl Default for FlyOptions {
             log_every: 1,
             duration: None,
             continue_on_collision: None,
+            rig: Rig::Free,
         }
     }
 }
@@ -151,6 +159,7 @@ impl FlightResult {
 #[derive(Clone, Debug)]
 pub struct Flight {
     sim: Simulator,
+    rig: Rig,
     plant: Params,
     controller: Controller,
     room: Option<Room>,
@@ -195,7 +204,8 @@ fn with_wind(p: &Params, f: [f64; 3]) -> Params {
 
 impl Flight {
     /// Prepare a flight of `scenario`: the plant is `plant` (plus the
-    /// scenario's wind), the controller uses `controller_model` and `gains`.
+    /// scenario's wind) on `opts.rig`, the controller uses
+    /// `controller_model` and `gains`.
     pub fn new(
         plant: &Params,
         controller_model: &Params,
@@ -221,13 +231,14 @@ impl Flight {
             Some(f) => with_wind(plant, f),
             None => plant.clone(),
         };
-        let model = Model::new(&plant, Rig::Free);
+        let model = Model::new(&plant, opts.rig);
         let hover = controller.hover_speeds();
         let first = Command {
             w: hover,
             m: [0.0; 3],
         };
-        let s0 = initial_state(&model, &scenario.init, &first, opts.sim.form)?;
+        let init = bench::initial(&scenario.init, opts.rig);
+        let s0 = initial_state(&model, &init, &first, opts.sim.form)?;
         let sim = Simulator::new(model, s0, opts.sim);
         let row = sim.row(None);
         let mut progress = Progress::new();
@@ -235,10 +246,11 @@ impl Flight {
         let mut f = Flight {
             dt: controller.dt(),
             sim,
+            rig: opts.rig,
             body: Body::for_vehicle(&plant),
             plant,
             controller,
-            room: scenario.room.clone(),
+            room: scenario.room.clone().filter(|_| opts.rig == Rig::Free),
             plan: Some(scenario.plan.clone()),
             progress: Progress::new(),
             setpoint,
@@ -393,7 +405,8 @@ impl Flight {
                 self.stop = Some(StopReason::Completed);
             }
         }
-        self.out = self.controller.update(&self.setpoint, &row);
+        let asked = bench::setpoint(self.setpoint, self.rig, row[2]);
+        self.out = self.controller.update(&asked, &row);
         self.updates += 1;
         if self.out.mix.saturated() {
             self.saturated += 1;
@@ -429,6 +442,11 @@ impl Flight {
         self.k += 1;
         self.row = self.sim.row(Some(&self.row));
         true
+    }
+
+    /// How the vehicle is held.
+    pub fn rig(&self) -> Rig {
+        self.rig
     }
 
     /// The plant's model.
@@ -559,7 +577,7 @@ impl Flight {
         let mut p = self.plant.clone();
         p.effects.wind = None;
         let p = with_wind(&p, f);
-        self.sim.set_model(Model::new(&p, Rig::Free));
+        self.sim.set_model(Model::new(&p, self.rig));
         self.plant = p;
     }
 
@@ -740,6 +758,42 @@ mod tests {
         let r = fly(&p, &p, &ControllerConfig::for_vehicle(&p), &sc, &opts).unwrap();
         assert_eq!(r.stop, StopReason::Duration);
         assert!(!r.contacts.is_empty() && !r.completed());
+    }
+
+    #[test]
+    fn a_roll_step_on_the_hinge_x_bench_settles_at_the_commanded_angle() {
+        // One degree of freedom: the closed loop on roll alone, from the
+        // pivot; position, pitch and heading are held by the rig exactly.
+        let p = p450();
+        let sc = Scenario::from_json_str(
+            r#"{"duration": 4, "room": true, "setpoints": [
+                {"t": 0, "mode": "attitude", "roll": 0, "z": 1},
+                {"t": 0.5, "mode": "attitude", "roll": 0.3, "z": 1}]}"#,
+            "roll.json",
+        )
+        .unwrap();
+        let opts = FlyOptions {
+            rig: Rig::HingeX,
+            ..Default::default()
+        };
+        let r = fly(&p, &p, &ControllerConfig::for_vehicle(&p), &sc, &opts).unwrap();
+        assert_eq!(r.stop, StopReason::Duration);
+        assert!(r.min_clearance.is_none(), "no room on a bench");
+        let tr = &r.log.trajectory;
+        let last = tr.x.last().unwrap();
+        assert!((last[6] - 0.3).abs() < 1e-3, "roll {}", last[6]);
+        assert!(last[9].abs() < 1e-3, "at rest: p = {}", last[9]);
+        for x in &tr.x {
+            assert_eq!(&x[..6], &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+            for j in [7, 8, 10, 11] {
+                assert!(x[j].abs() < 1e-12, "column {j}: {}", x[j]);
+            }
+        }
+        // A position setpoint on the bench is a level hold.
+        let hold = Scenario::hold([2.0, 0.0, 1.5], 1.0, false);
+        let r = fly(&p, &p, &ControllerConfig::for_vehicle(&p), &hold, &opts).unwrap();
+        let last = r.log.trajectory.x.last().unwrap();
+        assert!(last[0] == 0.0 && last[6].abs() < 1e-9, "{last:?}");
     }
 
     #[test]

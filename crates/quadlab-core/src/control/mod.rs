@@ -14,12 +14,16 @@
 //!   collision detection.
 //! - [`scenario`]: scenarios as data (built-in: `hover`, `step-z`,
 //!   `step-xy`, `vrml-sequence`, `room-tour`, `manual`).
-//! - [`fly`]: the closed loop: [`fly::fly`] for a whole scenario,
-//!   [`fly::Flight`] to step it frame by frame.
+//! - [`fly`]: the closed loop, in free flight or on a bench rig:
+//!   [`fly::fly`] for a whole scenario, [`fly::Flight`] to step it frame by
+//!   frame.
+//! - [`bench`]: what a scenario means on a bench rig (the pivot, level
+//!   holds for position setpoints).
 //! - [`metrics`]: step-response metrics of any channel.
 //! - [`json_key`]: key paths in JSON syntax errors.
 
 pub mod attitude;
+pub mod bench;
 pub mod controller;
 pub mod fly;
 pub mod json_key;
