@@ -12,6 +12,8 @@
 //! The room is not flown on a bench: there is nothing to touch.
 
 use super::controller::Setpoint;
+use super::metrics::StepSpec;
+use super::scenario::{step_specs, Scenario};
 use crate::integrator::Init;
 use crate::rigs::Rig;
 
@@ -72,6 +74,21 @@ pub fn setpoint(sp: Setpoint, rig: Rig, z: f64) -> Setpoint {
     }
 }
 
+/// The steps whose response a flight of `sc` on `rig` measures: in free
+/// flight the position and heading steps ([`Scenario::steps`]); on a bench
+/// the attitude steps ([`step_specs`]) of the angles the rig leaves free.
+pub fn steps(sc: &Scenario, rig: Rig) -> Vec<StepSpec> {
+    if rig == Rig::Free {
+        return sc.steps();
+    }
+    step_specs(sc)
+        .into_iter()
+        .filter(|s| {
+            ["roll", "pitch", "yaw"].contains(&s.channel.as_str()) && rig.allows(&s.channel)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -116,5 +133,21 @@ mod tests {
             }
         );
         assert_eq!(setpoint(sp, Rig::Free, 1.0), sp);
+    }
+
+    #[test]
+    fn a_bench_measures_the_steps_of_the_angles_it_leaves_free() {
+        let roll = Scenario::builtin("step-roll").unwrap();
+        let on = |rig| steps(&roll, rig).len();
+        assert_eq!(
+            (on(Rig::HingeX), on(Rig::Gimbal), on(Rig::HingeY)),
+            (2, 2, 0)
+        );
+        assert!(
+            steps(&roll, Rig::Free).is_empty(),
+            "free flight: position steps"
+        );
+        let z = Scenario::builtin("step-z").unwrap();
+        assert!(steps(&z, Rig::Gimbal).is_empty());
     }
 }

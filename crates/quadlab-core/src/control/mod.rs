@@ -13,7 +13,9 @@
 //! - [`room`]: the VRML paper's room, its obstacles, the 26 body points and
 //!   collision detection.
 //! - [`scenario`]: scenarios as data (built-in: `hover`, `step-z`,
-//!   `step-xy`, `vrml-sequence`, `room-tour`, `manual`).
+//!   `step-xy`, `vrml-sequence`, `room-tour`, `manual`, and the attitude
+//!   steps `step-roll`, `step-pitch`, `step-yaw` for the benches too), the
+//!   steps whose response is measured ([`scenario::step_specs`]).
 //! - [`fly`]: the closed loop, in free flight or on a bench rig:
 //!   [`fly::fly`] for a whole scenario, [`fly::Flight`] to step it frame by
 //!   frame.

@@ -54,14 +54,16 @@ mod steps;
 mod validate;
 
 pub use progress::Progress;
+pub use steps::step_specs;
 
 use super::controller::Setpoint;
 use super::room::Room;
 use crate::error::{Error, Result};
 use crate::integrator::Init;
 
-/// The built-in scenarios: (name, JSON text).
-pub const BUILTIN: [(&str, &str); 6] = [
+/// The built-in scenarios: (name, JSON text), `quadlab fly`'s and the
+/// page's; the attitude steps are flown on the bench rigs too.
+pub const BUILTIN: [(&str, &str); 9] = [
     ("hover", include_str!("../../../scenarios/hover.json")),
     ("step-z", include_str!("../../../scenarios/step-z.json")),
     ("step-xy", include_str!("../../../scenarios/step-xy.json")),
@@ -74,6 +76,15 @@ pub const BUILTIN: [(&str, &str); 6] = [
         include_str!("../../../scenarios/room-tour.json"),
     ),
     ("manual", include_str!("../../../scenarios/manual.json")),
+    (
+        "step-roll",
+        include_str!("../../../scenarios/step-roll.json"),
+    ),
+    (
+        "step-pitch",
+        include_str!("../../../scenarios/step-pitch.json"),
+    ),
+    ("step-yaw", include_str!("../../../scenarios/step-yaw.json")),
 ];
 
 /// Names of the built-in scenarios.
