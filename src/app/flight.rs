@@ -1,8 +1,7 @@
-//! The flight the page shows, frame by frame, over quadlab-core's control:
-//! in free flight [`quadlab_core::control::Flight`] (controller, scenario
-//! plan, the VRML room and its collision points); on a bench rig (gimbal,
-//! hinge) the same controller and plan on the rig's simulator, with
-//! position setpoints turned into level attitude holds.
+//! The flight the page shows, frame by frame: quadlab-core's
+//! [`quadlab_core::control::Flight`] (controller, scenario plan, the VRML
+//! room and its collision points in free flight; the rig's simulator with
+//! level attitude holds on a bench), its time carried over model edits.
 //!
 //! What happened is kept in bounded buffers: the recent window at full rate,
 //! the whole run decimated, the trail; contacts are capped by the core.
@@ -11,13 +10,11 @@ use super::lab::Setup;
 use super::ring::{Decimated, Ring};
 use quadlab_core::control::metrics::{step_metrics, StepMetrics, StepSpec};
 use quadlab_core::control::room::Room;
-use quadlab_core::control::scenario::{Plan, Progress, Target};
+use quadlab_core::control::scenario::step_specs;
 use quadlab_core::control::{
-    self, ControlOutput, Controller, ControllerConfig, FlyOptions, Scenario, Setpoint, StopReason,
+    self, ControlOutput, ControllerConfig, FlyOptions, Scenario, Setpoint, StopReason,
 };
-use quadlab_core::integrator::simulate::{initial_state, SimOptions, Simulator};
 use quadlab_core::integrator::Init;
-use quadlab_core::model::{Command, Model};
 use quadlab_core::{Params, Rig};
 use serde_json::{Map, Value};
 
@@ -35,78 +32,6 @@ pub const MAX_FRAME_SIM: f64 = 2.5;
 /// `trajectory.csv`): every controller update for the first 16384 (33 s at
 /// 500 Hz), then decimated as the whole-run record is.
 pub const LOG_ROWS: usize = 16384;
-
-/// The page's own scenarios (attitude steps, for the benches too).
-pub const PAGE_SCENARIOS: [(&str, &str); 3] = [
-    (
-        "step-roll",
-        r#"{"name": "step-roll", "description": "Attitude step: roll 0.3 rad at t = 1 s, back at t = 4 s, height held (also on the gimbal and hinge-x benches).", "duration": 8, "init": {"z": 1}, "room": true,
-           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0.3, "pitch": 0, "yaw": 0, "z": 1}, {"t": 4, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}]}"#,
-    ),
-    (
-        "step-pitch",
-        r#"{"name": "step-pitch", "description": "Attitude step: pitch 0.3 rad at t = 1 s, back at t = 4 s, height held (also on the gimbal and hinge-y benches).", "duration": 8, "init": {"z": 1}, "room": true,
-           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0, "pitch": 0.3, "yaw": 0, "z": 1}, {"t": 4, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}]}"#,
-    ),
-    (
-        "step-yaw",
-        r#"{"name": "step-yaw", "description": "Heading step: yaw 1 rad at t = 1 s, height held (also on the gimbal bench).", "duration": 8, "init": {"z": 1}, "room": true,
-           "setpoints": [{"t": 0, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 0, "z": 1}, {"t": 1, "mode": "attitude", "roll": 0, "pitch": 0, "yaw": 1, "z": 1}]}"#,
-    ),
-];
-
-/// Every scenario offered: `quadlab fly`'s built-ins and the page's own.
-pub fn scenario_names() -> Vec<&'static str> {
-    let mut v = control::scenario::names();
-    v.extend(PAGE_SCENARIOS.iter().map(|(n, _)| *n));
-    v
-}
-
-/// A scenario by name.
-pub fn scenario(name: &str) -> Result<Scenario, String> {
-    if let Some((n, text)) = PAGE_SCENARIOS.iter().find(|(n, _)| *n == name) {
-        return Scenario::from_json_str(text, &format!("scenario {n}")).map_err(|e| e.to_string());
-    }
-    Scenario::builtin(name).map_err(|e| e.to_string())
-}
-
-/// The steps of a scenario's schedule whose response is measured: the
-/// position and heading steps of [`Scenario::steps`], and the attitude steps
-/// (roll, pitch, yaw of `attitude` entries).
-pub fn step_specs(sc: &Scenario) -> Vec<StepSpec> {
-    let mut out = sc.steps();
-    let Plan::Schedule(entries) = &sc.plan else {
-        return out;
-    };
-    let att = |t: &Target| match t {
-        Target::Fixed(Setpoint::Attitude {
-            roll, pitch, yaw, ..
-        }) => Some([*roll, *pitch, *yaw]),
-        _ => None,
-    };
-    for (j, ch) in ["roll", "pitch", "yaw"].iter().enumerate() {
-        let mut open: Option<usize> = None;
-        for w in entries.windows(2) {
-            let ((_, a), (t1, b)) = (&w[0], &w[1]);
-            if let (Some(va), Some(vb)) = (att(a), att(b)) {
-                if va[j] != vb[j] {
-                    if let Some(i) = open.take() {
-                        out[i].t_end = *t1;
-                    }
-                    out.push(StepSpec {
-                        channel: (*ch).into(),
-                        t_step: *t1,
-                        from: va[j],
-                        to: vb[j],
-                        t_end: sc.duration,
-                    });
-                    open = Some(out.len() - 1);
-                }
-            }
-        }
-    }
-    out
-}
 
 /// Index of a trajectory channel in a sample's state.
 fn channel_index(name: &str) -> Option<usize> {
@@ -206,136 +131,9 @@ impl Sticks {
     }
 }
 
-/// The bench loop: the controller on a rig's simulator.
-struct RigRun {
-    sim: Simulator,
-    ctrl: Controller,
-    plan: Option<Plan>,
-    progress: Progress,
-    setpoint: Setpoint,
-    hover: [f64; 4],
-    k: u64,
-    dt: f64,
-    duration: f64,
-    row: [f64; 12],
-    out: ControlOutput,
-    cmd: Command,
-    stop: Option<String>,
-}
-
-impl RigRun {
-    fn new(
-        setup: &Setup,
-        gains: &ControllerConfig,
-        sc: &Scenario,
-        duration: f64,
-    ) -> Result<RigRun, String> {
-        let ctrl = Controller::new(&setup.params, gains).map_err(|e| e.to_string())?;
-        let model = Model::new(&setup.params, setup.rig);
-        let hover = ctrl.hover_speeds();
-        let first = Command {
-            w: hover,
-            m: [0.0; 3],
-        };
-        // On a bench the pivot stands at (0, 0, 1): nothing moves but the
-        // free angles.
-        let mut init = Init::default();
-        init.set("z", 1.0);
-        let s0 = initial_state(&model, &init, &first, SimOptions::default().form)
-            .map_err(|e| e.to_string())?;
-        let sim = Simulator::new(model, s0, SimOptions::default());
-        let row = sim.row(None);
-        let dt = ctrl.dt();
-        Ok(RigRun {
-            sim,
-            ctrl,
-            plan: Some(sc.plan.clone()),
-            progress: Progress::new(),
-            setpoint: Setpoint::Attitude {
-                roll: 0.0,
-                pitch: 0.0,
-                yaw: 0.0,
-                z: 1.0,
-            },
-            hover,
-            k: 0,
-            dt,
-            duration,
-            row,
-            out: ControlOutput::default(),
-            cmd: first,
-            stop: None,
-        })
-    }
-
-    /// What a free-flight setpoint means on the bench.
-    fn on_bench(sp: Setpoint, z: f64) -> Setpoint {
-        match sp {
-            Setpoint::Position { yaw, .. } => Setpoint::Attitude {
-                roll: 0.0,
-                pitch: 0.0,
-                yaw,
-                z,
-            },
-            Setpoint::Attitude {
-                roll, pitch, yaw, ..
-            } => Setpoint::Attitude {
-                roll,
-                pitch,
-                yaw,
-                z,
-            },
-            Setpoint::Manual {
-                roll,
-                pitch,
-                yaw_rate,
-                ..
-            } => Setpoint::Manual {
-                roll,
-                pitch,
-                yaw_rate,
-                climb_rate: 0.0,
-            },
-            other => other,
-        }
-    }
-
-    fn tick(&mut self) -> bool {
-        if self.stop.is_some() {
-            return false;
-        }
-        let t = self.k as f64 * self.dt;
-        if let Some(plan) = &self.plan {
-            self.setpoint = self.progress.setpoint(plan, t, &self.row, self.hover);
-        }
-        let sp = RigRun::on_bench(self.setpoint, self.row[2]);
-        self.out = self.ctrl.update(&sp, &self.row);
-        self.cmd = Command {
-            w: self.out.mix.w,
-            m: [0.0; 3],
-        };
-        if t >= self.duration - 1e-9 {
-            self.stop = Some("duration reached".into());
-            return false;
-        }
-        if let Err(m) = self.sim.advance(&self.cmd, self.dt) {
-            self.stop = Some(m);
-            return false;
-        }
-        self.k += 1;
-        self.row = self.sim.row(Some(&self.row));
-        true
-    }
-}
-
-enum Run {
-    Free(Box<control::Flight>),
-    Bench(Box<RigRun>),
-}
-
 /// A running flight.
 pub struct Flight {
-    run: Option<Run>,
+    run: Option<Box<control::Flight>>,
     pub scenario: Option<Scenario>,
     /// Why the flight could not start, if it could not.
     pub error: Option<String>,
@@ -346,7 +144,6 @@ pub struct Flight {
     /// Ticks per recorded sample.
     every: u64,
     ticks: u64,
-    room: Option<Room>,
     pub recent: Ring<Sample>,
     pub run_record: Decimated<Sample>,
     /// Every controller update (decimated beyond [`LOG_ROWS`]).
@@ -374,7 +171,6 @@ impl Flight {
             target: 0.0,
             every: 5,
             ticks: 0,
-            room: None,
             recent: Ring::new((WINDOW_S / PERIOD) as usize),
             run_record: Decimated::new(RUN_POINTS),
             log: Decimated::new(LOG_ROWS),
@@ -399,10 +195,10 @@ impl Flight {
         setup: &Setup,
         from: Option<([f64; 12], [f64; 4], Setpoint)>,
     ) -> Result<(), String> {
-        let mut sc = scenario(&setup.scenario)?;
+        let mut sc = Scenario::builtin(&setup.scenario).map_err(|e| e.to_string())?;
         let gains = controller_config(setup)?;
         self.max_tilt = gains.max_tilt;
-        let duration = if setup.scenario == "manual" {
+        let duration = if setup.scenario == "manual" || from.is_some() {
             f64::INFINITY
         } else {
             sc.duration
@@ -410,67 +206,20 @@ impl Flight {
         if let Some((row, w, _)) = &from {
             sc.init = Init::from_row(row, Some(*w));
         }
-        self.room = if setup.rig == Rig::Free {
-            sc.room.clone()
-        } else {
-            None
+        let opts = FlyOptions {
+            duration: Some(duration),
+            continue_on_collision: Some(self.fly_through),
+            rig: setup.rig,
+            ..Default::default()
         };
-        let run = if setup.rig == Rig::Free {
-            let opts = FlyOptions {
-                duration: Some(if from.is_some() {
-                    f64::INFINITY
-                } else {
-                    duration
-                }),
-                continue_on_collision: Some(self.fly_through),
-                ..Default::default()
-            };
-            let mut fl = control::Flight::new(&setup.params, &setup.params, &gains, &sc, &opts)
-                .map_err(|e| e.to_string())?;
-            if let Some((_, _, sp)) = from {
-                fl.set_setpoint(sp);
-            }
-            self.every = ((PERIOD / fl.dt()).round() as u64).max(1);
-            Run::Free(Box::new(fl))
-        } else {
-            let mut rr = RigRun::new(
-                setup,
-                &gains,
-                &sc,
-                if from.is_some() {
-                    f64::INFINITY
-                } else {
-                    duration
-                },
-            )?;
-            if let Some((row, _, sp)) = from {
-                // Keep the free angles and rates where they were.
-                let keep = Init::from_row(&row, None);
-                let mut init = Init::default();
-                for key in ["roll", "pitch", "yaw", "p", "q", "r"] {
-                    if setup.rig.allows(key) {
-                        if let Some(v) = keep.get(key) {
-                            init.set(key, v);
-                        }
-                    }
-                }
-                init.set("z", 1.0);
-                let first = Command {
-                    w: rr.hover,
-                    m: [0.0; 3],
-                };
-                if let Ok(s0) = initial_state(&rr.sim.model, &init, &first, rr.sim.opts.form) {
-                    rr.sim.state = s0;
-                    rr.row = rr.sim.row(None);
-                }
-                rr.plan = None;
-                rr.setpoint = sp;
-            }
-            self.every = ((PERIOD / rr.dt).round() as u64).max(1);
-            Run::Bench(Box::new(rr))
-        };
+        let mut fl = control::Flight::new(&setup.params, &setup.params, &gains, &sc, &opts)
+            .map_err(|e| e.to_string())?;
+        if let Some((_, _, sp)) = from {
+            fl.set_setpoint(sp);
+        }
+        self.every = ((PERIOD / fl.dt()).round() as u64).max(1);
         self.scenario = Some(sc);
-        self.run = Some(run);
+        self.run = Some(Box::new(fl));
         self.target = 0.0;
         self.ticks = 0;
         if let Some(sp) = self.user_setpoint {
@@ -487,10 +236,7 @@ impl Flight {
             *self = Flight::new(setup);
             return;
         };
-        let (row, w, sp, t) = match run {
-            Run::Free(f) => (f.state(), f.rotor_speeds(), f.setpoint(), f.t()),
-            Run::Bench(r) => (r.row, r.sim.rotor(&r.cmd), r.setpoint, r.k as f64 * r.dt),
-        };
+        let (row, w, sp, t) = (run.state(), run.rotor_speeds(), run.setpoint(), run.t());
         let offset = self.t_offset + t;
         match self.start(setup, Some((row, w, sp))) {
             Ok(()) => {
@@ -505,90 +251,61 @@ impl Flight {
     pub fn set_gains(&mut self, gains: &ControllerConfig) -> Result<(), String> {
         self.max_tilt = gains.max_tilt;
         match &mut self.run {
-            Some(Run::Free(f)) => f.set_gains(gains).map_err(|e| e.to_string()),
-            Some(Run::Bench(r)) => r.ctrl.set_config(gains).map_err(|e| e.to_string()),
+            Some(f) => f.set_gains(gains).map_err(|e| e.to_string()),
             None => Ok(()),
         }
     }
 
     /// Follow `sp` from now on (leaves the scenario's plan).
     pub fn apply_setpoint(&mut self, sp: Setpoint) {
-        match &mut self.run {
-            Some(Run::Free(f)) => f.set_setpoint(sp),
-            Some(Run::Bench(r)) => {
-                r.plan = None;
-                r.setpoint = sp;
-            }
-            None => {}
+        if let Some(f) = &mut self.run {
+            f.set_setpoint(sp);
         }
     }
 
     /// The setpoint followed now.
     pub fn setpoint(&self) -> Option<Setpoint> {
-        match &self.run {
-            Some(Run::Free(f)) => Some(f.setpoint()),
-            Some(Run::Bench(r)) => Some(r.setpoint),
-            None => None,
-        }
+        self.run.as_ref().map(|f| f.setpoint())
     }
 
     /// Whether the scenario's plan drives the setpoint.
     pub fn follows_plan(&self) -> bool {
-        match &self.run {
-            Some(Run::Free(f)) => f.follows_plan(),
-            Some(Run::Bench(r)) => r.plan.is_some(),
-            None => false,
-        }
+        self.run.as_ref().is_some_and(|f| f.follows_plan())
     }
 
     /// Simulated time (s).
     pub fn t(&self) -> f64 {
-        self.t_offset
-            + match &self.run {
-                Some(Run::Free(f)) => f.t(),
-                Some(Run::Bench(r)) => r.k as f64 * r.dt,
-                None => 0.0,
-            }
+        self.t_offset + self.run.as_ref().map_or(0.0, |f| f.t())
     }
 
     /// The trajectory row now.
     pub fn row(&self) -> [f64; 12] {
-        match &self.run {
-            Some(Run::Free(f)) => f.state(),
-            Some(Run::Bench(r)) => r.row,
-            None => [0.0; 12],
-        }
+        self.run.as_ref().map_or([0.0; 12], |f| f.state())
     }
 
     /// The actual rotor speeds now.
     pub fn rotor(&self) -> [f64; 4] {
-        match &self.run {
-            Some(Run::Free(f)) => f.rotor_speeds(),
-            Some(Run::Bench(r)) => r.sim.rotor(&r.cmd),
-            None => [0.0; 4],
-        }
+        self.run.as_ref().map_or([0.0; 4], |f| f.rotor_speeds())
     }
 
     /// The last controller output.
     pub fn output(&self) -> ControlOutput {
-        match &self.run {
-            Some(Run::Free(f)) => *f.output(),
-            Some(Run::Bench(r)) => r.out,
-            None => ControlOutput::default(),
-        }
+        self.run
+            .as_ref()
+            .map_or(ControlOutput::default(), |f| *f.output())
     }
 
     /// The room flown in (free flight only).
     pub fn room(&self) -> Option<&Room> {
-        self.room.as_ref()
+        self.run.as_ref().and_then(|f| f.room())
     }
 
     /// The 26 collision points now (free flight only).
     pub fn body_points(&self) -> Option<[[f64; 3]; 26]> {
-        match &self.run {
-            Some(Run::Free(f)) => Some(f.body_points()),
-            _ => None,
-        }
+        self.run
+            .as_ref()
+            .filter(|f| f.rig() == Rig::Free)
+            .map(|f| f.body_points())
     }
 
     /// The first collision, if any.
@@ -599,16 +316,9 @@ impl Flight {
     /// Why the flight stopped, if it did.
     pub fn stopped(&self) -> Option<String> {
         match &self.run {
-            Some(Run::Free(f)) => f.stop_reason().map(|s| match s {
+            Some(f) => f.stop_reason().map(|s| match s {
                 StopReason::Duration => format!("scenario finished at t = {:.2} s", self.t()),
                 other => other.to_string(),
-            }),
-            Some(Run::Bench(r)) => r.stop.clone().map(|s| {
-                if s == "duration reached" {
-                    format!("scenario finished at t = {:.2} s", self.t())
-                } else {
-                    s
-                }
             }),
             None => self.error.clone(),
         }
@@ -616,7 +326,7 @@ impl Flight {
 
     /// After a stop by collision: fly on.
     pub fn resume(&mut self) {
-        if let Some(Run::Free(f)) = &mut self.run {
+        if let Some(f) = &mut self.run {
             f.set_continue_on_collision(self.fly_through);
             f.resume();
         }
@@ -625,7 +335,7 @@ impl Flight {
     /// Fly through contacts (recording them) or stop at the next one.
     pub fn set_fly_through(&mut self, on: bool) {
         self.fly_through = on;
-        if let Some(Run::Free(f)) = &mut self.run {
+        if let Some(f) = &mut self.run {
             f.set_continue_on_collision(on);
         }
     }
@@ -646,33 +356,17 @@ impl Flight {
             0.0
         };
         self.target += dt;
-        loop {
-            let (t_local, step) = match &self.run {
-                Some(Run::Free(f)) => (f.t(), f.dt()),
-                Some(Run::Bench(r)) => (r.k as f64 * r.dt, r.dt),
-                None => return false,
-            };
-            if t_local + step > self.target + 1e-9 {
+        while let Some(f) = &mut self.run {
+            let t_local = f.t();
+            if t_local + f.dt() > self.target + 1e-9 {
                 break;
             }
             // A tick that updates the controller is a row of the log: the
             // state before it and the commands it sends.
-            let row = match &self.run {
-                Some(Run::Free(f)) => f.stop_reason().is_none().then(|| f.state()),
-                Some(Run::Bench(r)) => r.stop.is_none().then_some(r.row),
-                None => None,
-            };
-            let going = match &mut self.run {
-                Some(Run::Free(f)) => f.tick(),
-                Some(Run::Bench(r)) => r.tick(),
-                None => false,
-            };
+            let row = f.running().then(|| f.state());
+            let going = f.tick();
+            let w = f.commands();
             if let Some(x) = row {
-                let w = match &self.run {
-                    Some(Run::Free(f)) => f.commands(),
-                    Some(Run::Bench(r)) => r.cmd.w,
-                    None => [0.0; 4],
-                };
                 self.log.push(LogRow {
                     t: self.t_offset + t_local,
                     x,
@@ -757,7 +451,7 @@ impl Flight {
         if self.collision.is_some() {
             return;
         }
-        if let Some(Run::Free(f)) = &self.run {
+        if let Some(f) = &self.run {
             if let Some(c) = f.contacts().first() {
                 self.collision = Some(Collision {
                     t: self.t_offset + c.t,
@@ -803,7 +497,7 @@ mod tests {
 
     #[test]
     fn every_scenario_starts_on_every_rig() {
-        for name in scenario_names() {
+        for name in control::scenario::names() {
             for rig in Rig::ALL {
                 let mut f = Flight::new(&setup(name, rig));
                 assert!(f.error.is_none(), "{name} on {}: {:?}", rig.name(), f.error);
@@ -821,7 +515,7 @@ mod tests {
         let s = setup("step-z", Rig::Free);
         let mut f = Flight::new(&s);
         while f.advance(MAX_FRAME_SIM) {}
-        let sc = scenario("step-z").unwrap();
+        let sc = Scenario::builtin("step-z").unwrap();
         let gains = controller_config(&s).unwrap();
         let opts = FlyOptions {
             continue_on_collision: Some(false),

@@ -80,7 +80,7 @@ impl Setup {
             let name = sc
                 .as_str()
                 .ok_or_else(|| format!("{source}: key 'scenario': expected a string"))?;
-            let names = super::flight::scenario_names();
+            let names = quadlab_core::control::scenario::names();
             if !names.contains(&name) {
                 return Err(format!(
                     "{source}: key 'scenario': unknown scenario '{}' (expected one of: {})",
@@ -362,7 +362,7 @@ impl Lab {
 
     /// Change the scenario.
     pub fn set_scenario(&mut self, name: &str) -> Result<(), String> {
-        if !super::flight::scenario_names().contains(&name) {
+        if !quadlab_core::control::scenario::names().contains(&name) {
             return Err(format!("unknown scenario '{name}'"));
         }
         self.setup.scenario = name.to_string();
@@ -391,7 +391,8 @@ impl Lab {
                 self.setup.rig.name()
             ));
         }
-        let sc = super::flight::scenario(&self.setup.scenario)?;
+        let sc = quadlab_core::control::Scenario::builtin(&self.setup.scenario)
+            .map_err(|e| e.to_string())?;
         let gains = super::flight::controller_config(&self.setup)?;
         let job = McJob::new(&self.setup.params, unc, &gains, &sc, runs, 1)?;
         self.mc = Some(job);

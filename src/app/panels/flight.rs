@@ -2,7 +2,7 @@
 //! gains and limits, your own setpoint, manual flight, collisions.
 
 use super::super::catalog::{self, Knob};
-use super::super::flight::{self, controller_config};
+use super::super::flight::controller_config;
 use super::super::lab::Lab;
 use super::{knob_slider, section, sig};
 use eframe::egui;
@@ -55,7 +55,7 @@ impl FlightPanel {
             egui::ComboBox::from_id_salt("scenario")
                 .selected_text(lab.setup.scenario.clone())
                 .show_ui(ui, |ui| {
-                    for n in flight::scenario_names() {
+                    for n in quadlab_core::control::scenario::names() {
                         if ui.selectable_label(lab.setup.scenario == n, n).clicked() {
                             pick = Some(n);
                         }
