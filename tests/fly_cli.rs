@@ -311,3 +311,105 @@ fn bad_input_is_a_short_message_naming_the_problem() {
     }
     assert!(!d.join("x.csv").exists(), "nothing written on bad input");
 }
+
+#[test]
+fn a_roll_step_on_the_hinge_x_bench_settles_and_nothing_else_moves() {
+    let d = dir("rig");
+    let fly = |rig: &str, out: &str| {
+        let o = run(
+            &d,
+            &[
+                "fly",
+                "--params",
+                "luukkonen-450",
+                "--scenario",
+                "step-roll",
+                "--rig",
+                rig,
+                "--out",
+                out,
+                "--json",
+            ],
+        );
+        let (stdout, err) = text(&o);
+        assert!(o.status.success(), "{err}");
+        serde_json::from_str::<serde_json::Value>(&stdout).expect("JSON on stdout")
+    };
+    let j = fly("hinge-x", "x.csv");
+    assert_eq!(j["rig"], "hinge-x");
+    assert_eq!(j["room"], false, "a bench flies no room");
+    assert_eq!(j["end"]["reason"], "duration");
+    let steps = j["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 2, "{steps:?}");
+    for (s, to) in steps.iter().zip([0.3, 0.0]) {
+        assert_eq!(
+            (s["channel"].as_str(), s["to"].as_f64()),
+            (Some("roll"), Some(to))
+        );
+        assert!(s["settling_time"].as_f64().is_some_and(|t| t < 2.0), "{s}");
+        assert!(
+            s["steady_state_error"].as_f64().unwrap().abs() < 0.01,
+            "{s}"
+        );
+    }
+    let (h, rows) = read_csv(&d.join("x.csv"));
+    assert_eq!(h[7], "roll");
+    assert_eq!(rows.len(), 4001);
+    let at = |t: f64| rows.iter().find(|r| r[0] >= t - 1e-9).unwrap();
+    assert!(
+        (at(3.9)[7] - 0.3).abs() < 0.01,
+        "roll held at 0.3: {}",
+        at(3.9)[7]
+    );
+    // The pivot at (0, 0, 1), level in pitch, no heading: exactly.
+    for r in &rows {
+        assert_eq!(&r[1..7], &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        for j in [8, 9, 11, 12] {
+            assert!(r[j].abs() < 1e-12, "column {}: {}", h[j], r[j]);
+        }
+    }
+    // On hinge-y roll is held: no roll step to measure, and no roll.
+    let j = fly("hinge-y", "y.csv");
+    assert_eq!(j["steps"].as_array().map(Vec::len), Some(0), "{j}");
+    let (_, rows) = read_csv(&d.join("y.csv"));
+    assert!(rows.iter().all(|r| r[7] == 0.0));
+    // Free flight says nothing of a rig (the contract's JSON).
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "hover",
+            "--duration",
+            "0.1",
+            "--out",
+            "f.csv",
+            "--json",
+        ],
+    );
+    let j: serde_json::Value = serde_json::from_str(&text(&o).0).unwrap();
+    assert!(j.get("rig").is_none(), "{j}");
+    // The Monte Carlo flies free flight only.
+    let o = run(
+        &d,
+        &[
+            "fly",
+            "--params",
+            "luukkonen-450",
+            "--scenario",
+            "hover",
+            "--rig",
+            "gimbal",
+            "--out",
+            "g.csv",
+            "--monte-carlo",
+            "4",
+            "--fit",
+            "k.json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("option --rig"), "{}", text(&o).1);
+}

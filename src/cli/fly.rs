@@ -14,6 +14,10 @@
 //! - `--continue`: record contacts and fly on instead of stopping at the first;
 //! - `--save-controller C.json`: write the controller file in use (the
 //!   defaults computed for the vehicle, with any file laid over them);
+//! - `--rig RIG`: fly on a bench rig (`gimbal`, `hinge-x`, `hinge-y`; default
+//!   `free`): from the pivot at (0, 0, 1), position setpoints held as level
+//!   attitudes, no room (`quadlab_core::control::bench`); the summary says
+//!   `rig` and measures the attitude steps of the angles the rig leaves free;
 //! - `--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels
 //!   x,y,z,...]`: the fit's estimates (FIT.json, `quadlab fit --json`) take
 //!   the place of the vehicle's parameters (k, b, R_H, an inertia, or
@@ -31,14 +35,14 @@
 //! The controller knows the parameters file's model; `--wind` (and a
 //! scenario's `wind`) act on the plant only.
 
-use super::{finite, load_params, read_file, usage, write_file, Failure, Outcome};
+use super::{finite, load_params, read_file, rig, usage, write_file, Failure, Outcome};
 use quadlab_core::control::{
-    fly, ControllerConfig, FlightResult, FlyOptions, Plan, Scenario, StepMetrics, StepSpec,
+    bench, fly, ControllerConfig, FlightResult, FlyOptions, Plan, Scenario, StepMetrics, StepSpec,
     StopReason,
 };
 use quadlab_core::effects::Wind;
 use quadlab_core::montecarlo::{Uncertainty, CHANNELS};
-use quadlab_core::{Error, Params, Result};
+use quadlab_core::{Error, Params, Result, Rig};
 use serde_json::{json, Value};
 
 /// The scenario of `--scenario`: a file if one exists at that path, else a
@@ -109,8 +113,9 @@ fn channels(s: &str) -> std::result::Result<Channels, String> {
 /// the rotor commands.
 #[derive(clap::Args)]
 #[command(
-    override_usage = "quadlab fly --params P.json|PRESET --scenario NAME|S.json --out X.csv [--controller C.json] [--wind Fx,Fy,Fz] [--rate HZ] [--duration S] [--continue] [--save-controller C.json] [--json] [--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels x,y,z,...]]",
-    after_help = "Scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual, or a scenario file.\n\
+    override_usage = "quadlab fly --params P.json|PRESET --scenario NAME|S.json --out X.csv [--rig free] [--controller C.json] [--wind Fx,Fy,Fz] [--rate HZ] [--duration S] [--continue] [--save-controller C.json] [--json] [--monte-carlo N --fit FIT.json [--bands B.csv] [--seed S] [--channels x,y,z,...]]",
+    after_help = "Scenarios: hover, step-z, step-xy, vrml-sequence, room-tour, manual, step-roll, step-pitch, step-yaw, or a scenario file.\n\
+--rig: a bench (gimbal, hinge-x, hinge-y) holds the vehicle at (0, 0, 1); position setpoints become level holds.\n\
 --monte-carlo: X.csv flies the estimates of FIT.json (quadlab fit --json); N draws from its covariance\n\
 give 5/50/95 % bands per channel in B.csv: t, then c_p05,c_p50,c_p95 per channel.\n\n\
 Examples:\n  quadlab fly --params luukkonen-450 --scenario step-z --out x.csv --json\n  \
@@ -126,6 +131,9 @@ pub struct Opts {
     /// Trajectory file to write: the simulate columns, then w1..w4 (rad/s), one row per controller update
     #[arg(long, value_name = "X.csv")]
     out: String,
+    /// How the vehicle is held: free, gimbal, hinge-x, hinge-y (a bench: no room, position held at (0, 0, 1))
+    #[arg(long, value_name = "RIG", default_value = "free", value_parser = rig)]
+    rig: Rig,
     /// Controller gains laid over the defaults computed for the vehicle (JSON)
     #[arg(long, value_name = "C.json")]
     controller: Option<String>,
@@ -166,6 +174,12 @@ pub struct Opts {
 
 pub fn run(o: Opts) -> Outcome {
     let mc = MonteCarloArgs::read(&o)?;
+    if mc.is_some() && o.rig != Rig::Free {
+        return Err(usage(format!(
+            "option --rig: the Monte Carlo flies free flight, not rig {} (leave --rig out)",
+            o.rig.name()
+        )));
+    }
     if let Some(r) = o.rate {
         if !(20.0..=20000.0).contains(&r) {
             return Err(usage(format!(
@@ -215,6 +229,7 @@ pub fn run(o: Opts) -> Outcome {
     let opts = FlyOptions {
         duration: o.duration,
         continue_on_collision: o.go_on.then_some(true),
+        rig: o.rig,
         ..Default::default()
     };
     let r = fly(&plant, &params, &gains, &scenario, &opts)?;
@@ -224,7 +239,8 @@ pub fn run(o: Opts) -> Outcome {
         vehicle: params.name.clone().unwrap_or_else(|| o.params.clone()),
         out: out.to_string(),
         rate_hz: gains.rate_hz,
-        steps: r.step_metrics(&scenario),
+        rig: o.rig,
+        steps: r.metrics_of(bench::steps(&scenario, o.rig)),
         scenario: &scenario,
         r: &r,
         monte_carlo: None,
@@ -249,6 +265,7 @@ struct Summary<'a> {
     vehicle: String,
     out: String,
     rate_hz: f64,
+    rig: Rig,
     scenario: &'a Scenario,
     r: &'a FlightResult,
     steps: Vec<(StepSpec, Result<StepMetrics>)>,
@@ -265,6 +282,11 @@ impl Summary<'_> {
         }
     }
 
+    /// Whether the flight flew a room (the scenario's, in free flight).
+    fn room(&self) -> bool {
+        self.scenario.room.is_some() && self.rig == Rig::Free
+    }
+
     /// The waypoints of the scenario, if it flies waypoints.
     fn waypoints(&self) -> Option<usize> {
         match &self.scenario.plan {
@@ -276,9 +298,13 @@ impl Summary<'_> {
     fn to_text(&self) -> String {
         use std::fmt::Write;
         let (r, mut s) = (self.r, String::new());
+        let on_rig = match self.rig {
+            Rig::Free => String::new(),
+            rig => format!(" (rig {})", rig.name()),
+        };
         let _ = writeln!(
             s,
-            "fly: scenario {} on {}, controller at {} Hz: {:.3} s flown, {} rows written to {}",
+            "fly: scenario {} on {}{on_rig}, controller at {} Hz: {:.3} s flown, {} rows written to {}",
             self.scenario.name,
             self.vehicle,
             self.rate_hz,
@@ -301,10 +327,11 @@ impl Summary<'_> {
             StopReason::Collision(c) => writeln!(s, "end: collision at {c}"),
             StopReason::Diverged(m) => writeln!(s, "end: {m}"),
         };
-        match (&self.scenario.room, r.contacts.is_empty()) {
-            (None, _) => s.push_str("room: none (open space)\n"),
-            (Some(_), true) => s.push_str("collisions: none\n"),
-            (Some(_), false) => {
+        match (self.room(), r.contacts.is_empty()) {
+            (false, _) if self.rig != Rig::Free => s.push_str("room: none (on a bench)\n"),
+            (false, _) => s.push_str("room: none (open space)\n"),
+            (true, true) => s.push_str("collisions: none\n"),
+            (true, false) => {
                 let _ = writeln!(s, "collisions: {}", r.contacts.len());
                 for c in r.contacts.iter().take(5) {
                     let _ = writeln!(s, "  {c}");
@@ -354,7 +381,8 @@ impl Summary<'_> {
     /// `from`, `to`, then `rise_time`, `overshoot` (fraction), `peak`,
     /// `peak_time`, `settling_time` (s after the step; null when never),
     /// `steady_state_error`, or `error`); `saturated_updates`, `updates`;
-    /// `monte_carlo` (null without `--monte-carlo`).
+    /// `monte_carlo` (null without `--monte-carlo`); on a bench rig also
+    /// `rig` (its name; `room` is then false).
     fn to_json(&self) -> Value {
         let r = self.r;
         let contact = |c: &quadlab_core::control::Contact| {
@@ -398,7 +426,7 @@ impl Summary<'_> {
                 v
             })
             .collect();
-        json!({
+        let mut j = json!({
             "scenario": self.scenario.name,
             "vehicle": self.vehicle,
             "rate_hz": self.rate_hz,
@@ -406,7 +434,7 @@ impl Summary<'_> {
             "rows": r.log.trajectory.t.len(),
             "out": self.out,
             "end": end,
-            "room": self.scenario.room.is_some(),
+            "room": self.room(),
             "collisions": r.contacts.iter().map(contact).collect::<Vec<_>>(),
             "min_clearance": r.min_clearance.as_ref().map(|c| json!({
                 "distance": c.distance,
@@ -417,7 +445,11 @@ impl Summary<'_> {
             "saturated_updates": r.saturated_updates,
             "updates": r.updates,
             "monte_carlo": self.monte_carlo.as_ref().map(McSummary::to_json),
-        })
+        });
+        if self.rig != Rig::Free {
+            j["rig"] = json!(self.rig.name());
+        }
+        j
     }
 }
 

@@ -141,9 +141,14 @@ impl FlightResult {
 
     /// Step metrics for every step of the scenario's targets.
     pub fn step_metrics(&self, scenario: &Scenario) -> Vec<(StepSpec, Result<StepMetrics>)> {
+        self.metrics_of(scenario.steps())
+    }
+
+    /// Step metrics of `specs` that begin before the flight ended (each
+    /// window cut where it ended).
+    pub fn metrics_of(&self, specs: Vec<StepSpec>) -> Vec<(StepSpec, Result<StepMetrics>)> {
         let t_last = self.duration();
-        scenario
-            .steps()
+        specs
             .into_iter()
             .filter(|s| s.t_step < t_last)
             .map(|mut s| {
