@@ -222,17 +222,6 @@ impl Params {
         self.w_max
             .unwrap_or_else(|| (2.0 * self.mass * self.g / (4.0 * self.k)).sqrt())
     }
-
-    /// A built-in preset by name (see [`crate::model::presets`]).
-    pub fn preset(name: &str) -> Result<Params> {
-        crate::model::presets::get(name)
-    }
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Params::preset("luukkonen-450").expect("built-in preset")
-    }
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Built-in presets: parameters files shipped as data (`presets/*.json`),
-//! loadable by name.
+//! loadable by name ([`Params::preset`]; the default vehicle is one). The
+//! parameters file's reader (`params.rs`) knows nothing of them.
 
 use super::params::Params;
 use crate::error::{Error, Result};
@@ -34,6 +35,20 @@ pub fn get(name: &str) -> Result<Params> {
         ))
     })?;
     Params::from_json_str(text, &format!("preset {name}"))
+}
+
+impl Params {
+    /// A built-in preset by name.
+    pub fn preset(name: &str) -> Result<Params> {
+        get(name)
+    }
+}
+
+/// The default vehicle is the `luukkonen-450` preset.
+impl Default for Params {
+    fn default() -> Self {
+        Params::preset("luukkonen-450").expect("built-in preset")
+    }
 }
 
 #[cfg(test)]
