@@ -6,8 +6,8 @@
 //! What happened is kept in bounded buffers: the recent window at full rate,
 //! the whole run decimated, the trail; contacts are capped by the core.
 
-use super::lab::Setup;
 use super::ring::{Decimated, Ring};
+use super::setup::Setup;
 use quadlab_core::control::metrics::{step_metrics, StepMetrics, StepSpec};
 use quadlab_core::control::room::Room;
 use quadlab_core::control::scenario::step_specs;
@@ -15,8 +15,7 @@ use quadlab_core::control::{
     self, ControlOutput, ControllerConfig, FlyOptions, Scenario, Setpoint, StopReason,
 };
 use quadlab_core::integrator::Init;
-use quadlab_core::{Params, Rig};
-use serde_json::{Map, Value};
+use quadlab_core::Rig;
 
 /// Recording period (s).
 pub const PERIOD: f64 = 0.01;
@@ -40,31 +39,6 @@ fn channel_index(name: &str) -> Option<usize> {
     ]
     .iter()
     .position(|c| *c == name)
-}
-
-/// The controller settings of a setup: the vehicle's defaults with the
-/// setup's controller object laid over them.
-pub fn controller_config(setup: &Setup) -> Result<ControllerConfig, String> {
-    let base = ControllerConfig::for_params(&setup.params).map_err(|e| e.to_string())?;
-    if setup.controller.is_empty() {
-        return Ok(base);
-    }
-    ControllerConfig::from_value(
-        &Value::Object(setup.controller.clone()),
-        "controller",
-        &base,
-    )
-    .map_err(|e| e.to_string())
-}
-
-/// Check a controller object (the form of `quadlab fly --controller C.json`).
-pub fn validate_controller(v: &Value) -> Result<Map<String, Value>, String> {
-    let base = ControllerConfig::for_vehicle(&Params::default());
-    ControllerConfig::from_value(v, "controller", &base).map_err(|e| e.to_string())?;
-    match v {
-        Value::Object(m) => Ok(m.clone()),
-        _ => Err("expected a JSON object".into()),
-    }
 }
 
 /// One recorded instant (f32: it is for drawing).
@@ -177,7 +151,7 @@ impl Flight {
             trail: Ring::new(TRAIL_POINTS),
             collision: None,
             sticks: Sticks::default(),
-            manual: setup.scenario == "manual",
+            manual: setup.manual(),
             fly_through: false,
             user_setpoint: None,
             max_tilt: 0.5,
@@ -195,10 +169,10 @@ impl Flight {
         setup: &Setup,
         from: Option<([f64; 12], [f64; 4], Setpoint)>,
     ) -> Result<(), String> {
-        let mut sc = Scenario::builtin(&setup.scenario).map_err(|e| e.to_string())?;
-        let gains = controller_config(setup)?;
+        let mut sc = setup.scenario.clone();
+        let gains = setup.gains()?;
         self.max_tilt = gains.max_tilt;
-        let duration = if setup.scenario == "manual" || from.is_some() {
+        let duration = if setup.manual() || from.is_some() {
             f64::INFINITY
         } else {
             sc.duration
@@ -489,10 +463,11 @@ mod tests {
 
     fn setup(scenario: &str, rig: Rig) -> Setup {
         Setup {
-            scenario: scenario.into(),
             rig,
             ..Setup::default()
         }
+        .with_scenario(scenario)
+        .unwrap()
     }
 
     #[test]
@@ -515,8 +490,8 @@ mod tests {
         let s = setup("step-z", Rig::Free);
         let mut f = Flight::new(&s);
         while f.advance(MAX_FRAME_SIM) {}
-        let sc = Scenario::builtin("step-z").unwrap();
-        let gains = controller_config(&s).unwrap();
+        let sc = s.scenario.clone();
+        let gains = s.gains().unwrap();
         let opts = FlyOptions {
             continue_on_collision: Some(false),
             ..Default::default()

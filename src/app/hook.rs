@@ -2,7 +2,7 @@
 //! tests and for scripting from the browser console.
 
 use super::lab::Lab;
-use super::ui::Shared;
+use super::lab::Shared;
 use eframe::egui;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;

@@ -4,109 +4,13 @@
 
 use super::flight::Flight;
 use super::mc::{McJob, McResult};
+pub use super::setup::Setup;
+use quadlab_core::control::ControllerConfig;
 use quadlab_core::{Params, Rig};
-use serde_json::{json, Map, Value};
+use serde_json::{json, Value};
 
-/// What a shared URL holds: model, controller and scenario.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Setup {
-    pub params: Params,
-    pub rig: Rig,
-    /// The controller settings (the form of `quadlab fly --controller C.json`).
-    pub controller: Map<String, Value>,
-    pub scenario: String,
-}
-
-impl Default for Setup {
-    fn default() -> Self {
-        Setup {
-            params: Params::default(),
-            rig: Rig::Free,
-            controller: Map::new(),
-            scenario: "hover".into(),
-        }
-    }
-}
-
-impl Setup {
-    /// `{"v": 1, "params": .., "rig": .., "controller": .., "scenario": ..}`.
-    pub fn to_json(&self) -> Value {
-        json!({
-            "v": 1,
-            "params": self.params.to_value(),
-            "rig": self.rig.name(),
-            "controller": Value::Object(self.controller.clone()),
-            "scenario": self.scenario,
-        })
-    }
-
-    /// Read and validate; missing keys take their defaults. Errors start with
-    /// `source`.
-    pub fn from_json_str(text: &str, source: &str) -> Result<Setup, String> {
-        let v = quadlab_core::io::json::parse_text(text, source).map_err(|e| e.to_string())?;
-        Setup::from_value(&v, source)
-    }
-
-    /// See [`Setup::from_json_str`].
-    pub fn from_value(v: &Value, source: &str) -> Result<Setup, String> {
-        let o = v
-            .as_object()
-            .ok_or_else(|| format!("{source}: expected a JSON object"))?;
-        let mut s = Setup::default();
-        match o.get("v") {
-            None => {}
-            Some(x) if x.as_f64() == Some(1.0) => {}
-            Some(x) => {
-                return Err(format!(
-                    "{source}: key 'v': version {x} is not known (expected 1)"
-                ))
-            }
-        }
-        if let Some(p) = o.get("params") {
-            s.params =
-                Params::from_value(p, &format!("{source} params")).map_err(|e| e.to_string())?;
-        }
-        if let Some(r) = o.get("rig") {
-            let name = r
-                .as_str()
-                .ok_or_else(|| format!("{source}: key 'rig': expected a string"))?;
-            s.rig = Rig::parse(name).map_err(|e| format!("{source}: key 'rig': {e}"))?;
-        }
-        if let Some(c) = o.get("controller") {
-            s.controller = super::flight::validate_controller(c)
-                .map_err(|e| format!("{source}: key 'controller': {e}"))?;
-        }
-        if let Some(sc) = o.get("scenario") {
-            let name = sc
-                .as_str()
-                .ok_or_else(|| format!("{source}: key 'scenario': expected a string"))?;
-            let names = quadlab_core::control::scenario::names();
-            if !names.contains(&name) {
-                return Err(format!(
-                    "{source}: key 'scenario': unknown scenario '{}' (expected one of: {})",
-                    name.chars().take(40).collect::<String>(),
-                    names.join(", ")
-                ));
-            }
-            s.scenario = name.to_string();
-        }
-        Ok(s)
-    }
-}
-
-impl serde::Serialize for Setup {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.to_json().serialize(s)
-    }
-}
-
-impl<'de> serde::Deserialize<'de> for Setup {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = Value::deserialize(d)?;
-        // A stored state that no longer validates falls back to the defaults.
-        Ok(Setup::from_value(&v, "stored state").unwrap_or_default())
-    }
-}
+/// The lab, shared between the app and `window.quadlab`.
+pub type Shared = std::rc::Rc<std::cell::RefCell<Lab>>;
 
 /// The diagnosis workshop's last finished diagnosis.
 #[derive(Clone, Debug)]
@@ -365,7 +269,7 @@ impl Lab {
         if !quadlab_core::control::scenario::names().contains(&name) {
             return Err(format!("unknown scenario '{name}'"));
         }
-        self.setup.scenario = name.to_string();
+        self.setup = self.setup.clone().with_scenario(name)?;
         self.drop_monte_carlo();
         self.restart();
         Ok(())
@@ -391,10 +295,15 @@ impl Lab {
                 self.setup.rig.name()
             ));
         }
-        let sc = quadlab_core::control::Scenario::builtin(&self.setup.scenario)
-            .map_err(|e| e.to_string())?;
-        let gains = super::flight::controller_config(&self.setup)?;
-        let job = McJob::new(&self.setup.params, unc, &gains, &sc, runs, 1)?;
+        let gains = self.setup.gains()?;
+        let job = McJob::new(
+            &self.setup.params,
+            unc,
+            &gains,
+            &self.setup.scenario,
+            runs,
+            1,
+        )?;
         self.mc = Some(job);
         self.mc_result = None;
         self.restart();
@@ -426,7 +335,7 @@ impl Lab {
                 if let Some(r) = r {
                     self.info(format!(
                         "Monte Carlo: {} runs of {} with {}: 5–95 % bands on the plots, the runs as ghosts in the 3D view",
-                        r.bands.runs, self.setup.scenario, r.what
+                        r.bands.runs, self.setup.scenario.name, r.what
                     ));
                     self.mc_result = Some(r);
                 }
@@ -454,21 +363,16 @@ impl Lab {
 
     /// New controller settings (validated; kept in the setup and applied in
     /// flight).
-    pub fn set_controller(
-        &mut self,
-        c: &quadlab_core::control::ControllerConfig,
-    ) -> Result<(), String> {
+    pub fn set_controller(&mut self, c: &ControllerConfig) -> Result<(), String> {
         self.flight.set_gains(c)?;
-        if let Value::Object(m) = c.to_value() {
-            self.setup.controller = m;
-        }
+        self.setup.controller = Some(c.clone());
         Ok(())
     }
 
     /// Back to the controller the vehicle's parameters give.
     pub fn default_controller(&mut self) {
-        self.setup.controller = Map::new();
-        if let Ok(c) = super::flight::controller_config(&self.setup) {
+        self.setup.controller = None;
+        if let Ok(c) = self.setup.gains() {
             let _ = self.flight.set_gains(&c);
         }
     }
@@ -547,7 +451,7 @@ impl Lab {
             "frames": self.frames,
             "first_frame_ms": self.first_frame_ms,
             "view3d": self.view3d,
-            "scenario": self.setup.scenario,
+            "scenario": self.setup.scenario.name,
             "rig": self.setup.rig.name(),
             "collision": self.flight.collision().map(|c| json!({"t": c.t, "at": c.at, "what": c.what})),
             "state": self.flight.row().to_vec(),
@@ -616,24 +520,11 @@ mod tests {
     }
 
     #[test]
-    fn setup_round_trips_through_storage() {
-        let mut s = Setup::default();
-        s.rig = Rig::HingeX;
-        s.scenario = "manual".into();
-        let text = serde_json::to_string(&s).unwrap();
-        let back: Setup = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, s);
-        // A stored state that does not validate gives the defaults.
-        let back: Setup = serde_json::from_str(r#"{"params": {"mass": 0}}"#).unwrap();
-        assert_eq!(back, Setup::default());
-    }
-
-    #[test]
     fn fragments_restore_or_fall_back_with_a_message() {
         let mut lab = Lab::default();
         let mut s = Setup::default();
         s.params.mass = 0.7;
-        s.scenario = "step-xy".into();
+        let s = s.with_scenario("step-xy").unwrap();
         let f = super::super::share::encode(&s);
         lab.restore_fragment(&format!("#{f}"));
         assert_eq!(lab.setup, s);
@@ -654,16 +545,10 @@ mod tests {
     }
 
     #[test]
-    fn unknown_scenario_and_rig_are_errors() {
-        assert!(Setup::from_json_str(r#"{"scenario": "x"}"#, "s")
-            .unwrap_err()
-            .contains("unknown scenario 'x'"));
-        assert!(Setup::from_json_str(r#"{"rig": 3}"#, "s")
-            .unwrap_err()
-            .contains("key 'rig'"));
+    fn an_unknown_scenario_is_an_error_and_keeps_the_one_flown() {
         let mut lab = Lab::default();
         assert!(lab.set_scenario("moon").is_err());
-        assert_eq!(lab.setup.scenario, "hover");
+        assert_eq!(lab.setup.scenario.name, "hover");
     }
 
     #[test]

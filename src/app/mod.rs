@@ -30,6 +30,7 @@ pub mod lab;
 pub mod mc;
 pub mod ring;
 pub mod scene;
+pub mod setup;
 pub mod share;
 
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]

@@ -11,8 +11,14 @@
 //! A broken or hostile fragment (too long, not base64, not JSON, parameters
 //! that do not validate, an unknown rig or scenario) is an error message; the
 //! caller shows it and keeps the defaults.
+//!
+//! The same JSON is the [`Setup`] in eframe storage (its serde form) and in
+//! `window.quadlab`: the one place where a setup is JSON.
 
-use super::lab::Setup;
+use super::setup::Setup;
+use quadlab_core::control::ControllerConfig;
+use quadlab_core::{Params, Rig};
+use serde_json::{json, Map, Value};
 
 /// Longest fragment accepted (a parameters file with every effect is < 2 kB).
 pub const MAX_FRAGMENT: usize = 16 * 1024;
@@ -28,7 +34,101 @@ pub enum Restore {
 
 /// The fragment (without `#`) for a setup.
 pub fn encode(setup: &Setup) -> String {
-    format!("s={}", b64_encode(setup.to_json().to_string().as_bytes()))
+    format!("s={}", b64_encode(to_json(setup).to_string().as_bytes()))
+}
+
+/// `{"v": 1, "params": .., "rig": .., "controller": .., "scenario": ..}`;
+/// the controller is `{}` while it is the vehicle's defaults.
+pub fn to_json(setup: &Setup) -> Value {
+    json!({
+        "v": 1,
+        "params": setup.params.to_value(),
+        "rig": setup.rig.name(),
+        "controller": setup
+            .controller
+            .as_ref()
+            .map_or_else(|| Value::Object(Map::new()), ControllerConfig::to_value),
+        "scenario": setup.scenario.name,
+    })
+}
+
+/// Read and validate a setup's JSON text; missing keys take their
+/// defaults. Errors start with `source`.
+pub fn from_json_str(text: &str, source: &str) -> Result<Setup, String> {
+    let v = quadlab_core::io::json::parse_text(text, source).map_err(|e| e.to_string())?;
+    from_value(&v, source)
+}
+
+/// See [`from_json_str`]. A controller object is laid over the defaults of
+/// the setup's vehicle (an empty one is those defaults).
+pub fn from_value(v: &Value, source: &str) -> Result<Setup, String> {
+    let o = v
+        .as_object()
+        .ok_or_else(|| format!("{source}: expected a JSON object"))?;
+    let mut s = Setup::default();
+    match o.get("v") {
+        None => {}
+        Some(x) if x.as_f64() == Some(1.0) => {}
+        Some(x) => {
+            return Err(format!(
+                "{source}: key 'v': version {x} is not known (expected 1)"
+            ))
+        }
+    }
+    if let Some(p) = o.get("params") {
+        s.params = Params::from_value(p, &format!("{source} params")).map_err(|e| e.to_string())?;
+    }
+    if let Some(r) = o.get("rig") {
+        let name = r
+            .as_str()
+            .ok_or_else(|| format!("{source}: key 'rig': expected a string"))?;
+        s.rig = Rig::parse(name).map_err(|e| format!("{source}: key 'rig': {e}"))?;
+    }
+    if let Some(c) = o.get("controller") {
+        s.controller =
+            controller(c, &s.params).map_err(|e| format!("{source}: key 'controller': {e}"))?;
+    }
+    if let Some(sc) = o.get("scenario") {
+        let name = sc
+            .as_str()
+            .ok_or_else(|| format!("{source}: key 'scenario': expected a string"))?;
+        let names = quadlab_core::control::scenario::names();
+        if !names.contains(&name) {
+            return Err(format!(
+                "{source}: key 'scenario': unknown scenario '{}' (expected one of: {})",
+                name.chars().take(40).collect::<String>(),
+                names.join(", ")
+            ));
+        }
+        s = s.with_scenario(name)?;
+    }
+    Ok(s)
+}
+
+/// A controller object (the form of `quadlab fly --controller C.json`) laid
+/// over the defaults of `params`; `{}` is those defaults (`None`).
+pub fn controller(v: &Value, params: &Params) -> Result<Option<ControllerConfig>, String> {
+    if v.as_object().is_some_and(Map::is_empty) {
+        return Ok(None);
+    }
+    let base = ControllerConfig::for_params(params).map_err(|e| e.to_string())?;
+    ControllerConfig::from_value(v, "controller", &base)
+        .map(Some)
+        .map_err(|e| e.to_string())
+}
+
+impl serde::Serialize for Setup {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        to_json(self).serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Setup {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Value::deserialize(d)?;
+        // A stored state that no longer validates falls back to the defaults.
+        Ok(from_value(&v, "stored state").unwrap_or_default())
+    }
 }
 
 /// A full URL: `base` (any fragment of it removed) with the setup's fragment.
@@ -53,13 +153,12 @@ pub fn decode(fragment: &str) -> Result<Restore, String> {
         let bytes = b64_decode(data).map_err(|e| format!("shared link: {e}"))?;
         let text =
             String::from_utf8(bytes).map_err(|_| "shared link: not UTF-8 text".to_string())?;
-        let setup = Setup::from_json_str(&text, "shared link")?;
+        let setup = from_json_str(&text, "shared link")?;
         return Ok(Restore::Setup(Box::new(setup)));
     }
     if let Some(name) = f.strip_prefix("preset=") {
         let name = percent_decode(name);
-        let params =
-            quadlab_core::Params::preset(&name).map_err(|e| format!("shared link: {e}"))?;
+        let params = Params::preset(&name).map_err(|e| format!("shared link: {e}"))?;
         return Ok(Restore::Setup(Box::new(Setup {
             params,
             ..Setup::default()
@@ -152,7 +251,6 @@ pub fn b64_decode(s: &str) -> Result<Vec<u8>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadlab_core::Params;
 
     #[test]
     fn base64_round_trips() {
@@ -177,7 +275,7 @@ mod tests {
             .set_json("motor_lag", &serde_json::json!({"tau_m": 0.049}))
             .unwrap();
         s.rig = quadlab_core::Rig::Gimbal;
-        s.scenario = "step-z".into();
+        s = s.with_scenario("step-z").unwrap();
         let u = url("http://127.0.0.1:8765/index.html#old", &s);
         assert!(u.starts_with("http://127.0.0.1:8765/index.html#s="), "{u}");
         let frag = u.split('#').nth(1).unwrap();
@@ -185,6 +283,53 @@ mod tests {
             Restore::Setup(back) => assert_eq!(*back, s),
             other => panic!("{other:?}"),
         }
+    }
+
+    /// PLACEHOLDER
+    const OLD_LINK: &str = "s=eyJ2IjoxLCJwYXJhbXMiOnsibmFtZSI6InRlc3RiZW5jaC0xMjAwIiwiZGVzY3JpcHRpb24iOiJUaGUgMS4yIGtnIHZlaGljbGUgb2YgdGhlIHRlc3QtYmVuY2hlcyBwYXBlcjogbSA9IDEuMjAga2csIGhhbGYgd2luZ3NwYW4gMC4yMjUgbSwgSXh4ID0gSXl5ID0gMC4wMTUgYW5kIEl6eiA9IDAuMDMxIGtnIG1eMiwgdGhydXN0IHZzIHB1bHNlIHdpZHRoIEYgPSBrSGEqcHdtICsga0hiLCB0b3JxdWUvdGhydXN0IFJfSCA9IDAuMDE4NSBtLiBUaGUgcGFwZXIgZ2l2ZXMgbm8gazogayA9IDEuMThlLTUgTiBzXjIgaXMgYXNzdW1lZCAoaG92ZXIgbmVhciA1MDAgcmFkL3MgYXQgMTM5NiB1cyk7IGIgPSBSX0gqay4iLCJnIjo5LjgxLCJtYXNzIjoxLjI1LCJhcm0iOjAuMjI1LCJrIjoxLjE4ZS0wNSwiYiI6Mi4xODNlLTA3LCJpbmVydGlhIjpbMC4wMTUsMC4wMTUsMC4wMzFdLCJsYXlvdXQiOiJwbHVzIiwicHdtIjp7ImtIYSI6MC4wMDk5LCJrSGIiOi0xMC44NzY2fSwiUl9IIjowLjAxODUsImVmZmVjdHMiOnt9fSwicmlnIjoiaGluZ2UteCIsImNvbnRyb2xsZXIiOnsiYXR0aXR1ZGUiOnsicm9sbCI6eyJrcCI6Ny41fX19LCJzY2VuYXJpbyI6InN0ZXAtcm9sbCJ9";
+
+    #[test]
+    fn a_link_written_before_the_setup_was_typed_still_opens() {
+        // share::encode of the page at fb9df7b, when the controller was a
+        // JSON map: testbench-1200 at 1.25 kg on hinge-x, roll kp 7.5 laid
+        // over the vehicle's gains, the step-roll scenario.
+        let old = OLD_LINK;
+        let Restore::Setup(s) = decode(old).unwrap() else {
+            panic!("a setup")
+        };
+        assert_eq!((s.params.mass, s.rig), (1.25, Rig::HingeX));
+        assert_eq!(s.scenario.name, "step-roll");
+        let mut want = ControllerConfig::for_params(&s.params).unwrap();
+        want.roll.kp = 7.5;
+        assert_eq!(s.controller, Some(want));
+        // And what it opens is shared again as the same setup.
+        match decode(&encode(&s)).unwrap() {
+            Restore::Setup(back) => assert_eq!(back, s),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn setup_round_trips_through_storage() {
+        let mut s = Setup::default().with_scenario("manual").unwrap();
+        s.rig = Rig::HingeX;
+        s.controller = Some(ControllerConfig::for_params(&s.params).unwrap());
+        let text = serde_json::to_string(&s).unwrap();
+        let back: Setup = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, s);
+        // A stored state that does not validate gives the defaults.
+        let back: Setup = serde_json::from_str(r#"{"params": {"mass": 0}}"#).unwrap();
+        assert_eq!(back, Setup::default());
+    }
+
+    #[test]
+    fn unknown_scenario_and_rig_are_errors() {
+        assert!(from_json_str(r#"{"scenario": "x"}"#, "s")
+            .unwrap_err()
+            .contains("unknown scenario 'x'"));
+        assert!(from_json_str(r#"{"rig": 3}"#, "s")
+            .unwrap_err()
+            .contains("key 'rig'"));
     }
 
     #[test]

@@ -3,22 +3,18 @@
 //! [`eframe::App::ui`].
 
 use super::files::{self, Inbox, Purpose};
-use super::lab::{Lab, Setup};
+use super::lab::{Lab, Shared};
 use super::panels::{
     bench::BenchPanel, diagnosis::DiagPanel, flight::FlightPanel, model::ModelPanel,
 };
 use super::plots::{self, PlotPrefs};
 use super::scene::{self, CameraMode, Mesh, Orbit, Pose, Room, VehicleLook};
+use super::setup::Setup;
 use super::view3d;
 use eframe::egui;
 use quadlab_core::Rig;
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
-use std::rc::Rc;
 use std::sync::Arc;
-
-/// The lab, shared between the app and `window.quadlab`.
-pub type Shared = Rc<RefCell<Lab>>;
 
 /// The side panel's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -30,7 +26,10 @@ pub enum Tab {
     Help,
 }
 
-/// What survives a reload (eframe storage, key [`eframe::APP_KEY`]).
+/// What survives a reload (eframe storage, key [`eframe::APP_KEY`]), kept
+/// in [`App`] as eframe_template keeps its app: the view's settings live
+/// here; the setup, the time scale and fly-through are the lab's, written in
+/// at each save and handed to the lab at start.
 #[derive(Serialize, Deserialize)]
 #[serde(default)]
 pub struct Saved {
@@ -87,14 +86,7 @@ fn page_fonts() -> egui::FontDefinitions {
 /// The app.
 pub struct App {
     pub lab: Shared,
-    camera: CameraMode,
-    orbit: Orbit,
-    show_axes: bool,
-    show_thrust: bool,
-    show_trail: bool,
-    show_points: bool,
-    tab: Tab,
-    plot_prefs: PlotPrefs,
+    saved: Saved,
     model_panel: ModelPanel,
     flight_panel: FlightPanel,
     bench_panel: BenchPanel,
@@ -112,7 +104,7 @@ impl App {
     /// Build the app: restore the saved state, then apply `fragment` (a
     /// shared URL's, which wins over the saved state).
     pub fn new(cc: &eframe::CreationContext<'_>, lab: Shared, fragment: Option<String>) -> App {
-        let saved: Saved = cc
+        let mut saved: Saved = cc
             .storage
             .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
             .unwrap_or_default();
@@ -128,7 +120,7 @@ impl App {
         };
         {
             let mut l = lab.borrow_mut();
-            l.apply_setup(saved.setup.clone());
+            l.apply_setup(std::mem::take(&mut saved.setup));
             l.flight.set_fly_through(saved.fly_through);
             l.time_scale = if saved.time_scale.is_finite() {
                 saved.time_scale.clamp(0.05, 10.0)
@@ -143,14 +135,7 @@ impl App {
         }
         App {
             lab,
-            camera: saved.camera,
-            orbit: saved.orbit,
-            show_axes: saved.show_axes,
-            show_thrust: saved.show_thrust,
-            show_trail: saved.show_trail,
-            show_points: saved.show_points,
-            tab: saved.tab,
-            plot_prefs: saved.plots,
+            saved,
             model_panel: ModelPanel::default(),
             flight_panel: FlightPanel::default(),
             bench_panel: BenchPanel::default(),
@@ -178,7 +163,7 @@ impl App {
             match purpose {
                 Purpose::Bench => {
                     self.bench_panel.load(&name, &text, lab);
-                    self.tab = Tab::Bench;
+                    self.saved.tab = Tab::Bench;
                     if let Some(e) = &self.bench_panel.error {
                         lab.error(e.clone());
                     } else {
@@ -190,28 +175,11 @@ impl App {
                     Err(e) => lab.error(format!("{e} (the model is kept)")),
                 },
                 Purpose::Log => {
-                    self.tab = Tab::Diagnosis;
+                    self.saved.tab = Tab::Diagnosis;
                     self.diag_panel.load(&name, &text, lab);
                 }
             }
         }
-    }
-
-    fn saved(&self) -> Option<Saved> {
-        let l = self.lab.try_borrow().ok()?;
-        Some(Saved {
-            setup: l.setup.clone(),
-            time_scale: l.time_scale,
-            camera: self.camera,
-            orbit: self.orbit,
-            show_axes: self.show_axes,
-            show_thrust: self.show_thrust,
-            show_trail: self.show_trail,
-            show_points: self.show_points,
-            tab: self.tab,
-            plots: self.plot_prefs.clone(),
-            fly_through: l.flight.fly_through,
-        })
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui, lab: &mut Lab) {
@@ -238,7 +206,7 @@ impl App {
             ui.label(format!(
                 "{}  ·  {}  ·  t = {:.2} s  ·  {:.0} fps",
                 lab.setup.params.name.as_deref().unwrap_or("custom"),
-                lab.setup.scenario,
+                lab.setup.scenario.name,
                 lab.flight.t(),
                 lab.fps
             ));
@@ -293,10 +261,10 @@ impl App {
                 (Tab::Diagnosis, "Diagnosis"),
                 (Tab::Help, "Help"),
             ] {
-                ui.selectable_value(&mut self.tab, t, l);
+                ui.selectable_value(&mut self.saved.tab, t, l);
             }
         });
-        let name = match self.tab {
+        let name = match self.saved.tab {
             Tab::Model => "model",
             Tab::Flight => "flight",
             Tab::Bench => "bench",
@@ -307,7 +275,7 @@ impl App {
         ui.separator();
         egui::ScrollArea::vertical()
             .auto_shrink([false, false])
-            .show(ui, |ui| match self.tab {
+            .show(ui, |ui| match self.saved.tab {
                 Tab::Model => self.model_panel.ui(ui, lab),
                 Tab::Flight => self.flight_panel.ui(ui, lab),
                 Tab::Bench => self.bench_panel.ui(ui, lab, &self.inbox),
@@ -318,18 +286,18 @@ impl App {
 
     fn view_options(&mut self, ui: &mut egui::Ui) {
         egui::ComboBox::from_id_salt("camera")
-            .selected_text(format!("camera: {}", self.camera.label()))
+            .selected_text(format!("camera: {}", self.saved.camera.label()))
             .show_ui(ui, |ui| {
                 for m in CameraMode::ALL {
-                    ui.selectable_value(&mut self.camera, m, m.label());
+                    ui.selectable_value(&mut self.saved.camera, m, m.label());
                 }
             });
-        ui.checkbox(&mut self.show_axes, "axes")
+        ui.checkbox(&mut self.saved.show_axes, "axes")
             .on_hover_text("Body axes x_b (red), y_b (green), z_b (blue)");
-        ui.checkbox(&mut self.show_thrust, "thrust")
+        ui.checkbox(&mut self.saved.show_thrust, "thrust")
             .on_hover_text("Thrust arrows, length ∝ f_i = k·ω_i²");
-        ui.checkbox(&mut self.show_trail, "trail");
-        ui.checkbox(&mut self.show_points, "collision points")
+        ui.checkbox(&mut self.saved.show_trail, "trail");
+        ui.checkbox(&mut self.saved.show_points, "collision points")
             .on_hover_text(
                 "The 26 points around the body checked against the room (the VRML paper's)",
             );
@@ -339,15 +307,15 @@ impl App {
         let (rect, resp) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         lab.view3d = Some([rect.min.x, rect.min.y, rect.width(), rect.height()]);
-        if self.camera == CameraMode::Orbit {
+        if self.saved.camera == CameraMode::Orbit {
             if resp.dragged() {
                 let d = resp.drag_delta();
-                self.orbit.drag(d.x, d.y);
+                self.saved.orbit.drag(d.x, d.y);
             }
             if resp.hovered() {
                 let s = ui.input(|i| i.smooth_scroll_delta.y);
                 if s != 0.0 {
-                    self.orbit.zoom(s);
+                    self.saved.orbit.zoom(s);
                 }
             }
         }
@@ -397,18 +365,18 @@ impl App {
                 rotors,
                 blade: self.blade,
                 thrust_ratio,
-                show_axes: self.show_axes,
-                show_thrust: self.show_thrust,
+                show_axes: self.saved.show_axes,
+                show_thrust: self.saved.show_thrust,
             },
         );
-        if self.show_trail {
+        if self.saved.show_trail {
             scene::trail(&mut self.mesh, lab.flight.trail.iter());
         }
         let ghosts = lab.ghosts();
         if !ghosts.is_empty() {
             scene::ghosts(&mut self.mesh, &ghosts, arm);
         }
-        if self.show_points {
+        if self.saved.show_points {
             if let Some(pts) = lab.flight.body_points() {
                 scene::body_points(&mut self.mesh, &pts);
             }
@@ -419,7 +387,7 @@ impl App {
                 glam::Vec3::new(c.at[0] as f32, c.at[1] as f32, c.at[2] as f32),
             );
         }
-        let eye = scene::camera(self.camera, &self.orbit, &pose, arm, &room);
+        let eye = scene::camera(self.saved.camera, &self.saved.orbit, &pose, arm, &room);
         let vp = eye.view_proj(rect.width() / rect.height().max(1.0));
         if self.gpu {
             view3d::paint(ui, rect, Arc::new(self.mesh.clone()), vp);
@@ -472,7 +440,7 @@ impl eframe::App for App {
             }
         }
         if let Some(t) = lab.show_request.take() {
-            self.tab = match t.as_str() {
+            self.saved.tab = match t.as_str() {
                 "flight" => Tab::Flight,
                 "bench" => Tab::Bench,
                 "diagnosis" => Tab::Diagnosis,
@@ -480,7 +448,7 @@ impl eframe::App for App {
                 _ => Tab::Model,
             };
         }
-        let purpose = if self.tab == Tab::Diagnosis {
+        let purpose = if self.saved.tab == Tab::Diagnosis {
             Purpose::Log
         } else {
             Purpose::Bench
@@ -495,10 +463,10 @@ impl eframe::App for App {
             lab.restart();
         }
         if inp.next_camera {
-            self.camera = self.camera.cycle(1);
+            self.saved.camera = self.saved.camera.cycle(1);
         }
         if inp.prev_camera {
-            self.camera = self.camera.cycle(-1);
+            self.saved.camera = self.saved.camera.cycle(-1);
         }
         if inp.active && (!lab.flight.manual || !lab.running) {
             lab.take_over_manual();
@@ -540,7 +508,7 @@ impl eframe::App for App {
                     ui,
                     &lab.flight,
                     lab.mc_result.as_ref(),
-                    &mut self.plot_prefs,
+                    &mut self.saved.plots,
                 );
                 lab.time(2, now() - t0);
             });
@@ -577,8 +545,11 @@ impl eframe::App for App {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        if let Some(s) = self.saved() {
-            eframe::set_value(storage, eframe::APP_KEY, &s);
+        if let Ok(l) = self.lab.try_borrow() {
+            self.saved.setup = l.setup.clone();
+            self.saved.time_scale = l.time_scale;
+            self.saved.fly_through = l.flight.fly_through;
+            eframe::set_value(storage, eframe::APP_KEY, &self.saved);
         }
     }
 

@@ -2,7 +2,6 @@
 //! gains and limits, your own setpoint, manual flight, collisions.
 
 use super::super::catalog::{self, Knob};
-use super::super::flight::controller_config;
 use super::super::lab::Lab;
 use super::{knob_slider, section, sig};
 use eframe::egui;
@@ -53,10 +52,13 @@ impl FlightPanel {
             ui.label("Scenario");
             let mut pick: Option<&str> = None;
             egui::ComboBox::from_id_salt("scenario")
-                .selected_text(lab.setup.scenario.clone())
+                .selected_text(lab.setup.scenario.name.clone())
                 .show_ui(ui, |ui| {
                     for n in quadlab_core::control::scenario::names() {
-                        if ui.selectable_label(lab.setup.scenario == n, n).clicked() {
+                        if ui
+                            .selectable_label(lab.setup.scenario.name == n, n)
+                            .clicked()
+                        {
                             pick = Some(n);
                         }
                     }
@@ -171,7 +173,7 @@ impl FlightPanel {
         });
 
         section(ui, "Controller", false, |ui| {
-            let Ok(mut c) = controller_config(&lab.setup) else {
+            let Ok(mut c) = lab.setup.gains() else {
                 ui.label("the controller settings do not validate");
                 return;
             };

@@ -150,6 +150,13 @@ pub struct Scenario {
     pub plan: Plan,
 }
 
+/// A scenario is shown by its name.
+impl std::fmt::Display for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name)
+    }
+}
+
 /// The longest scenario accepted (s).
 pub const MAX_DURATION: f64 = 3600.0;
 
