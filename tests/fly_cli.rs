@@ -315,22 +315,14 @@ fn bad_input_is_a_short_message_naming_the_problem() {
 #[test]
 fn a_roll_step_on_the_hinge_x_bench_settles_and_nothing_else_moves() {
     let d = dir("rig");
+    // `fly --params luukkonen-450 ARGS --json`.
+    let fly_with = |args: &[&str]| {
+        let mut all = vec!["fly", "--params", "luukkonen-450", "--json"];
+        all.extend_from_slice(args);
+        run(&d, &all)
+    };
     let fly = |rig: &str, out: &str| {
-        let o = run(
-            &d,
-            &[
-                "fly",
-                "--params",
-                "luukkonen-450",
-                "--scenario",
-                "step-roll",
-                "--rig",
-                rig,
-                "--out",
-                out,
-                "--json",
-            ],
-        );
+        let o = fly_with(&["--scenario", "step-roll", "--rig", rig, "--out", out]);
         let (stdout, err) = text(&o);
         assert!(o.status.success(), "{err}");
         serde_json::from_str::<serde_json::Value>(&stdout).expect("JSON on stdout")
@@ -374,42 +366,22 @@ fn a_roll_step_on_the_hinge_x_bench_settles_and_nothing_else_moves() {
     let (_, rows) = read_csv(&d.join("y.csv"));
     assert!(rows.iter().all(|r| r[7] == 0.0));
     // Free flight says nothing of a rig (the contract's JSON).
-    let o = run(
-        &d,
-        &[
-            "fly",
-            "--params",
-            "luukkonen-450",
-            "--scenario",
-            "hover",
-            "--duration",
-            "0.1",
-            "--out",
-            "f.csv",
-            "--json",
-        ],
-    );
+    let o = fly_with(&["--scenario", "hover", "--duration", "0.1", "--out", "f.csv"]);
     let j: serde_json::Value = serde_json::from_str(&text(&o).0).unwrap();
     assert!(j.get("rig").is_none(), "{j}");
     // The Monte Carlo flies free flight only.
-    let o = run(
-        &d,
-        &[
-            "fly",
-            "--params",
-            "luukkonen-450",
-            "--scenario",
-            "hover",
-            "--rig",
-            "gimbal",
-            "--out",
-            "g.csv",
-            "--monte-carlo",
-            "4",
-            "--fit",
-            "k.json",
-        ],
-    );
+    let o = fly_with(&[
+        "--scenario",
+        "hover",
+        "--rig",
+        "gimbal",
+        "--out",
+        "g.csv",
+        "--monte-carlo",
+        "4",
+        "--fit",
+        "k.json",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("option --rig"), "{}", text(&o).1);
 }

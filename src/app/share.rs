@@ -285,14 +285,15 @@ mod tests {
         }
     }
 
-    /// PLACEHOLDER
+    /// A link in the form the page wrote before the setup was typed (v1,
+    /// the controller a partial JSON map laid over the vehicle's gains):
+    /// base64url of `{"v":1,"params":<presets/testbench-1200.json with
+    /// mass 1.25>,"rig":"hinge-x","controller":{"attitude":{"roll":
+    /// {"kp":7.5}}},"scenario":"step-roll"}`.
     const OLD_LINK: &str = "s=eyJ2IjoxLCJwYXJhbXMiOnsibmFtZSI6InRlc3RiZW5jaC0xMjAwIiwiZGVzY3JpcHRpb24iOiJUaGUgMS4yIGtnIHZlaGljbGUgb2YgdGhlIHRlc3QtYmVuY2hlcyBwYXBlcjogbSA9IDEuMjAga2csIGhhbGYgd2luZ3NwYW4gMC4yMjUgbSwgSXh4ID0gSXl5ID0gMC4wMTUgYW5kIEl6eiA9IDAuMDMxIGtnIG1eMiwgdGhydXN0IHZzIHB1bHNlIHdpZHRoIEYgPSBrSGEqcHdtICsga0hiLCB0b3JxdWUvdGhydXN0IFJfSCA9IDAuMDE4NSBtLiBUaGUgcGFwZXIgZ2l2ZXMgbm8gazogayA9IDEuMThlLTUgTiBzXjIgaXMgYXNzdW1lZCAoaG92ZXIgbmVhciA1MDAgcmFkL3MgYXQgMTM5NiB1cyk7IGIgPSBSX0gqay4iLCJnIjo5LjgxLCJtYXNzIjoxLjI1LCJhcm0iOjAuMjI1LCJrIjoxLjE4ZS0wNSwiYiI6Mi4xODNlLTA3LCJpbmVydGlhIjpbMC4wMTUsMC4wMTUsMC4wMzFdLCJsYXlvdXQiOiJwbHVzIiwicHdtIjp7ImtIYSI6MC4wMDk5LCJrSGIiOi0xMC44NzY2fSwiUl9IIjowLjAxODUsImVmZmVjdHMiOnt9fSwicmlnIjoiaGluZ2UteCIsImNvbnRyb2xsZXIiOnsiYXR0aXR1ZGUiOnsicm9sbCI6eyJrcCI6Ny41fX19LCJzY2VuYXJpbyI6InN0ZXAtcm9sbCJ9";
 
     #[test]
     fn a_link_written_before_the_setup_was_typed_still_opens() {
-        // share::encode of the page at fb9df7b, when the controller was a
-        // JSON map: testbench-1200 at 1.25 kg on hinge-x, roll kp 7.5 laid
-        // over the vehicle's gains, the step-roll scenario.
         let old = OLD_LINK;
         let Restore::Setup(s) = decode(old).unwrap() else {
             panic!("a setup")
