@@ -30,6 +30,7 @@ pub mod lab;
 pub mod mc;
 pub mod ring;
 pub mod scene;
+pub mod setup;
 pub mod share;
 
 mod download;
