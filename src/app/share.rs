@@ -55,7 +55,7 @@ pub fn to_json(setup: &Setup) -> Value {
 /// Read and validate a setup's JSON text; missing keys take their
 /// defaults. Errors start with `source`.
 pub fn from_json_str(text: &str, source: &str) -> Result<Setup, String> {
-    let v = quadlab_core::io::json::parse_text(text, source).map_err(|e| e.to_string())?;
+    let v = quadlab_core::json::parse_text(text, source).map_err(|e| e.to_string())?;
     from_value(&v, source)
 }
 

@@ -39,7 +39,7 @@ fn loop_ui(
         let Some(mut x) = v.as_f64() else { continue };
         let help = format!("{}\n\n{}", g.help, info.law);
         if knob_slider(ui, &g.knob, key, &mut x, &help) {
-            *v = quadlab_core::io::json::num(x);
+            *v = quadlab_core::json::num(x);
             changed = true;
         }
     }

@@ -207,7 +207,7 @@ impl ModelPanel {
                                 let mut v = x.as_f64().unwrap_or(0.0);
                                 if knob_slider(ui, k, &format!("{} {axis}", k.label), &mut v, &help)
                                 {
-                                    *x = quadlab_core::io::json::num(v);
+                                    *x = quadlab_core::json::num(v);
                                     changed = true;
                                 }
                             }
@@ -216,7 +216,7 @@ impl ModelPanel {
                     Some(x) => {
                         let mut v = x.as_f64().unwrap_or(0.0);
                         if knob_slider(ui, k, k.label, &mut v, &help) {
-                            *x = quadlab_core::io::json::num(if k.integer { v.round() } else { v });
+                            *x = quadlab_core::json::num(if k.integer { v.round() } else { v });
                             changed = true;
                         }
                     }

@@ -50,7 +50,7 @@ use super::mixer::{Mix, Mixer};
 use super::pid::Gains;
 use super::position::{limit_tilt_tan, thrust_for, tilt_from_accel, PositionController};
 use crate::error::{Error, Result};
-use crate::io::json::{num, Obj};
+use crate::json::{num, Obj};
 use crate::model::params::Params;
 use crate::num::MinMax;
 use serde_json::{Map, Value};

@@ -4,7 +4,7 @@
 //! 'attitude.roll.kp': invalid JSON: number out of range`.
 
 use crate::error::{Error, Result};
-use crate::io::json::parse_text;
+use crate::json::parse_text;
 use serde_json::Value;
 
 enum Frame {

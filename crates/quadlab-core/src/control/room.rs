@@ -22,7 +22,7 @@
 //! contact is known to within one controller period.
 
 use crate::error::{Error, Result};
-use crate::io::json::{nums, Obj};
+use crate::json::{nums, Obj};
 use crate::model::frames::rotation_from_euler;
 use crate::model::params::Params;
 use crate::model::rotor::positions;

@@ -7,7 +7,7 @@ use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
 use crate::effects::{ComOffset, Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
-use crate::io::json::{num, nums};
+use crate::json::{num, nums};
 use crate::model::rotor::{positions, thrust_coefficients};
 use crate::model::Params;
 use serde_json::{Map, Value};

@@ -4,7 +4,7 @@
 
 use super::candidates::Candidate;
 use super::{causes, horizon, residual};
-use crate::io::json::num;
+use crate::json::num;
 use crate::model::Params;
 use serde_json::{json, Map, Value};
 

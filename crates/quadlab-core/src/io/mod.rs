@@ -10,7 +10,3 @@ pub mod trajectory;
 
 pub use table::Table;
 pub use text::file_text;
-
-/// The JSON helpers lived here; `crate::json` is their home (a path kept
-/// for the files still naming it).
-pub use crate::json;

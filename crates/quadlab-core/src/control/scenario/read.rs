@@ -7,7 +7,7 @@ use crate::control::json_key::parse_naming_key;
 use crate::control::room::Room;
 use crate::error::Result;
 use crate::integrator::{Init, INIT_KEYS};
-use crate::io::json::Obj;
+use crate::json::Obj;
 use serde_json::Value;
 
 impl Scenario {

@@ -46,7 +46,7 @@ use super::stats::{correlation, f_sf};
 use super::{sig, FitReport, Kind};
 use crate::error::{Error, Result};
 use crate::io::bench::BenchData;
-use crate::io::json::num;
+use crate::json::num;
 use extensions::{battery, extensions, Extension};
 use heldout::Ctx;
 use serde_json::{Map, Value};
