@@ -1,22 +1,13 @@
 //! The page's URL fragment (`#s=<base64url JSON>`, `#preset=NAME`): the
-//! page's own decoder, src/app/share.rs, with the plain-Rust modules it
-//! uses (lab, flight, mc, ring), compiled here as they are (no eframe).
+//! page's own decoder, src/app/share.rs, with the typed `Setup` it
+//! restores (src/app/setup.rs), compiled here as they are (no eframe).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 // At the crate root, as siblings: they name each other as `super::...`.
 #[allow(dead_code, unused_imports, clippy::all)]
-#[path = "../../src/app/flight.rs"]
-mod flight;
-#[allow(dead_code, unused_imports, clippy::all)]
-#[path = "../../src/app/lab.rs"]
-mod lab;
-#[allow(dead_code, unused_imports, clippy::all)]
-#[path = "../../src/app/mc.rs"]
-mod mc;
-#[allow(dead_code, unused_imports, clippy::all)]
-#[path = "../../src/app/ring.rs"]
-mod ring;
+#[path = "../../src/app/setup.rs"]
+mod setup;
 #[allow(dead_code, unused_imports, clippy::all)]
 #[path = "../../src/app/share.rs"]
 mod share;
