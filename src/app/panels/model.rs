@@ -7,7 +7,6 @@ use super::super::lab::Lab;
 use super::{knob_slider, section};
 use eframe::egui;
 use quadlab_core::{Params, Rig};
-use serde_json::Value;
 
 /// UI state of the panel (not the model itself).
 #[derive(Default)]
@@ -162,7 +161,7 @@ impl ModelPanel {
 
     fn effect_ui(&mut self, ui: &mut egui::Ui, lab: &mut Lab, e: &catalog::EffectInfo) {
         let on_rig = lab.setup.rig != Rig::Free;
-        let mut on = lab.setup.params.effects.get_json(e.name).is_some();
+        let mut on = lab.setup.params.effects.get_vec(e.name).is_some();
         let inert = (e.rig_only && !on_rig) || (e.free_only && on_rig);
         ui.horizontal(|ui| {
             let r = ui.checkbox(&mut on, e.name).on_hover_text(e.help);
@@ -193,43 +192,38 @@ impl ModelPanel {
         if !on {
             return;
         }
-        let Some(mut obj) = lab.setup.params.effects.get_json(e.name) else {
-            return;
-        };
-        let mut changed = false;
+        // Typed edits: the core's numbers of the effect, no JSON per frame.
+        let effects = &lab.setup.params.effects;
+        let mut edits: Vec<(&'static str, usize, f64)> = Vec::new();
         ui.indent(e.name, |ui| {
             for (k, kh) in e.knobs.iter().zip(&e.knob_help) {
                 let help = format!("{kh}\n{}", e.help);
-                match obj.get_mut(k.key) {
-                    Some(Value::Array(a)) if k.vec3 => {
-                        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-                            if let Some(x) = a.get_mut(i) {
-                                let mut v = x.as_f64().unwrap_or(0.0);
-                                if knob_slider(ui, k, &format!("{} {axis}", k.label), &mut v, &help)
-                                {
-                                    *x = quadlab_core::json::num(v);
-                                    changed = true;
-                                }
-                            }
-                        }
+                let axes: &[&str] = if k.vec3 { &["x", "y", "z"] } else { &[""] };
+                for (i, axis) in axes.iter().enumerate() {
+                    let Some(mut v) = effects.value(e.name, k.key, i) else {
+                        break;
+                    };
+                    let label = if axis.is_empty() {
+                        k.label.to_string()
+                    } else {
+                        format!("{} {axis}", k.label)
+                    };
+                    if knob_slider(ui, k, &label, &mut v, &help) {
+                        edits.push((k.key, i, if k.integer { v.round() } else { v }));
                     }
-                    Some(x) => {
-                        let mut v = x.as_f64().unwrap_or(0.0);
-                        if knob_slider(ui, k, k.label, &mut v, &help) {
-                            *x = quadlab_core::json::num(if k.integer { v.round() } else { v });
-                            changed = true;
-                        }
-                    }
-                    None => {}
                 }
             }
         });
-        if changed {
-            let mut p = lab.setup.params.clone();
-            match p.effects.set_json(e.name, &Value::Object(obj)) {
-                Ok(()) => commit(lab, p),
-                Err(err) => lab.error(err.to_string()),
+        if edits.is_empty() {
+            return;
+        }
+        let mut p = lab.setup.params.clone();
+        for (key, i, v) in edits {
+            if let Err(err) = p.effects.set_value(e.name, key, i, v) {
+                lab.error(err.to_string());
+                return;
             }
         }
+        commit(lab, p);
     }
 }

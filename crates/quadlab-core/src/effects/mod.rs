@@ -294,7 +294,61 @@ pub fn info(name: &str) -> Option<&'static Info> {
     CATALOG.iter().find(|i| i.name == name)
 }
 
+/// Where key `key`, component `i`, of effect `name` sits in its flat
+/// parameter vector ([`Effect::to_vec`] order: the keys in `KEYS` order,
+/// each taking its shape's count), and the key.
+fn slot(name: &str, key: &str, i: usize) -> Option<(usize, &'static Key)> {
+    let mut at = 0;
+    for k in info(name)?.keys {
+        if k.name == key {
+            return (i < k.shape.count()).then_some((at + i, k));
+        }
+        at += k.shape.count();
+    }
+    None
+}
+
 impl Effects {
+    /// One number of an included effect: key `key`, component `i` (0 for a
+    /// scalar); None for an effect not included or a key it has not.
+    pub fn value(&self, name: &str, key: &str, i: usize) -> Option<f64> {
+        let (at, _) = slot(name, key, i)?;
+        self.get_vec(name)?.get(at).copied()
+    }
+
+    /// Set one number of an included effect, validated as reading it from
+    /// a parameters file would be: an error naming `effects.NAME.KEY` (with
+    /// `[i]` for a vector). The typed edit of the page's sliders.
+    pub fn set_value(&mut self, name: &str, key: &str, i: usize, x: f64) -> Result<()> {
+        let path = format!("effects.{name}.{key}");
+        let (at, k) =
+            slot(name, key, i).ok_or_else(|| Error::key("model", &path, "no such effect key"))?;
+        let path = if k.shape.count() > 1 {
+            format!("{path}[{i}]")
+        } else {
+            path
+        };
+        let rotor = k.shape != Shape::Rotor || (x.fract() == 0.0 && (1.0..=4.0).contains(&x));
+        if !k.valid.accepts(x) || !rotor {
+            let want = if rotor {
+                k.valid.what()
+            } else {
+                "a rotor number 1..4".into()
+            };
+            return Err(Error::key(
+                "model",
+                &path,
+                format!("must be {want}, found {x}"),
+            ));
+        }
+        let mut v = self
+            .get_vec(name)
+            .ok_or_else(|| Error::key("model", &path, "the effect is not included"))?;
+        v[at] = x;
+        self.set_vec(name, &v);
+        Ok(())
+    }
+
     /// Set one effect from its JSON object (validated).
     pub fn set_json(&mut self, name: &str, v: &Value) -> Result<()> {
         let mut obj = Map::new();
@@ -312,6 +366,65 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn every_key_of_every_effect_reads_back_where_its_json_puts_it() {
+        // The typed edit must address the same numbers the file does: the
+        // flat vector is the keys in KEYS order, each its shape's count.
+        for i in CATALOG {
+            let obj = (i.typical)(&vehicle());
+            let mut e = Effects::default();
+            e.set_json(i.name, &Value::Object(obj.clone())).unwrap();
+            for k in i.keys {
+                let want: Vec<f64> = match &obj[k.name] {
+                    Value::Array(a) => a.iter().map(|x| x.as_f64().unwrap()).collect(),
+                    x => vec![x.as_f64().unwrap()],
+                };
+                for (c, w) in want.iter().enumerate() {
+                    assert_eq!(
+                        e.value(i.name, k.name, c),
+                        Some(*w),
+                        "{}.{}[{c}]",
+                        i.name,
+                        k.name
+                    );
+                }
+                assert_eq!(e.value(i.name, k.name, want.len()), None);
+            }
+        }
+    }
+
+    #[test]
+    fn a_typed_edit_is_validated_as_the_file_is_and_names_the_key() {
+        let mut e = Effects::default();
+        e.set_json(
+            "motor_imbalance",
+            &serde_json::json!({"motor": 2, "delta": -0.1}),
+        )
+        .unwrap();
+        e.set_value("motor_imbalance", "delta", 0, -0.2).unwrap();
+        assert_eq!(e.value("motor_imbalance", "delta", 0), Some(-0.2));
+        let err = e
+            .set_value("motor_imbalance", "motor", 0, 5.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("effects.motor_imbalance.motor") && err.contains("1..4"),
+            "{err}"
+        );
+        e.set_json("linear_drag", &serde_json::json!({"A": [0.1, 0.2, 0.3]}))
+            .unwrap();
+        let err = e
+            .set_value("linear_drag", "A", 1, -1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("effects.linear_drag.A[1]") && err.contains(">= 0"),
+            "{err}"
+        );
+        assert_eq!(e.value("linear_drag", "A", 1), Some(0.2));
+        assert!(e.set_value("wind", "F_w", 0, 1.0).is_err());
+    }
 
     fn vehicle() -> Vehicle {
         Vehicle {
