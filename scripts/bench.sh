@@ -80,7 +80,7 @@ node -e 'process.stdout.write(require(process.argv[1]).run(""))' "$tmp/wasm/benc
 
 # --- memory and the CLI ---------------------------------------------------------
 say "building the CLI and the input files..."
-cargo build --release -q --bin quadlab
+cargo build --release -q -p quadlab-cli
 cargo build --release -q -p quadlab-core --example bench_files
 "$target/release/examples/bench_files" "$tmp" >&2
 q="$target/release/quadlab"

@@ -60,7 +60,7 @@ fi
 # The CLI that reads the page's downloads back (quadlab simulate --inputs).
 QUADLAB_BIN=${QUADLAB_BIN:-${CARGO_TARGET_DIR:-target}/debug/quadlab}
 if [ "$BUILD" = 1 ] || [ ! -x "$QUADLAB_BIN" ]; then
-  cargo build --quiet --bin quadlab
+  cargo build --quiet -p quadlab-cli
 fi
 export QUADLAB_BIN
 scripts/wasm-size.sh --max-gzip "${WASM_MAX_GZIP:-2500000}"

@@ -1,22 +1,16 @@
-//! `quadlab`: the command-line interface of FORMATS §5 (natively), and the
-//! page (built for wasm32 by Trunk from web/index.html).
+//! `quadlab-page`: the page. Trunk builds it for wasm32 from web/index.html;
+//! natively, with `--features desktop`, it opens the page as a window
+//! (`cargo run --release --features desktop`). The CLI is its own crate,
+//! crates/quadlab-cli; both are shells over quadlab-core.
 
 // The page: on wasm32, or natively as a window with `--features desktop`
 // (its logic's tests run with that feature: `cargo test --features desktop`).
 #[cfg(any(target_arch = "wasm32", feature = "desktop"))]
 mod app;
-#[cfg(not(target_arch = "wasm32"))]
-mod cli;
 
-#[cfg(not(target_arch = "wasm32"))]
-fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    std::process::exit(cli::run(&args));
-}
-
-/// `quadlab app`: the page as a desktop window.
+/// The page as a desktop window.
 #[cfg(all(not(target_arch = "wasm32"), feature = "desktop"))]
-pub fn run_desktop() -> Result<(), String> {
+fn main() {
     let options = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
             .with_title("quadlab")
@@ -26,22 +20,25 @@ pub fn run_desktop() -> Result<(), String> {
         ..Default::default()
     };
     let lab = std::rc::Rc::new(std::cell::RefCell::new(app::lab::Lab::default()));
-    eframe::run_native(
+    let run = eframe::run_native(
         "quadlab",
         options,
         Box::new(move |cc| Ok(Box::new(app::App::new(cc, lab, None)))),
-    )
-    .map_err(|e| format!("app: {e}"))
+    );
+    if let Err(e) = run {
+        eprintln!("quadlab-page: {e}");
+        std::process::exit(1);
+    }
 }
 
-/// Without the `desktop` feature, `quadlab app` says how to get it.
+/// Without the `desktop` feature, the native binary says how to get it.
 #[cfg(all(not(target_arch = "wasm32"), not(feature = "desktop")))]
-pub fn run_desktop() -> Result<(), String> {
-    Err(
-        "app: this quadlab was built without the desktop window; build it with \
-         `cargo run --release --features desktop -- app`, or open the page (scripts/serve.sh)"
-            .into(),
-    )
+fn main() {
+    eprintln!(
+        "quadlab-page: built without the desktop window; run \
+         `cargo run --release --features desktop`, or open the page (scripts/serve.sh)"
+    );
+    std::process::exit(2);
 }
 
 #[cfg(target_arch = "wasm32")]

@@ -145,6 +145,11 @@ fn a_bare_quadlab_prints_the_usage_on_stderr_and_exits_2() {
 
 /// Exit code `code` and a message of one to three lines on stderr that
 /// contains `want`, nothing on stdout.
+#[test]
+fn quadlab_app_says_the_window_is_the_pages_own_binary() {
+    fails_with(&["app"], 1, "cargo run --release --features desktop");
+}
+
 fn fails_with(args: &[&str], code: i32, want: &str) {
     let d = dir("fails");
     let (c, out, err) = quadlab_in(&d, args);

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 const BENCH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/bench/rcbenchmark-strawson2018/a1_7.csv"
+    "/../../tests/data/bench/rcbenchmark-strawson2018/a1_7.csv"
 );
 
 /// A thrust-speed fit of a real bench log, as FIT.json.

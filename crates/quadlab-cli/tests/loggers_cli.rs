@@ -16,7 +16,7 @@ fn gz(text: &[u8]) -> Vec<u8> {
 }
 
 fn data(rel: &str) -> String {
-    format!("{}/tests/data/{rel}", env!("CARGO_MANIFEST_DIR"))
+    format!("{}/../../tests/data/{rel}", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// A command that must fail with a short message holding `want`.

@@ -1,6 +1,7 @@
-//! Argument parsing (clap) and the commands. Each command reads its files,
-//! calls the core, writes its output: data on stdout, messages on stderr as
-//! one to three lines (FORMATS §5).
+//! `quadlab`, the command-line interface of FORMATS §5: argument parsing
+//! (clap) and the commands, one file each. Each command reads its files,
+//! calls quadlab-core, writes its output: data on stdout, messages on stderr
+//! as one to three lines. It holds no numerics of its own.
 //!
 //! Exit codes: 0 on success; 2 on a usage error (an unknown command or
 //! option, a missing required option, an option's value that is not what
@@ -22,6 +23,15 @@ mod simulate;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{CommandFactory, Parser, Subcommand};
 use quadlab_core::{Error, Params};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    std::process::exit(run(&args));
+}
+
+/// `quadlab app`: the desktop window is the page's binary, not the CLI's.
+const DESKTOP: &str = "app: the desktop window is the page's own binary: run \
+     `cargo run --release --features desktop` in quadlab's top folder, or open the page (scripts/serve.sh)";
 
 const AFTER_HELP: &str = "\
 Parameters (--params) may name a built-in preset instead of a file; `quadlab presets` lists them.
@@ -59,8 +69,10 @@ enum Cmd {
     /// List the built-in parameter presets (one name a line)
     #[command(after_help = "Example:\n  quadlab presets")]
     Presets,
-    /// The page as a desktop window (only in a quadlab built with --features desktop)
-    #[command(after_help = "Example:\n  cargo run --release --features desktop -- app")]
+    /// Where the desktop window went: the page's own binary (top-level package)
+    #[command(
+        after_help = "The window:\n  cargo run --release --features desktop   (in quadlab's top folder)"
+    )]
     App,
 }
 
@@ -286,7 +298,7 @@ fn usage_message(e: &clap::Error, cmd: Option<&str>) -> String {
 }
 
 /// Run the CLI on `args` (without the program name); returns the exit code.
-pub fn run(args: &[String]) -> i32 {
+fn run(args: &[String]) -> i32 {
     quiet_broken_pipe();
     let args = join_negative_values(args);
     let cmd_name = args
@@ -322,7 +334,7 @@ pub fn run(args: &[String]) -> i32 {
         Cmd::Fit(o) => fit::run(o),
         Cmd::Diagnose(o) => diagnose::run(o),
         Cmd::Inertia(o) => inertia::run(o),
-        Cmd::App => crate::run_desktop().map_err(|e| Failure::Input(Error::msg(e))),
+        Cmd::App => Err(Failure::Input(Error::msg(DESKTOP))),
         Cmd::Presets => {
             for n in quadlab_core::model::presets::names() {
                 println!("{n}");

@@ -10,7 +10,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_quadlab");
 
 fn data(rel: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/bench")
+        .join("../../tests/data/bench")
         .join(rel)
         .to_string_lossy()
         .into_owned()
