@@ -31,6 +31,22 @@ pub fn map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> 
     spread(items, threads, &f)
 }
 
+/// As [`map`], but the items are handed to the threads heaviest first (by
+/// `weight`), so that a long item does not start last and leave the other
+/// cores idle (longest-processing-time-first scheduling). The results come
+/// back in the order of `items`, the same as [`map`]'s.
+pub fn map_heaviest_first<T: Sync, R: Send>(
+    items: &[T],
+    weight: impl Fn(&T) -> usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let mut order: Vec<usize> = (0..items.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(weight(&items[i])));
+    let mut done = map(&order, |&i| (i, f(&items[i])));
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
+}
+
 /// Split 0..n into `threads` contiguous parts and run `f(start, end)` on
 /// each (natively on scoped threads), results in order.
 pub fn run_parts<T: Send>(
@@ -118,6 +134,14 @@ mod tests {
             .iter()
             .map(|&i| (0..(40 - i) * 1000).fold(i, |a, x| a.wrapping_mul(31).wrapping_add(x)))
             .collect();
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn heaviest_first_gives_the_results_in_the_order_of_the_items() {
+        let items: Vec<u64> = (0..23).collect();
+        let got = map_heaviest_first(&items, |&i| (i % 5) as usize, |&i| i * i + 1);
+        let want: Vec<u64> = items.iter().map(|&i| i * i + 1).collect();
         assert_eq!(got, want);
     }
 

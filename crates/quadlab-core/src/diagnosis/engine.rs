@@ -234,7 +234,7 @@ impl Engine {
             rotor_cache: Mutex::new(Vec::new()),
         };
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
-        eng.choice = horizon::choose(&mut eng, base, horizon);
+        eng.choice = horizon::choose(&eng, base, horizon);
         eng.set_windows(eng.choice.chosen);
         // Equation-error normalisation: the robust spread of the baseline's
         // residual per channel.
@@ -260,15 +260,8 @@ impl Engine {
     /// Cut the log into windows of `h` seconds, deal them into the folds,
     /// and pick the equation-error samples of each fold.
     pub fn set_windows(&mut self, h: f64) {
+        let (h, windows) = self.cut(h);
         let log = &*self.log;
-        let t = &log.t;
-        let n = t.len();
-        let duration = t[n - 1] - t[0];
-        let h = h.fmin(duration / 10.0);
-        // Windows start after the smoothing edge and hold at least 3 samples;
-        // gaps are stepped over, never a stop (see windows.rs).
-        let edge = (4.0 * log.median_dt()).fmax(0.02);
-        let windows = super::windows::cut(log, &self.channels, h, edge);
         let starts = super::windows::start_rows(log, &self.channels);
         let nw = windows.len();
         let folds = self.folds;
@@ -306,13 +299,26 @@ impl Engine {
         self.horizon = h;
     }
 
-    /// The normalised squared error, summed over every window, of holding
+    /// The windows of `h` seconds (at most a tenth of the log, the horizon
+    /// they are cut for, returned first). Windows start after the smoothing
+    /// edge and hold at least 3 samples; gaps are stepped over, never a stop
+    /// (see windows.rs).
+    pub fn cut(&self, h: f64) -> (f64, Vec<(usize, usize)>) {
+        let log = &*self.log;
+        let t = &log.t;
+        let duration = t[t.len() - 1] - t[0];
+        let h = h.fmin(duration / 10.0);
+        let edge = (4.0 * log.median_dt()).fmax(0.02);
+        (h, super::windows::cut(log, &self.channels, h, edge))
+    }
+
+    /// The normalised squared error, summed over `windows`, of holding
     /// the state each window starts from: positions and angles moving on at
     /// their initial rates, velocities and rates constant. What a model
     /// must beat for its predictions to carry information.
-    pub fn hold_error(&self) -> (f64, usize) {
+    pub fn hold_error(&self, windows: &[(usize, usize)]) -> (f64, usize) {
         let (mut sse, mut n) = (0.0, 0);
-        for &(a, b) in &self.windows {
+        for &(a, b) in windows {
             let s = &self.series;
             let t0 = self.log.t[a];
             for k in a + 1..=b {
@@ -475,9 +481,20 @@ impl Engine {
         model: &Model,
         rotors: &[[f64; 4]],
         w: usize,
+        visit: impl FnMut(usize, &[f64; 12]),
+    ) {
+        self.simulate_span(model, rotors, self.windows[w], visit);
+    }
+
+    /// Simulate from sample `a` to sample `b` and call `visit(sample, row)`
+    /// at each sample after `a`.
+    pub fn simulate_span(
+        &self,
+        model: &Model,
+        rotors: &[[f64; 4]],
+        (a, b): (usize, usize),
         mut visit: impl FnMut(usize, &[f64; 12]),
     ) {
-        let (a, b) = self.windows[w];
         let t = &self.log.t;
         let t0 = t[0];
         let mut s = self.state_at(a, rotors);
@@ -599,15 +616,22 @@ impl Engine {
 
     /// Prediction errors over the windows of `part`.
     pub fn errors(&self, p: &Params, part: Part) -> Errors {
+        let spans = self.windows.iter().enumerate();
+        self.errors_over(p, spans.filter(|&(w, _)| self.in_part(w, part)))
+    }
+
+    /// Prediction errors over `spans`: (window number, (first, last sample)).
+    pub fn errors_over<'s>(
+        &self,
+        p: &Params,
+        spans: impl Iterator<Item = (usize, &'s (usize, usize))>,
+    ) -> Errors {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut e = Errors::default();
-        for w in 0..self.windows.len() {
-            if !self.in_part(w, part) {
-                continue;
-            }
+        for (w, &span) in spans {
             let mut sw = 0.0;
-            self.simulate_window(&model, &rotors, w, |k, row| {
+            self.simulate_span(&model, &rotors, span, |k, row| {
                 for &c in &self.channels {
                     if !self.measured_at(c, k) {
                         continue;

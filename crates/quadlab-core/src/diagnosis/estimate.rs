@@ -295,9 +295,14 @@ impl Series {
             *s = channel_sigma(log, c);
         }
         let mut known = [false; 12];
-        let fits: Vec<Option<Vec<[f64; 3]>>> = (0..12).map(|c| channel_fit(log, c, half)).collect();
-        let fits_d: Vec<Option<Vec<[f64; 3]>>> =
-            (0..12).map(|c| channel_fit(log, c, half_d)).collect();
+        // The 24 smoothing fits are independent: spread them over the cores.
+        let jobs: Vec<(usize, f64)> = (0..12)
+            .map(|c| (c, half))
+            .chain((0..12).map(|c| (c, half_d)))
+            .collect();
+        let mut all = crate::par::map(&jobs, |&(c, h)| channel_fit(log, c, h));
+        let fits_d = all.split_off(12);
+        let fits = all;
         let get =
             |f: &Option<Vec<[f64; 3]>>, i: usize, k: usize| f.as_ref().map_or(0.0, |v| v[i][k]);
         // Velocities not logged: the slope of a local cubic over ±0.15 s

@@ -41,30 +41,32 @@ pub struct HorizonChoice {
 
 /// Choose the horizon for `eng`'s log and the baseline `base` (the asked
 /// horizon, if any, is the longest allowed).
-pub fn choose(eng: &mut Engine, base: &Params, asked: Option<f64>) -> HorizonChoice {
+pub fn choose(eng: &Engine, base: &Params, asked: Option<f64>) -> HorizonChoice {
     let cap = asked.unwrap_or(1.0);
     let mut grid: Vec<f64> = GRID.iter().copied().filter(|&h| h <= cap + 1e-12).collect();
     if grid.last().is_none_or(|&h| h < cap - 1e-12) {
         grid.push(cap);
     }
-    let mut tried = Vec::new();
+    // Each horizon's windows; one too few for the folds, or the same as
+    // the last one kept (a log shorter than ten horizons), is not tried.
+    let mut kept: Vec<(f64, Vec<(usize, usize)>)> = Vec::new();
     for &h in &grid {
-        eng.set_windows(h);
-        let repeated = tried
-            .last()
-            .is_some_and(|t: &Tried| t.horizon == eng.horizon);
-        if eng.windows.len() < 2 * eng.folds || repeated {
-            continue;
+        let (h, windows) = eng.cut(h);
+        let repeated = kept.last().is_some_and(|(k, _)| *k == h);
+        if windows.len() >= 2 * eng.folds && !repeated {
+            kept.push((h, windows));
         }
-        let model = eng.errors(base, super::engine::Part::All).total();
-        let (sse, n) = eng.hold_error();
-        let hold = if n > 0 { (sse / n as f64).sqrt() } else { 0.0 };
-        tried.push(Tried {
-            horizon: eng.horizon,
-            model,
-            hold,
-        });
     }
+    // Each is a simulation of the whole log: one horizon a core.
+    let tried: Vec<Tried> = crate::par::map(&kept, |(h, windows)| {
+        let model = eng.errors_over(base, windows.iter().enumerate()).total();
+        let (sse, n) = eng.hold_error(windows);
+        Tried {
+            horizon: *h,
+            model,
+            hold: if n > 0 { (sse / n as f64).sqrt() } else { 0.0 },
+        }
+    });
     let informative = tried.iter().rev().find(|t| t.model < t.hold);
     let (chosen, why) = match (informative, tried.first()) {
         (Some(t), _) => (

@@ -211,7 +211,9 @@ impl Job {
             self.next_cand + 1
         };
         let batch = self.cands[self.next_cand..n].to_vec();
-        let results = par::map(&batch, |c| self.try_candidate(c));
+        // A law searched from a grid of starts costs several times the others.
+        let results =
+            par::map_heaviest_first(&batch, |c| c.starts().len(), |c| self.try_candidate(c));
         for (c, result) in batch.iter().zip(results) {
             self.take_result(c, result);
         }

@@ -146,8 +146,10 @@ impl Job {
 
     fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<ResidualSeries>) {
         let eng = &self.eng;
-        let b = eng.residual_series(&self.base);
-        let e = eng.residual_series(extended);
+        // The two simulations of the whole log are independent: one a core.
+        let mut both = crate::par::map(&[&self.base, extended], |p| eng.residual_series(p));
+        let e = both.pop().unwrap_or_default();
+        let b = both.pop().unwrap_or_default();
         let step = b.len().div_ceil(600).max(1);
         let t: Vec<f64> = b.iter().step_by(step).map(|(t, _)| *t).collect();
         let mut out = Vec::new();
