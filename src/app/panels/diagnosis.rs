@@ -14,7 +14,7 @@ use super::{section, sig};
 use eframe::egui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 use quadlab_core::diagnosis::residual::Residual;
-use quadlab_core::diagnosis::Report;
+use quadlab_core::diagnosis::{fmt_params, Report};
 use quadlab_core::Rig;
 
 /// The workshop's state. The finished diagnosis is the lab's
@@ -426,25 +426,6 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
         }
     });
     ui.label(egui::RichText::new(&r.metric).weak().small());
-}
-
-/// `key = value` with four significant digits.
-fn fmt_params(p: &serde_json::Map<String, serde_json::Value>) -> String {
-    let one = |v: &serde_json::Value| match v {
-        serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), sig),
-        serde_json::Value::Array(a) => format!(
-            "[{}]",
-            a.iter()
-                .map(|x| x.as_f64().map_or(x.to_string(), sig))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        other => other.to_string(),
-    };
-    p.iter()
-        .map(|(k, v)| format!("{k} = {}", one(v)))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 #[cfg(test)]

@@ -47,7 +47,7 @@ pub mod synth;
 pub mod windows;
 
 pub use job::{Job, Options, Stage};
-pub use report::{CandidateResult, ChannelError, Report, ResidualSeries, WorstWindow};
+pub use report::{fmt_params, CandidateResult, ChannelError, Report, ResidualSeries, WorstWindow};
 
 use crate::error::Result;
 use crate::model::Params;

@@ -115,31 +115,37 @@ pub(super) fn unexplained_sentence(r: &residual::Residual) -> String {
     )
 }
 
-/// An effect's fitted values, as `key = value` pairs.
-fn fmt_params(p: &Map<String, Value>) -> String {
+/// An effect's fitted values, as `key = value` pairs (the report's text and
+/// the page's table).
+pub fn fmt_params(p: &Map<String, Value>) -> String {
     p.iter()
         .map(|(k, v)| {
             let v = match v {
                 Value::Array(a) => format!(
                     "[{}]",
                     a.iter()
-                        .map(|x| x.as_f64().map_or(x.to_string(), |f| format!("{f:.3e}")))
+                        .map(|x| x.as_f64().map_or(x.to_string(), fmt_scalar))
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
-                Value::Number(n) => n.as_f64().map_or(n.to_string(), |f| {
-                    if f.fract() == 0.0 && f.abs() < 10.0 {
-                        format!("{f}")
-                    } else {
-                        format!("{f:.4}")
-                    }
-                }),
+                Value::Number(n) => n.as_f64().map_or(n.to_string(), fmt_scalar),
                 other => other.to_string(),
             };
             format!("{k} = {v}")
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// A fitted value: a small whole number as it is (a rotor's number, 0),
+/// any other with five significant digits (a Crazyflie's k = 2.0230e-8 or
+/// a rotor drag k_d = 1.4893e-6 must not print as 0.0000).
+fn fmt_scalar(f: f64) -> String {
+    if f.fract() == 0.0 && f.abs() < 10.0 {
+        format!("{f}")
+    } else {
+        crate::identification::sig(f)
+    }
 }
 
 /// The verdict in a sentence: the cause, its fitted values and what gave
@@ -310,5 +316,29 @@ impl Report {
         ));
         s.push_str(&format!("metric: {}\n", self.metric));
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn a_small_fitted_value_keeps_its_significant_digits() {
+        assert_eq!(fmt_scalar(2.023e-8), "2.0230e-8");
+        assert_eq!(fmt_scalar(1.48932e-6), "1.4893e-6");
+        assert_eq!(fmt_scalar(0.03347), "0.033470");
+        assert_eq!(fmt_scalar(3.0), "3");
+        assert_eq!(fmt_scalar(0.0), "0");
+        let mut p = Map::new();
+        p.insert("k_d".into(), Value::from(1.48932e-6));
+        p.insert("motor".into(), Value::from(2));
+        p.insert("r_c".into(), serde_json::json!([1.381e-6, -0.002]));
+        assert_eq!(
+            fmt_params(&p),
+            "k_d = 1.4893e-6, motor = 2, r_c = [1.3810e-6, -0.0020000]"
+        );
     }
 }
