@@ -365,6 +365,7 @@ fn horizon_ui(ui: &mut egui::Ui, r: &Report) {
             .unwrap_or_default(),
         h.why
     ));
+    ui.label(format!("Fitted over {:.2} s: {}", h.fit, h.fit_why));
     if h.tried.is_empty() {
         return;
     }

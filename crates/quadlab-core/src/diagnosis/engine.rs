@@ -100,6 +100,14 @@ pub struct Engine {
     pub windows: Vec<(usize, usize)>,
     /// The fold of each window.
     pub fold: Vec<usize>,
+    /// The windows parameters are fitted on by prediction error (pieces of
+    /// `windows`, at most `fit_horizon` long: see [`Engine::fit_horizon_for`]),
+    /// and the fold of each (that of the window it lies in).
+    pub fit_windows: Vec<(usize, usize)>,
+    pub fit_fold: Vec<usize>,
+    pub fit_horizon: f64,
+    /// Gravity, m/s² (the baseline's).
+    g: f64,
     pub folds: usize,
     pub horizon: f64,
     /// How the horizon was chosen.
@@ -157,6 +165,36 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
 }
 
 /// The `input_delay` of a model (0 without it).
+/// Whether a window of fold `fold` belongs to `part`.
+fn in_part(fold: usize, part: Part) -> bool {
+    match part {
+        Part::Train(f) => fold != f,
+        Part::Test(f) => fold == f,
+        Part::All => true,
+    }
+}
+
+/// The `short` windows that lie inside one of `windows`, each with that
+/// window's fold: a piece never mixes the data of two folds.
+fn pieces(
+    windows: &[(usize, usize)],
+    fold: &[usize],
+    short: &[(usize, usize)],
+) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let (mut out, mut folds) = (Vec::new(), Vec::new());
+    let mut w = 0;
+    for &(a, b) in short {
+        while w < windows.len() && windows[w].1 < b {
+            w += 1;
+        }
+        if w < windows.len() && windows[w].0 <= a {
+            out.push((a, b));
+            folds.push(fold[w]);
+        }
+    }
+    (out, folds)
+}
+
 fn delay_of(p: &Params) -> f64 {
     p.effects.input_delay.as_ref().map_or(0.0, |d| d.delay)
 }
@@ -223,6 +261,10 @@ impl Engine {
             scale,
             windows: Vec::new(),
             fold: Vec::new(),
+            fit_windows: Vec::new(),
+            fit_fold: Vec::new(),
+            fit_horizon: 0.0,
+            g: base.g,
             folds: folds.max(2),
             horizon: 0.0,
             choice: HorizonChoice::default(),
@@ -236,6 +278,8 @@ impl Engine {
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         eng.choice = horizon::choose(&eng, base, horizon);
         eng.set_windows(eng.choice.chosen);
+        eng.choice.fit = eng.fit_horizon;
+        eng.choice.fit_why = eng.fit_why();
         // Equation-error normalisation: the robust spread of the baseline's
         // residual per channel.
         let r = eng.eq_raw(base, None);
@@ -293,10 +337,73 @@ impl Engine {
                 .filter(|&k| starts[k])
                 .collect(),
         ));
+        let hf = self.fit_horizon_for(h);
+        let (fit_windows, fit_fold) = if hf < h - 1e-12 {
+            pieces(&windows, &fold, &self.cut(hf).1)
+        } else {
+            (windows.clone(), fold.clone())
+        };
         self.windows = windows;
         self.fold = fold;
+        self.fit_windows = fit_windows;
+        self.fit_fold = fit_fold;
+        self.fit_horizon = hf.fmin(h);
         self.eq_samples = eq_samples;
         self.horizon = h;
+    }
+
+    /// How long the windows that fit parameters by prediction error may be.
+    ///
+    /// An error δθ in a window's initial attitude tilts the thrust and moves
+    /// the predicted position by ½·g·δθ·t², a drift that is random from window
+    /// to window; a damping effect (drag) shrinks it, and a fit on windows
+    /// long enough for that drift to exceed the position noise σ_p takes
+    /// drag for the cure of the drift (it fits a drag too strong, the
+    /// stronger the longer the windows). So the fitting windows end where
+    /// ½·g·δθ·t² = σ_p: t = √(2·σ_p/(g·δθ)), at least the shortest horizon
+    /// tried; the scoring windows keep `h`. δθ is the error of the initial
+    /// attitude, a local quadratic's value over the n samples of the state's
+    /// smoothing: 1.5·σ_θ/√n (the quadratic's variance at its centre, about
+    /// 9/4·σ²/n), with σ_θ and σ_p the log's noise in angle and position
+    /// (the smallest of the measured axes).
+    pub fn fit_horizon_for(&self, h: f64) -> f64 {
+        let Some((sp, initial)) = self.drift_terms() else {
+            return h;
+        };
+        (2.0 * sp / (self.g * initial))
+            .sqrt()
+            .fmax(super::horizon::GRID[0])
+            .fmin(h)
+    }
+
+    /// (σ_p, δθ) of [`Engine::fit_horizon_for`]: the position noise and the
+    /// error of a window's initial attitude; None without positions and
+    /// angles.
+    fn drift_terms(&self) -> Option<(f64, f64)> {
+        let measured = |r: std::ops::Range<usize>| {
+            r.filter(|c| self.channels.contains(c))
+                .map(|c| self.scale[c])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (sp, sa) = (measured(0..3), measured(6..9));
+        if !(sp.is_finite() && sa.is_finite() && sa > 0.0) {
+            return None;
+        }
+        let dt = self.log.median_dt().fmax(1e-6);
+        let n = 2.0 * super::estimate::state_half(dt) / dt + 1.0;
+        Some((sp, 1.5 * sa / n.sqrt()))
+    }
+
+    /// Why the parameters are fitted over windows of `fit_horizon`, for the
+    /// report.
+    pub fn fit_why(&self) -> String {
+        match self.drift_terms() {
+            Some((sp, initial)) if self.fit_horizon < self.horizon - 1e-12 => format!(
+                "the parameters are fitted over pieces of {:.2} s of the windows: beyond that, the drift an error of the initial attitude starts (½·g·δθ·t², δθ = {:.1e} rad) outgrows the position noise ({:.1e} m), and a fit over longer windows takes a drag for its cure; the held-out windows keep {:.2} s",
+                self.fit_horizon, initial, sp, self.horizon
+            ),
+            _ => "the parameters are fitted over the prediction windows themselves".into(),
+        }
     }
 
     /// The windows of `h` seconds (at most a tenth of the log, the horizon
@@ -426,11 +533,7 @@ impl Engine {
 
     /// Whether window `w` belongs to `part`.
     pub fn in_part(&self, w: usize, part: Part) -> bool {
-        match part {
-            Part::Train(f) => self.fold[w] != f,
-            Part::Test(f) => self.fold[w] == f,
-            Part::All => true,
-        }
+        in_part(self.fold[w], part)
     }
 
     /// Raw equation-error residuals (measured − model) on the training
@@ -562,8 +665,8 @@ impl Engine {
     /// of a fit by prediction error, so that a 1 kHz log costs no more to fit
     /// than a 250 Hz one.
     pub fn windows_for(&self, samples: usize) -> usize {
-        let total: usize = self.windows.iter().map(|(a, b)| b - a).sum();
-        let per = total / self.windows.len().max(1);
+        let total: usize = self.fit_windows.iter().map(|(a, b)| b - a).sum();
+        let per = total / self.fit_windows.len().max(1);
         (samples / per.max(1)).max(6)
     }
 
@@ -584,8 +687,8 @@ impl Engine {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
-        let ws: Vec<usize> = (0..self.windows.len())
-            .filter(|&w| self.in_part(w, part))
+        let ws: Vec<usize> = (0..self.fit_windows.len())
+            .filter(|&w| in_part(self.fit_fold[w], part))
             .collect();
         let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
         let nc = self.channels.len();
@@ -596,8 +699,8 @@ impl Engine {
                 b.clear();
                 ts.clear();
             }
-            let t0 = self.log.t[self.windows[w].0];
-            self.simulate_window(&model, &rotors, w, |k, row| {
+            let t0 = self.log.t[self.fit_windows[w].0];
+            self.simulate_span(&model, &rotors, self.fit_windows[w], |k, row| {
                 for (i, &c) in self.channels.iter().enumerate() {
                     if self.measured_at(c, k) {
                         times[i].push(self.log.t[k] - t0);
@@ -666,5 +769,60 @@ impl Engine {
             });
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn a_piece_lies_inside_one_window_and_takes_its_fold() {
+        let windows = [(0, 10), (10, 20), (20, 30)];
+        let fold = [0, 1, 2];
+        let short = [
+            (0, 4),
+            (4, 8),
+            (8, 12),
+            (12, 16),
+            (16, 20),
+            (20, 24),
+            (27, 31),
+        ];
+        let (p, f) = pieces(&windows, &fold, &short);
+        // (8, 12) straddles two windows, (27, 31) leaves the last: dropped.
+        assert_eq!(p, vec![(0, 4), (4, 8), (12, 16), (16, 20), (20, 24)]);
+        assert_eq!(f, vec![0, 0, 1, 1, 2]);
+    }
+
+    #[test]
+    fn the_fitting_pieces_end_where_the_tilt_drift_reaches_the_position_noise() {
+        use crate::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
+        let p = Params::preset("luukkonen-450").unwrap();
+        let noise = Noise {
+            pos: 0.002,
+            vel: 0.0,
+            ang: 0.004,
+            rate: 0.0,
+        };
+        let mut o = SynthOptions::new(200.0, 12.0, noise, 5);
+        o.channels = vec!["x", "y", "z", "roll", "pitch", "yaw"];
+        let text = controlled_flight_log(&p, &p, &o).unwrap();
+        let log = Log::read(&text, "f.csv", None).unwrap();
+        let eng = Engine::new(log, &p, Some(1.0), 3);
+        // ½·g·δθ·t² = σ_p at the end of a piece, δθ = 1.5·σ_θ/√n over the
+        // n samples of the state's smoothing.
+        let (sp, dtheta) = eng.drift_terms().unwrap();
+        let t = eng.fit_horizon;
+        assert!(t < eng.horizon, "{t} against {}", eng.horizon);
+        assert!((0.5 * p.g * dtheta * t * t / sp - 1.0).abs() < 1e-9);
+        // The noise estimates are the log's own: near the noise put in.
+        assert!((sp / noise.pos - 1.0).abs() < 0.3, "σ_p {sp}");
+        assert!(eng.fit_windows.iter().all(|&(a, b)| {
+            eng.log.t[b] - eng.log.t[a] <= t + 1e-9
+                && eng.windows.iter().any(|&(wa, wb)| wa <= a && b <= wb)
+        }));
     }
 }

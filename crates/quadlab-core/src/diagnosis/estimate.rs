@@ -283,12 +283,18 @@ pub fn rates_from_euler(eta: DVec3, eta_dot: DVec3) -> DVec3 {
     )
 }
 
+/// The half-width (s) of the local fits that smooth the measured state, for
+/// samples `dt` apart: three samples a side, at least 20 ms.
+pub fn state_half(dt: f64) -> f64 {
+    (3.0 * dt).fmax(0.02)
+}
+
 impl Series {
     /// Estimate every state the log allows.
     pub fn estimate(log: &Log) -> Series {
         let n = log.len();
         let dt = log.median_dt().fmax(1e-6);
-        let half = (3.0 * dt).fmax(0.02);
+        let half = state_half(dt);
         let half_d = (5.0 * dt).fmax(0.05);
         let mut sigma = [0.0; 12];
         for (c, s) in sigma.iter_mut().enumerate() {

@@ -37,6 +37,10 @@ pub struct HorizonChoice {
     pub tried: Vec<Tried>,
     /// A sentence for the report.
     pub why: String,
+    /// How long the windows that fit parameters are (at most `chosen`), and
+    /// why (see [`super::engine::Engine::fit_horizon_for`]).
+    pub fit: f64,
+    pub fit_why: String,
 }
 
 /// Choose the horizon for `eng`'s log and the baseline `base` (the asked
@@ -95,5 +99,7 @@ pub fn choose(eng: &Engine, base: &Params, asked: Option<f64>) -> HorizonChoice 
         asked,
         tried,
         why,
+        fit: chosen,
+        fit_why: String::new(),
     }
 }

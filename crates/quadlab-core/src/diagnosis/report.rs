@@ -243,6 +243,8 @@ impl Report {
                 "chosen": num(self.horizon.chosen),
                 "asked": self.horizon.asked.map(num),
                 "why": self.horizon.why,
+                "fit": num(self.horizon.fit),
+                "fit_why": self.horizon.fit_why,
                 "tried": self.horizon.tried.iter().map(|t| json!({
                     "horizon": num(t.horizon), "model": num(t.model), "hold": num(t.hold)
                 })).collect::<Vec<_>>(),
@@ -311,8 +313,8 @@ impl Report {
             }
         }
         s.push_str(&format!(
-            "\nhorizon: {:.2} s, {}\n",
-            self.horizon.chosen, self.horizon.why
+            "\nhorizon: {:.2} s, {}\nfitted over: {:.2} s, {}\n",
+            self.horizon.chosen, self.horizon.why, self.horizon.fit, self.horizon.fit_why
         ));
         s.push_str(&format!("metric: {}\n", self.metric));
         s

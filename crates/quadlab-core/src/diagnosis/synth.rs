@@ -72,6 +72,9 @@ pub struct SynthOptions {
     pub uneven: bool,
     /// Which channels the log records (by name).
     pub channels: Vec<&'static str>,
+    /// Record the actual rotor speeds as `wm1..wm4` (FORMATS v2 §3.3), with
+    /// this relative noise (σ as a fraction of the speed); None: not recorded.
+    pub measured_speeds: Option<f64>,
 }
 
 impl SynthOptions {
@@ -84,6 +87,7 @@ impl SynthOptions {
             seed,
             uneven: false,
             channels: CHANNELS.to_vec(),
+            measured_speeds: None,
         }
     }
 }
@@ -132,11 +136,13 @@ pub fn make_log(
     let mut sim = Simulator::new(model, s0, SimOptions::default());
     let mut rows: Vec<[f64; 12]> = Vec::with_capacity(times.len());
     let mut cmds: Vec<Command> = Vec::with_capacity(times.len());
+    let mut speeds: Vec<[f64; 4]> = Vec::with_capacity(times.len());
     let mut prev: Option<[f64; 12]> = None;
     for (i, &t) in times.iter().enumerate() {
         let x = sim.row(prev.as_ref());
         let u = law(&Sample { t, x: &x });
         rows.push(x);
+        speeds.push(sim.rotor(&u));
         cmds.push(u);
         prev = Some(x);
         if i + 1 < times.len() && sim.advance(&u, times[i + 1] - t).is_err() {
@@ -157,6 +163,9 @@ pub fn make_log(
     if has_m {
         s.push_str(",mx,my,mz");
     }
+    if o.measured_speeds.is_some() {
+        s.push_str(",wm1,wm2,wm3,wm4");
+    }
     for &c in &chans {
         s.push(',');
         s.push_str(CHANNELS[c]);
@@ -173,6 +182,11 @@ pub fn make_log(
         );
         if has_m {
             let _ = write!(s, ",{},{},{}", u.m[0], u.m[1], u.m[2]);
+        }
+        if let Some(rel) = o.measured_speeds {
+            for w in speeds[i] {
+                let _ = write!(s, ",{}", w * (1.0 + rel * rng.sample::<f64, _>(normal)));
+            }
         }
         for &c in &chans {
             let mut v = rows[i][c] + o.noise.of(c) * rng.sample::<f64, _>(normal);
