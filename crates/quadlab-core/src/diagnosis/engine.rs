@@ -174,27 +174,6 @@ fn in_part(fold: usize, part: Part) -> bool {
     }
 }
 
-/// The `short` windows that lie inside one of `windows`, each with that
-/// window's fold: a piece never mixes the data of two folds.
-fn pieces(
-    windows: &[(usize, usize)],
-    fold: &[usize],
-    short: &[(usize, usize)],
-) -> (Vec<(usize, usize)>, Vec<usize>) {
-    let (mut out, mut folds) = (Vec::new(), Vec::new());
-    let mut w = 0;
-    for &(a, b) in short {
-        while w < windows.len() && windows[w].1 < b {
-            w += 1;
-        }
-        if w < windows.len() && windows[w].0 <= a {
-            out.push((a, b));
-            folds.push(fold[w]);
-        }
-    }
-    (out, folds)
-}
-
 fn delay_of(p: &Params) -> f64 {
     p.effects.input_delay.as_ref().map_or(0.0, |d| d.delay)
 }
@@ -339,7 +318,7 @@ impl Engine {
         ));
         let hf = self.fit_horizon_for(h);
         let (fit_windows, fit_fold) = if hf < h - 1e-12 {
-            pieces(&windows, &fold, &self.cut(hf).1)
+            super::windows::pieces(&windows, &fold, &self.cut(hf).1)
         } else {
             (windows.clone(), fold.clone())
         };
@@ -777,25 +756,6 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
-
-    #[test]
-    fn a_piece_lies_inside_one_window_and_takes_its_fold() {
-        let windows = [(0, 10), (10, 20), (20, 30)];
-        let fold = [0, 1, 2];
-        let short = [
-            (0, 4),
-            (4, 8),
-            (8, 12),
-            (12, 16),
-            (16, 20),
-            (20, 24),
-            (27, 31),
-        ];
-        let (p, f) = pieces(&windows, &fold, &short);
-        // (8, 12) straddles two windows, (27, 31) leaves the last: dropped.
-        assert_eq!(p, vec![(0, 4), (4, 8), (12, 16), (16, 20), (20, 24)]);
-        assert_eq!(f, vec![0, 0, 1, 1, 2]);
-    }
 
     #[test]
     fn the_fitting_pieces_end_where_the_tilt_drift_reaches_the_position_noise() {

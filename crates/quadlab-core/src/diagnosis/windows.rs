@@ -167,6 +167,27 @@ pub fn shortage(log: &Log, channels: &[usize], windows: &[(usize, usize)]) -> St
     )
 }
 
+/// The `short` windows that lie inside one of `windows`, each with that
+/// window's fold: a piece never mixes the data of two folds.
+pub fn pieces(
+    windows: &[(usize, usize)],
+    fold: &[usize],
+    short: &[(usize, usize)],
+) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let (mut out, mut folds) = (Vec::new(), Vec::new());
+    let mut w = 0;
+    for &(a, b) in short {
+        while w < windows.len() && windows[w].1 < b {
+            w += 1;
+        }
+        if w < windows.len() && windows[w].0 <= a {
+            out.push((a, b));
+            folds.push(fold[w]);
+        }
+    }
+    (out, folds)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -192,6 +213,25 @@ mod tests {
             s.push_str(&format!("{t},1,1,1,1,{},{}\n", xy.0, xy.1));
         }
         Log::read(&s, "g.csv", None).unwrap()
+    }
+
+    #[test]
+    fn a_piece_lies_inside_one_window_and_takes_its_fold() {
+        let windows = [(0, 10), (10, 20), (20, 30)];
+        let fold = [0, 1, 2];
+        let short = [
+            (0, 4),
+            (4, 8),
+            (8, 12),
+            (12, 16),
+            (16, 20),
+            (20, 24),
+            (27, 31),
+        ];
+        let (p, f) = pieces(&windows, &fold, &short);
+        // (8, 12) straddles two windows, (27, 31) leaves the last: dropped.
+        assert_eq!(p, vec![(0, 4), (4, 8), (12, 16), (16, 20), (20, 24)]);
+        assert_eq!(f, vec![0, 0, 1, 1, 2]);
     }
 
     #[test]
