@@ -164,7 +164,6 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
     }
 }
 
-/// The `input_delay` of a model (0 without it).
 /// Whether a window of fold `fold` belongs to `part`.
 fn in_part(fold: usize, part: Part) -> bool {
     match part {
@@ -174,6 +173,7 @@ fn in_part(fold: usize, part: Part) -> bool {
     }
 }
 
+/// The `input_delay` of a model (0 without it).
 fn delay_of(p: &Params) -> f64 {
     p.effects.input_delay.as_ref().map_or(0.0, |d| d.delay)
 }
@@ -316,12 +316,14 @@ impl Engine {
                 .filter(|&k| starts[k])
                 .collect(),
         ));
-        let hf = self.fit_horizon_for(h);
-        let (fit_windows, fit_fold) = if hf < h - 1e-12 {
-            super::windows::pieces(&windows, &fold, &self.cut(hf).1)
-        } else {
-            (windows.clone(), fold.clone())
-        };
+        let mut hf = self.fit_horizon_for(h);
+        let mut fit = super::windows::pieces(&windows, &fold, &self.cut(hf).1);
+        // Every fold's training part needs pieces; else the whole windows.
+        if hf >= h - 1e-12 || (0..folds).any(|f| fit.1.iter().all(|&g| g == f)) {
+            hf = h;
+            fit = (windows.clone(), fold.clone());
+        }
+        let (fit_windows, fit_fold) = fit;
         self.windows = windows;
         self.fold = fold;
         self.fit_windows = fit_windows;
