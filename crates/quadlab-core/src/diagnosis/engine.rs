@@ -431,9 +431,14 @@ impl Engine {
     }
 
     /// Rotor speeds over the log for a model (lagged when it has `motor_lag`).
+    ///
+    /// Without `motor_lag` the rotor speeds are no states: the derivative
+    /// takes the acting command (delayed by `input_delay`, through the
+    /// schedule) and ignores the state's rotor entries, so the delay does not
+    /// enter here and a fit of a delay does not recompute them at each step.
     pub fn rotors(&self, p: &Params) -> Rotors {
         let tau = p.effects.motor_lag.as_ref().map(|m| m.tau_m);
-        let delay = delay_of(p);
+        let delay = if tau.is_some() { delay_of(p) } else { 0.0 };
         let key = (tau.map(f64::to_bits), delay.to_bits());
         let key = if self.log.wm.is_some() {
             (None, 0)
