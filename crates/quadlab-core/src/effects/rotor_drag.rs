@@ -134,15 +134,28 @@ impl Effect for RotorDrag {
         }
     }
     /// 4·ω_h·k ≤ 2·m: as linear drag at hover, no stronger than a drag
-    /// that halts the vehicle in 0.5 s.
+    /// that halts the vehicle in 0.5 s (and, turning, one that damps a
+    /// yaw rate by at most 2·m·L², of the order of the vehicle's I_z/0.5 s).
+    ///
+    /// On a bench rig the hubs move only as the body turns, u_i = ν × r_i:
+    /// a yaw rate drags them sideways (k_d, τz = −k_d·ν_z·Σ ω_i·|r_i|²), a
+    /// roll or pitch rate moves them along the axis (k_z, a roll and pitch
+    /// damping that grows with rotor speed). The rig's free axes say which
+    /// of the two the log can show.
     fn search(v: &Vehicle, s: &Sight) -> Search {
-        translational(s)?;
+        let free = if s.rig == Rig::Free {
+            translational(s)?;
+            vec![0, 1]
+        } else {
+            rig_components(s)?
+        };
         if !s.rotors_on {
             return Err("the rotors are off".into());
         }
         let per = 4.0 * v.hover_w.max(1.0);
-        Ok(vec![Spec::uniform(
+        Ok(vec![Spec::axes(
             2,
+            &free,
             0.5 * v.mass / per,
             0.0,
             2.0 * v.mass / per,
@@ -169,6 +182,26 @@ impl Effect for RotorDrag {
             *tau += t;
         }
     }
+}
+
+/// The components of `rotor_drag` a bench rig can show: k_d where yaw is
+/// free, k_z where roll or pitch is, both only when the log measures the
+/// turning.
+fn rig_components(s: &Sight) -> std::result::Result<Vec<usize>, String> {
+    if !s.turns {
+        return Err("the log measures no angle or rate".into());
+    }
+    let mut free = Vec::new();
+    if s.free_axes.contains(&2) {
+        free.push(0);
+    }
+    if s.free_axes.iter().any(|&a| a < 2) {
+        free.push(1);
+    }
+    if free.is_empty() {
+        return Err(format!("rig {} lets no axis turn", s.rig.name()));
+    }
+    Ok(free)
 }
 
 #[cfg(test)]
@@ -247,5 +280,50 @@ mod tests {
         let (f, tau) = RotorDrag::body_of(1e-6, 3e-7, v_b, nu, &w, &xy(Layout::Plus));
         let power = f.dot(v_b) + tau.dot(nu);
         assert!(power < 0.0, "{power}");
+    }
+
+    fn bench(rig: Rig) -> Sight {
+        Sight {
+            rig,
+            duration: 20.0,
+            moves: false,
+            turns: true,
+            rotors_on: true,
+            commands_vary: true,
+            z_min: None,
+            free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
+            measured_rotors: false,
+            dt: 0.005,
+            vbat_drop: None,
+        }
+    }
+
+    #[test]
+    fn a_roll_rate_moves_the_hubs_along_the_axis_and_damps_the_roll_by_k_z() {
+        // ν = (p, 0, 0): u_i = ν × r_i = (0, 0, p·y_i), F_iz = −ω·k_z·p·y_i at
+        // r_i, τx = Σ y_i·F_iz = −k_z·ω·p·Σ y_i² (a damping), no force.
+        let (k_z, w, p) = (3e-7, 2000.0, 1.3);
+        let r = xy(Layout::X);
+        let (f, tau) = RotorDrag::body_of(1e-6, k_z, V3::zero(), V3::new(p, 0.0, 0.0), &[w; 4], &r);
+        let sum_y2: f64 = r.iter().map(|q| q[1] * q[1]).sum();
+        let want = -k_z * w * p * sum_y2;
+        assert!((tau.x - want).abs() < 1e-15, "{} vs {want}", tau.x);
+        assert!(tau.y.abs() < 1e-18 && tau.z.abs() < 1e-18);
+        assert!(f.x.abs() + f.y.abs() + f.z.abs() < 1e-15);
+    }
+
+    #[test]
+    fn on_a_bench_the_search_fits_what_the_free_axes_show() {
+        let v = crate::model::Params::default().vehicle();
+        let free = |rig| RotorDrag::search(&v, &bench(rig)).map(|s| s[0].free.clone());
+        // k_d from the yaw, k_z from roll and pitch.
+        assert_eq!(free(Rig::Gimbal), Ok(vec![0, 1]));
+        assert_eq!(free(Rig::HingeX), Ok(vec![1]));
+        assert_eq!(free(Rig::HingeY), Ok(vec![1]));
+        let blind = Sight {
+            turns: false,
+            ..bench(Rig::Gimbal)
+        };
+        assert!(RotorDrag::search(&v, &blind).is_err());
     }
 }
