@@ -133,8 +133,12 @@ pub type Rotors = Arc<Vec<[f64; 4]>>;
 /// What a rotor-speed series depends on: the lag's time constant and the
 /// delay (their bits: the same parameters give the same series).
 type RotorKey = (Option<u64>, u64);
-/// How many series the cache keeps.
-const ROTOR_CACHE: usize = 4;
+/// How many series the cache keeps: with `motor_lag` chosen, each fold's
+/// model has its own time constant, and a round's candidates ask for all
+/// three at once (two at a time on two cores), so fewer would evict each
+/// other's series and redo the lag filter over the whole log at every
+/// evaluation.
+const ROTOR_CACHE: usize = 12;
 
 /// Remove the least-squares constant (and, with `ramp`, the ramp in `t`)
 /// from `r`.

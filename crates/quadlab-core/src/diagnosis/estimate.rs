@@ -443,6 +443,19 @@ pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) 
     let mut out = Vec::with_capacity(cmd.len());
     let mut w = first;
     out.push(w);
+    if delay <= 0.0 {
+        // One piece per interval: the row's own command.
+        for j in 1..cmd.len() {
+            if t[j] > t[j - 1] {
+                let e = (-(t[j] - t[j - 1]) / tau).exp();
+                for i in 0..4 {
+                    w[i] = cmd[j - 1][i] + (w[i] - cmd[j - 1][i]) * e;
+                }
+            }
+            out.push(w);
+        }
+        return out;
+    }
     let mut cursor = Cursor::default();
     for j in 1..cmd.len() {
         // The exact response of the lag over each piece of the interval
