@@ -67,6 +67,9 @@ impl Effect for MotorLag {
     }
     /// 1 ms ≤ tau_m ≤ 0.3 s: a propeller motor slower than that could not
     /// hold a vehicle level. Measured rotor speeds leave nothing to lag.
+    /// The starts cover that range in half decades, from 3 ms: a lag of a
+    /// third of a sample (3 ms at 100 Hz) otherwise has no start below 10 ms
+    /// and its fit stays there, worse than no lag at all.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on || !s.commands_vary {
             return Err("the rotor commands do not change".into());
@@ -76,7 +79,7 @@ impl Effect for MotorLag {
                 "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
             );
         }
-        Ok(vec![Spec::scalar(0.02, 1e-3, 0.3, &[0.01, 0.03, 0.1])])
+        Ok(vec![Spec::scalar(0.02, 1e-3, 0.3, &[0.003, 0.01, 0.03, 0.1])])
     }
     /// 1/tau_m: the rotor states' rate per unit of speed error.
     fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
