@@ -140,6 +140,15 @@ fn bench_effect(name: &str, p: &Params, m: f64) -> Params {
             })
         }
         "motor_lag" => e.motor_lag = Some(MotorLag { tau_m: 0.04 * m }),
+        // A typical rotor drag (as linear drag, 0.3·m kg/s at hover):
+        // on a bench only the hubs' motion as the body turns shows it.
+        "rotor_drag" => {
+            let t = RotorDrag::typical(&p.vehicle());
+            e.rotor_drag = Some(RotorDrag {
+                k_d: t.k_d * m,
+                k_z: t.k_z * m,
+            })
+        }
         "battery_sag" => e.battery_sag = Some(BatterySag { sigma: 0.006 * m }),
         "motor_imbalance" => {
             e.motor_imbalance = Some(MotorImbalance {
@@ -175,6 +184,7 @@ fn bench_cases() -> Vec<(&'static str, Rig)> {
         ("bearing_friction", Rig::Gimbal),
         ("rotational_drag", Rig::Gimbal),
         ("gyroscopic", Rig::Gimbal),
+        ("rotor_drag", Rig::Gimbal),
         ("motor_lag", Rig::HingeX),
         ("battery_sag", Rig::Gimbal),
         ("motor_imbalance", Rig::Gimbal),

@@ -79,7 +79,12 @@ impl Effect for MotorLag {
                 "the log measures the rotor speeds (wm1..wm4): they drive the model".into(),
             );
         }
-        Ok(vec![Spec::scalar(0.02, 1e-3, 0.3, &[0.003, 0.01, 0.03, 0.1])])
+        Ok(vec![Spec::scalar(
+            0.02,
+            1e-3,
+            0.3,
+            &[0.003, 0.01, 0.03, 0.1],
+        )])
     }
     /// 1/tau_m: the rotor states' rate per unit of speed error.
     fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
