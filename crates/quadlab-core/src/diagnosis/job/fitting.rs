@@ -54,12 +54,13 @@ impl Job {
         fold: Option<usize>,
     ) -> Option<Vec<f64>> {
         let eng = &self.eng;
+        let starts = self.promising_starts(cand, base, fold);
         let mut fits: Vec<(f64, Vec<f64>)> = Vec::new();
-        for start in self.promising_starts(cand, base, fold) {
+        for (_, start) in &starts {
             let f = |th: &[f64]| eng.eq_residuals(&cand.apply(base, th), fold);
             let r = minimize(
                 f,
-                &start,
+                start,
                 &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 25),
             );
             if r.sensitivity.iter().all(|&s| s == 0.0) {
@@ -91,13 +92,14 @@ impl Job {
                 .map(|v| v * v)
                 .sum()
         };
+        // A ranked start's prediction cost is known already.
         let tries = fits
             .into_iter()
-            .map(|(_, t)| t)
-            .chain(self.promising_starts(cand, base, fold));
+            .map(|(_, t)| (None, t))
+            .chain(starts);
         let mut best: Option<(f64, Vec<f64>)> = None;
-        for th in tries {
-            let c = pred_cost(&th);
+        for (known, th) in tries {
+            let c = known.unwrap_or_else(|| pred_cost(&th));
             if c.is_finite() && best.as_ref().is_none_or(|(b, _)| c < *b) {
                 best = Some((c, th));
             }
@@ -108,16 +110,17 @@ impl Job {
     /// The starts an equation-error fit begins from: all of them when they
     /// are few; of a grid (more than three), the two whose predictions on
     /// the training windows are best (a grid stands for a law whose
-    /// equation error has no slope to follow between its points).
+    /// equation error has no slope to follow between its points), each
+    /// with that prediction cost (the sum of squared window residuals).
     pub(super) fn promising_starts(
         &self,
         cand: &Candidate,
         base: &Params,
         fold: Option<usize>,
-    ) -> Vec<Vec<f64>> {
+    ) -> Vec<(Option<f64>, Vec<f64>)> {
         let starts = cand.starts();
         if starts.len() <= 3 {
-            return starts.to_vec();
+            return starts.iter().map(|th| (None, th.clone())).collect();
         }
         let eng = &self.eng;
         let part = fold.map_or(Part::All, Part::Train);
@@ -131,7 +134,7 @@ impl Job {
             .filter(|(c, _)| c.is_finite())
             .collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-        ranked.into_iter().take(2).map(|(_, th)| th).collect()
+        ranked.into_iter().take(2).map(|(c, th)| (Some(c), th)).collect()
     }
 
     /// Fit one candidate on top of the current model by equation error, fold
