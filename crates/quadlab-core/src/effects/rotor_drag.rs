@@ -140,8 +140,10 @@ impl Effect for RotorDrag {
     /// On a bench rig the hubs move only as the body turns, u_i = ν × r_i:
     /// a yaw rate drags them sideways (k_d, τz = −k_d·ν_z·Σ ω_i·|r_i|²), a
     /// roll or pitch rate moves them along the axis (k_z, a roll and pitch
-    /// damping that grows with rotor speed). The rig's free axes say which
-    /// of the two the log can show.
+    /// damping that grows with rotor speed). Only a rig that yaws can show
+    /// it: on a hinge the one moment left, k_z's damping of the hinge's
+    /// axis, is `bearing_friction`'s law τ = −c·ν scaled by rotor speeds that
+    /// barely change on a bench, and the log cannot tell the two apart.
     fn search(v: &Vehicle, s: &Sight) -> Search {
         let free = if s.rig == Rig::Free {
             translational(s)?;
@@ -184,22 +186,22 @@ impl Effect for RotorDrag {
     }
 }
 
-/// The components of `rotor_drag` a bench rig can show: k_d where yaw is
-/// free, k_z where roll or pitch is, both only when the log measures the
-/// turning.
+/// The components of `rotor_drag` a bench rig can show: k_d, from the yaw,
+/// and k_z where roll or pitch turn too, when the log measures the turning
+/// and the rig yaws (see [`RotorDrag::search`]).
 fn rig_components(s: &Sight) -> std::result::Result<Vec<usize>, String> {
     if !s.turns {
         return Err("the log measures no angle or rate".into());
     }
-    let mut free = Vec::new();
-    if s.free_axes.contains(&2) {
-        free.push(0);
+    if !s.free_axes.contains(&2) {
+        return Err(format!(
+            "rig {} does not yaw: its one moment left, a damping of the axis that turns, is bearing_friction's law",
+            s.rig.name()
+        ));
     }
+    let mut free = vec![0];
     if s.free_axes.iter().any(|&a| a < 2) {
         free.push(1);
-    }
-    if free.is_empty() {
-        return Err(format!("rig {} lets no axis turn", s.rig.name()));
     }
     Ok(free)
 }
@@ -316,10 +318,11 @@ mod tests {
     fn on_a_bench_the_search_fits_what_the_free_axes_show() {
         let v = crate::model::Params::default().vehicle();
         let free = |rig| RotorDrag::search(&v, &bench(rig)).map(|s| s[0].free.clone());
-        // k_d from the yaw, k_z from roll and pitch.
+        // k_d from the yaw, k_z from roll and pitch; a hinge's one damping
+        // is bearing friction's law.
         assert_eq!(free(Rig::Gimbal), Ok(vec![0, 1]));
-        assert_eq!(free(Rig::HingeX), Ok(vec![1]));
-        assert_eq!(free(Rig::HingeY), Ok(vec![1]));
+        assert!(free(Rig::HingeX).is_err_and(|why| why.contains("bearing_friction")));
+        assert!(free(Rig::HingeY).is_err());
         let blind = Sight {
             turns: false,
             ..bench(Rig::Gimbal)
