@@ -266,3 +266,55 @@ fn a_synthetic_flight_with_gaps_empty_cells_repeats_and_pwm_names_the_same_weak_
         assert_eq!(best.params["motor"], 3, "{name}: {}", r.to_text());
     }
 }
+
+/// `text` with a `vbat` column: `volts(t)` plus quantisation to 10 mV.
+fn with_vbat(text: &str, volts: impl Fn(f64) -> f64) -> String {
+    let mut out = String::new();
+    let mut header = true;
+    for line in text.lines() {
+        out.push_str(line);
+        if line.starts_with('#') {
+        } else if header {
+            out.push_str(",vbat");
+            header = false;
+        } else {
+            let t: f64 = line.split(',').next().unwrap().parse().unwrap();
+            out.push_str(&format!(",{:.2}", volts(t)));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_thrust_that_fades_is_battery_sag_only_where_the_measured_voltage_falls_with_it() {
+    // Thrust falls 12 % over 30 s (σ = 0.004/s). A battery that did it at
+    // a fixed duty cycle lost at least 6 % of its voltage (thrust ∝ V² at
+    // most; here motors whose thrust goes as V^1.5, 8 %); one that held its
+    // voltage cannot have, and the fade has another cause.
+    let nominal = Params::preset("luukkonen-450-nodrag").unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&nominal.to_json_pretty()).unwrap();
+    json["effects"] = serde_json::json!({"battery_sag": {"sigma": 0.004}});
+    let plant = Params::from_json_str(&json.to_string(), "plant").unwrap();
+    let o = SynthOptions::new(100.0, 30.0, Noise::TYPICAL, 41);
+    let text = controlled_flight_log(&plant, &nominal, &o).unwrap();
+    let falling = with_vbat(&text, |t| 16.4 * (1.0 - 0.004 * t).powf(1.0 / 1.5));
+    let held = with_vbat(&text, |_| 16.4);
+    let diagnose = |text: &str| {
+        let log = Log::read(text, "sag.csv", None).unwrap();
+        diagnosis::diagnose(&log, &nominal, Options::default()).unwrap()
+    };
+    let r = diagnose(&falling);
+    assert_eq!(r.verdict, "battery_sag", "{}", r.to_text());
+    let sigma = r.effects[0].params["sigma"].as_f64().unwrap();
+    assert!((sigma - 0.004).abs() < 0.1 * 0.004, "{sigma}");
+    let r = diagnose(&held);
+    assert_ne!(r.verdict, "battery_sag", "{}", r.to_text());
+    assert!(
+        r.skipped
+            .iter()
+            .any(|(n, why)| n == "battery_sag" && why.contains("does not fall")),
+        "{:?}",
+        r.skipped
+    );
+}

@@ -170,15 +170,28 @@ pub struct Balance {
     pub offset_residual: f64,
 }
 
-/// (mean of the first tenth − mean of the last) / mean of the first.
-fn relative_fall(v: &[f64]) -> Option<f64> {
+/// The largest relative fall of `v` over the whole log that its data
+/// allow: the fall from the mean of the first tenth to the mean of the
+/// last, plus three standard errors of that difference (a voltage's noise
+/// and its quantisation), extended from the tenths' mean times to the log's
+/// first and last sample, relative to the first tenth's mean.
+fn relative_fall(t: &[f64], v: &[f64]) -> Option<f64> {
     let n = v.len() / 10;
-    if n == 0 {
+    if n < 2 || t.len() != v.len() {
         return None;
     }
-    let first = v[..n].iter().sum::<f64>() / n as f64;
-    let last = v[v.len() - n..].iter().sum::<f64>() / n as f64;
-    (first > 0.0).then(|| (first - last) / first)
+    let mean_var = |x: &[f64]| {
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let var = x.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64;
+        (m, var)
+    };
+    let (first, va) = mean_var(&v[..n]);
+    let (last, vb) = mean_var(&v[v.len() - n..]);
+    let (ta, _) = mean_var(&t[..n]);
+    let (tb, _) = mean_var(&t[t.len() - n..]);
+    let span = (t[t.len() - 1] - t[0]) / (tb - ta);
+    let se = ((va + vb) / n as f64).sqrt();
+    (first > 0.0 && tb > ta).then(|| (first - last + 3.0 * se) * span / first)
 }
 
 /// What `log` lets a diagnosis see.
@@ -202,7 +215,7 @@ pub fn sight(log: &Log, series: &Series) -> Sight {
         free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
         measured_rotors: log.wm.is_some(),
         dt: log.median_dt(),
-        vbat_drop: log.vbat.as_ref().and_then(|v| relative_fall(v)),
+        vbat_drop: log.vbat.as_ref().and_then(|v| relative_fall(&log.t, v)),
     }
 }
 

@@ -70,9 +70,15 @@ impl Effect for BatterySag {
     fn typical(_v: &Vehicle) -> Self {
         BatterySag { sigma: 0.005 }
     }
-    /// σ ≤ 0.95/duration: the thrust cannot be gone within the log.
-    /// Several starts, chosen among by prediction error, as the sag also
-    /// scales every rotor moment.
+    /// σ ≤ 0.95/duration: the thrust cannot be gone within the log. Where
+    /// the log measures the battery voltage, the thrust can fall no more
+    /// than that voltage explains: at a fixed duty cycle a motor's speed is
+    /// at most proportional to its voltage (its back-EMF), and thrust goes
+    /// with the speed squared, so a fall d of the voltage allows a fall of
+    /// at most 1 − (1 − d)² ≈ 2·d of the thrust, σ ≤ (1 − (1 − d)²)/duration
+    /// (none where the commands already make up for the voltage). Several
+    /// starts, chosen among by prediction error, as the sag also scales
+    /// every rotor moment.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on {
             return Err("the rotors are off".into());
@@ -81,6 +87,17 @@ impl Effect for BatterySag {
             0.95 / s.duration
         } else {
             1.0
+        };
+        let up = match s.vbat_drop {
+            // (A voltage that stays put leaves rounding, not a fall.)
+            Some(d) if d <= 1e-9 => {
+                return Err(format!(
+                    "the measured battery voltage does not fall (vbat changes by {:+.2} % at most)",
+                    -100.0 * d
+                ))
+            }
+            Some(d) if s.duration > 0.0 => up.min((1.0 - (1.0 - d.min(1.0)).powi(2)) / s.duration),
+            _ => up,
         };
         Ok(vec![Spec::scalar(
             0.1 * up,
@@ -119,5 +136,24 @@ mod tests {
         assert_eq!(b.factor(0.0), 1.0);
         assert!((b.factor(30.0) - 0.7).abs() < 1e-15);
         assert_eq!(b.factor(200.0), 0.0);
+    }
+
+    #[test]
+    fn a_measured_voltage_bounds_the_sag_by_the_thrust_it_can_take_away() {
+        let v = crate::model::Params::default().vehicle();
+        let upper = |drop| {
+            let s = Sight {
+                vbat_drop: drop,
+                ..Sight::example(Rig::Free)
+            };
+            BatterySag::search(&v, &s).map(|spec| spec[0].upper[0])
+        };
+        // Without a voltage, only the thrust's end within the log.
+        assert_eq!(upper(None), Ok(0.95 / 20.0));
+        // A 1.2 % fall of the voltage: at most 2.39 % of the thrust over 20 s.
+        let u = upper(Some(0.012)).unwrap();
+        assert!((u - (1.0 - 0.988f64.powi(2)) / 20.0).abs() < 1e-15, "{u}");
+        // A voltage that does not fall leaves no sag to look for.
+        assert!(upper(Some(-0.001)).is_err_and(|why| why.contains("does not fall")));
     }
 }

@@ -188,9 +188,31 @@ pub struct Sight {
     pub measured_rotors: bool,
     /// The median sample interval (s).
     pub dt: f64,
-    /// The relative fall of the measured battery voltage over the log
-    /// (first tenth against last), where `vbat` is logged.
+    /// The largest relative fall of the measured battery voltage over the
+    /// log that its data allow (first tenth against last, plus three
+    /// standard errors, extended to the whole log), where `vbat` is logged.
     pub vbat_drop: Option<f64>,
+}
+
+#[cfg(test)]
+impl Sight {
+    /// A 20 s log at 200 Hz on `rig` whose commands vary and which measures
+    /// every channel the rig moves (for the effects' tests).
+    pub fn example(rig: Rig) -> Sight {
+        Sight {
+            rig,
+            duration: 20.0,
+            moves: rig.translates(),
+            turns: true,
+            rotors_on: true,
+            commands_vary: true,
+            z_min: None,
+            free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
+            measured_rotors: false,
+            dt: 0.005,
+            vbat_drop: None,
+        }
+    }
 }
 
 /// How a diagnosis fits an effect: which components of its flat parameter

@@ -284,22 +284,6 @@ mod tests {
         assert!(power < 0.0, "{power}");
     }
 
-    fn bench(rig: Rig) -> Sight {
-        Sight {
-            rig,
-            duration: 20.0,
-            moves: false,
-            turns: true,
-            rotors_on: true,
-            commands_vary: true,
-            z_min: None,
-            free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
-            measured_rotors: false,
-            dt: 0.005,
-            vbat_drop: None,
-        }
-    }
-
     #[test]
     fn a_roll_rate_moves_the_hubs_along_the_axis_and_damps_the_roll_by_k_z() {
         // ν = (p, 0, 0): u_i = ν × r_i = (0, 0, p·y_i), F_iz = −ω·k_z·p·y_i at
@@ -317,7 +301,7 @@ mod tests {
     #[test]
     fn on_a_bench_the_search_fits_what_the_free_axes_show() {
         let v = crate::model::Params::default().vehicle();
-        let free = |rig| RotorDrag::search(&v, &bench(rig)).map(|s| s[0].free.clone());
+        let free = |rig| RotorDrag::search(&v, &Sight::example(rig)).map(|s| s[0].free.clone());
         // k_d from the yaw, k_z from roll and pitch; a hinge's one damping
         // is bearing friction's law.
         assert_eq!(free(Rig::Gimbal), Ok(vec![0, 1]));
@@ -325,7 +309,7 @@ mod tests {
         assert!(free(Rig::HingeY).is_err());
         let blind = Sight {
             turns: false,
-            ..bench(Rig::Gimbal)
+            ..Sight::example(Rig::Gimbal)
         };
         assert!(RotorDrag::search(&v, &blind).is_err());
     }

@@ -93,10 +93,7 @@ impl Job {
                 .sum()
         };
         // A ranked start's prediction cost is known already.
-        let tries = fits
-            .into_iter()
-            .map(|(_, t)| (None, t))
-            .chain(starts);
+        let tries = fits.into_iter().map(|(_, t)| (None, t)).chain(starts);
         let mut best: Option<(f64, Vec<f64>)> = None;
         for (known, th) in tries {
             let c = known.unwrap_or_else(|| pred_cost(&th));
@@ -134,7 +131,11 @@ impl Job {
             .filter(|(c, _)| c.is_finite())
             .collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-        ranked.into_iter().take(2).map(|(c, th)| (Some(c), th)).collect()
+        ranked
+            .into_iter()
+            .take(2)
+            .map(|(c, th)| (Some(c), th))
+            .collect()
     }
 
     /// Fit one candidate on top of the current model by equation error, fold
