@@ -321,11 +321,18 @@ impl Engine {
                 .collect(),
         ));
         let mut hf = self.fit_horizon_for(h);
-        let mut fit = super::windows::pieces(&windows, &fold, &self.cut(hf).1);
-        // Every fold's training part needs pieces; else the whole windows.
-        if hf >= h - 1e-12 || (0..folds).any(|f| fit.1.iter().all(|&g| g == f)) {
+        // Pieces as long as the windows are the windows; and every fold's
+        // training part needs pieces, else the whole windows.
+        let mut fit = (windows.clone(), fold.clone());
+        if hf < h - 1e-12 {
+            let pieces = super::windows::pieces(&windows, &fold, &self.cut(hf).1);
+            if (0..folds).any(|f| pieces.1.iter().all(|&g| g == f)) {
+                hf = h;
+            } else {
+                fit = pieces;
+            }
+        } else {
             hf = h;
-            fit = (windows.clone(), fold.clone());
         }
         let (fit_windows, fit_fold) = fit;
         self.windows = windows;
