@@ -230,12 +230,20 @@ fn as_logger_writes(text: &str, p: &Params) -> String {
     out
 }
 
+/// `nominal` with the effects `effects` (FORMATS §4's JSON): a plant.
+fn with_effects(nominal: &Params, effects: serde_json::Value) -> Params {
+    let mut json: serde_json::Value = serde_json::from_str(&nominal.to_json_pretty()).unwrap();
+    json["effects"] = effects;
+    Params::from_json_str(&json.to_string(), "plant").unwrap()
+}
+
 #[test]
 fn a_synthetic_flight_with_gaps_empty_cells_repeats_and_pwm_names_the_same_weak_rotor() {
     let nominal = Params::preset("testbench-1200").unwrap();
-    let mut json: serde_json::Value = serde_json::from_str(&nominal.to_json_pretty()).unwrap();
-    json["effects"] = serde_json::json!({"motor_imbalance": {"motor": 3, "delta": -0.12}});
-    let plant = Params::from_json_str(&json.to_string(), "plant").unwrap();
+    let plant = with_effects(
+        &nominal,
+        serde_json::json!({"motor_imbalance": {"motor": 3, "delta": -0.12}}),
+    );
     let o = SynthOptions::new(100.0, 20.0, Noise::TYPICAL, 5);
     let clean = controlled_flight_log(&plant, &nominal, &o).unwrap();
     let text = as_logger_writes(&clean, &nominal);
@@ -293,9 +301,10 @@ fn a_thrust_that_fades_is_battery_sag_only_where_the_measured_voltage_falls_with
     // most; here motors whose thrust goes as V^1.5, 8 %); one that held its
     // voltage cannot have, and the fade has another cause.
     let nominal = Params::preset("luukkonen-450-nodrag").unwrap();
-    let mut json: serde_json::Value = serde_json::from_str(&nominal.to_json_pretty()).unwrap();
-    json["effects"] = serde_json::json!({"battery_sag": {"sigma": 0.004}});
-    let plant = Params::from_json_str(&json.to_string(), "plant").unwrap();
+    let plant = with_effects(
+        &nominal,
+        serde_json::json!({"battery_sag": {"sigma": 0.004}}),
+    );
     let o = SynthOptions::new(100.0, 30.0, Noise::TYPICAL, 41);
     let text = controlled_flight_log(&plant, &nominal, &o).unwrap();
     let falling = with_vbat(&text, |t| 16.4 * (1.0 - 0.004 * t).powf(1.0 / 1.5));

@@ -92,7 +92,7 @@ impl Effect for BatterySag {
             // (A voltage that stays put leaves rounding, not a fall.)
             Some(d) if d <= 1e-9 => {
                 return Err(format!(
-                    "the measured battery voltage does not fall (vbat changes by {:+.2} % at most)",
+                    "the measured battery voltage does not fall (over the log vbat changes by {:+.2} % or more)",
                     -100.0 * d
                 ))
             }
