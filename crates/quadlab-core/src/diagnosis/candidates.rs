@@ -170,14 +170,23 @@ pub struct Balance {
     pub offset_residual: f64,
 }
 
-/// The largest relative fall of `v` over the whole log that its data
-/// allow: the fall from the mean of the first tenth to the mean of the
-/// last, plus three standard errors of that difference (a voltage's noise
-/// and its quantisation), extended from the tenths' mean times to the log's
-/// first and last sample, relative to the first tenth's mean.
-fn relative_fall(t: &[f64], v: &[f64]) -> Option<f64> {
-    let n = v.len() / 10;
-    if n < 2 || t.len() != v.len() {
+/// The largest relative fall of a measured voltage over the whole log
+/// that its new readings allow (`fresh`: not interpolated, not stale
+/// repeats): the fall from the mean of the first tenth of them to the mean
+/// of the last, plus three standard errors of that difference (their
+/// scatter, and at least the rounding q/√12 of a quantised reading),
+/// extended linearly from the tenths' mean times to the log's first and
+/// last sample, relative to the first tenth's mean. A reading that never
+/// changes gives no fall (one below its last digit is possible, but that
+/// is a thousandth of the thrust or less).
+fn relative_fall(t: &[f64], v: &[f64], fresh: Option<&[bool]>) -> Option<f64> {
+    let keep = |k: usize| fresh.is_none_or(|f| f.get(k).copied().unwrap_or(false));
+    let (tf, vf): (Vec<f64>, Vec<f64>) = (0..v.len().min(t.len()))
+        .filter(|&k| keep(k) && v[k].is_finite())
+        .map(|k| (t[k], v[k]))
+        .unzip();
+    let n = vf.len() / 10;
+    if n < 2 {
         return None;
     }
     let mean_var = |x: &[f64]| {
@@ -185,12 +194,13 @@ fn relative_fall(t: &[f64], v: &[f64]) -> Option<f64> {
         let var = x.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64;
         (m, var)
     };
-    let (first, va) = mean_var(&v[..n]);
-    let (last, vb) = mean_var(&v[v.len() - n..]);
-    let (ta, _) = mean_var(&t[..n]);
-    let (tb, _) = mean_var(&t[t.len() - n..]);
+    let floor = super::estimate::quantum(&vf).powi(2) / 12.0;
+    let (first, va) = mean_var(&vf[..n]);
+    let (last, vb) = mean_var(&vf[vf.len() - n..]);
+    let (ta, _) = mean_var(&tf[..n]);
+    let (tb, _) = mean_var(&tf[tf.len() - n..]);
     let span = (t[t.len() - 1] - t[0]) / (tb - ta);
-    let se = ((va + vb) / n as f64).sqrt();
+    let se = ((va.max(floor) + vb.max(floor)) / n as f64).sqrt();
     (first > 0.0 && tb > ta).then(|| (first - last + 3.0 * se) * span / first)
 }
 
@@ -215,7 +225,10 @@ pub fn sight(log: &Log, series: &Series) -> Sight {
         free_axes: (0..3).filter(|&a| rig.free_rates()[a]).collect(),
         measured_rotors: log.wm.is_some(),
         dt: log.median_dt(),
-        vbat_drop: log.vbat.as_ref().and_then(|v| relative_fall(&log.t, v)),
+        vbat_drop: log
+            .vbat
+            .as_ref()
+            .and_then(|v| relative_fall(&log.t, v, log.vbat_fresh.as_deref())),
     }
 }
 

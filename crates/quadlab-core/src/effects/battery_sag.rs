@@ -76,7 +76,8 @@ impl Effect for BatterySag {
     /// at most proportional to its voltage (its back-EMF), and thrust goes
     /// with the speed squared, so a fall d of the voltage allows a fall of
     /// at most 1 − (1 − d)² ≈ 2·d of the thrust, σ ≤ (1 − (1 − d)²)/duration
-    /// (none where the commands already make up for the voltage). Several
+    /// (an upper bound: where the commands already make up for the voltage
+    /// the true sag is smaller still). Several
     /// starts, chosen among by prediction error, as the sag also scales
     /// every rotor moment.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
@@ -93,7 +94,7 @@ impl Effect for BatterySag {
             Some(d) if d <= 1e-9 => {
                 return Err(format!(
                     "the measured battery voltage does not fall (over the log vbat changes by {:+.2} % or more)",
-                    -100.0 * d
+                    -100.0 * d + 0.0
                 ))
             }
             Some(d) if s.duration > 0.0 => up.min((1.0 - (1.0 - d.min(1.0)).powi(2)) / s.duration),

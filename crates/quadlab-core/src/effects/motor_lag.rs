@@ -69,7 +69,8 @@ impl Effect for MotorLag {
     /// hold a vehicle level. Measured rotor speeds leave nothing to lag.
     /// The starts cover that range in half decades, from 3 ms: a lag of a
     /// third of a sample (3 ms at 100 Hz) otherwise has no start below 10 ms
-    /// and its fit stays there, worse than no lag at all.
+    /// and its fit stays there, worse than no lag at all. Four starts are a
+    /// grid: the two that predict the training windows best are fitted.
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on || !s.commands_vary {
             return Err("the rotor commands do not change".into());

@@ -140,10 +140,13 @@ impl Effect for RotorDrag {
     /// On a bench rig the hubs move only as the body turns, u_i = ν × r_i:
     /// a yaw rate drags them sideways (k_d, τz = −k_d·ν_z·Σ ω_i·|r_i|²), a
     /// roll or pitch rate moves them along the axis (k_z, a roll and pitch
-    /// damping that grows with rotor speed). Only a rig that yaws can show
-    /// it: on a hinge the one moment left, k_z's damping of the hinge's
-    /// axis, is `bearing_friction`'s law τ = −c·ν scaled by rotor speeds that
-    /// barely change on a bench, and the log cannot tell the two apart.
+    /// damping that grows with rotor speed). On a hinge the one moment left,
+    /// k_z's damping of the hinge's axis, is `bearing_friction`'s law
+    /// τ = −c·ν scaled by rotor speeds that barely change on a bench: the
+    /// log cannot tell the two apart, so a hinge is left out. On a gimbal the
+    /// two laws coincide only where k_z = 2·k_d (an isotropic damping) and
+    /// the rotors keep one speed; elsewhere the held-out gain decides
+    /// between them (the bearing friction of the gimbal cases stays found).
     fn search(v: &Vehicle, s: &Sight) -> Search {
         let free = if s.rig == Rig::Free {
             translational(s)?;
@@ -186,9 +189,10 @@ impl Effect for RotorDrag {
     }
 }
 
-/// The components of `rotor_drag` a bench rig can show: k_d, from the yaw,
-/// and k_z where roll or pitch turn too, when the log measures the turning
-/// and the rig yaws (see [`RotorDrag::search`]).
+/// The components of `rotor_drag` a bench rig can show: on a rig that
+/// yaws (a gimbal, which turns about roll and pitch too) k_d from the yaw
+/// and k_z from roll and pitch, when the log measures the turning (see
+/// [`RotorDrag::search`]).
 fn rig_components(s: &Sight) -> std::result::Result<Vec<usize>, String> {
     if !s.turns {
         return Err("the log measures no angle or rate".into());
@@ -199,11 +203,7 @@ fn rig_components(s: &Sight) -> std::result::Result<Vec<usize>, String> {
             s.rig.name()
         ));
     }
-    let mut free = vec![0];
-    if s.free_axes.iter().any(|&a| a < 2) {
-        free.push(1);
-    }
-    Ok(free)
+    Ok(vec![0, 1])
 }
 
 #[cfg(test)]
