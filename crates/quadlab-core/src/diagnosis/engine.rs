@@ -168,6 +168,38 @@ fn project_out(r: &mut [f64], t: &[f64], ramp: bool) {
     }
 }
 
+/// One compared channel: its measurements, which rows hold new ones, and
+/// its noise scale (the loops over predicted samples read these directly).
+struct ChannelView<'a> {
+    c: usize,
+    meas: Option<&'a [f64]>,
+    fresh: Option<&'a [bool]>,
+    scale: f64,
+}
+
+impl ChannelView<'_> {
+    /// Whether row `k` holds a new measurement (not an empty cell or a
+    /// stale repeat): predictions are compared there only.
+    #[inline]
+    fn measured_at(&self, k: usize) -> bool {
+        self.fresh.is_none_or(|f| f[k])
+    }
+
+    /// Prediction minus measurement at row `k` (angles wrapped to (−π, π]).
+    #[inline]
+    fn residual(&self, k: usize, row: &[f64; 12]) -> f64 {
+        let meas = self.meas.map_or(0.0, |v| v[k]);
+        let d = row[self.c] - meas;
+        let d = if is_angle(self.c) { wrap(d) } else { d };
+        // A prediction that left physics counts as a very large error.
+        if d.is_finite() {
+            d
+        } else {
+            1e6
+        }
+    }
+}
+
 /// Whether a window of fold `fold` belongs to `part`.
 fn in_part(fold: usize, part: Part) -> bool {
     match part {
@@ -643,19 +675,26 @@ impl Engine {
     /// an empty cell or a stale repeat): predictions are compared there only.
     #[inline]
     pub fn measured_at(&self, c: usize, k: usize) -> bool {
-        self.log.fresh[c].as_ref().is_none_or(|f| f[k])
+        self.view(c).measured_at(k)
     }
 
     fn residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
-        let meas = self.log.meas[c].as_ref().map_or(0.0, |v| v[k]);
-        let d = row[c] - meas;
-        let d = if is_angle(c) { wrap(d) } else { d };
-        // A prediction that left physics counts as a very large error.
-        if d.is_finite() {
-            d
-        } else {
-            1e6
+        self.view(c).residual(k, row)
+    }
+
+    /// Channel `c` as the comparisons read it.
+    fn view(&self, c: usize) -> ChannelView<'_> {
+        ChannelView {
+            c,
+            meas: self.log.meas[c].as_deref(),
+            fresh: self.log.fresh[c].as_deref(),
+            scale: self.scale[c],
         }
+    }
+
+    /// The compared channels' views, in `channels` order.
+    fn views(&self) -> Vec<ChannelView<'_>> {
+        self.channels.iter().map(|&c| self.view(c)).collect()
     }
 
     /// How many windows hold about `samples` samples (at least 6): the budget
@@ -688,7 +727,8 @@ impl Engine {
             .filter(|&w| in_part(self.fit_fold[w], part))
             .collect();
         let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
-        let nc = self.channels.len();
+        let views = self.views();
+        let nc = views.len();
         let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
         let mut times: Vec<Vec<f64>> = vec![Vec::new(); nc];
         for &w in ws.iter().step_by(stride) {
@@ -698,10 +738,10 @@ impl Engine {
             }
             let t0 = self.log.t[self.fit_windows[w].0];
             self.simulate_span(&model, &rotors, self.fit_windows[w], |k, row| {
-                for (i, &c) in self.channels.iter().enumerate() {
-                    if self.measured_at(c, k) {
+                for (i, v) in views.iter().enumerate() {
+                    if v.measured_at(k) {
                         times[i].push(self.log.t[k] - t0);
-                        buf[i].push(self.residual(c, k, row) / self.scale[c]);
+                        buf[i].push(v.residual(k, row) / v.scale);
                     }
                 }
             });
@@ -728,19 +768,20 @@ impl Engine {
     ) -> Errors {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
+        let views = self.views();
         let mut e = Errors::default();
         for (w, &span) in spans {
             let mut sw = 0.0;
             self.simulate_span(&model, &rotors, span, |k, row| {
-                for &c in &self.channels {
-                    if !self.measured_at(c, k) {
+                for v in &views {
+                    if !v.measured_at(k) {
                         continue;
                     }
-                    let d = self.residual(c, k, row);
-                    let nd = d / self.scale[c];
-                    e.sse[c] += d * d;
-                    e.nsse[c] += nd * nd;
-                    e.n[c] += 1;
+                    let d = v.residual(k, row);
+                    let nd = d / v.scale;
+                    e.sse[v.c] += d * d;
+                    e.nsse[v.c] += nd * nd;
+                    e.n[v.c] += 1;
                     sw += nd * nd;
                 }
             });

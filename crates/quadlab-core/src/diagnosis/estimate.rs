@@ -23,128 +23,14 @@
 //! - Rotor speeds under `motor_lag` from the commands alone: with the command
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
+mod local_poly;
+
 use super::log::Log;
 use crate::effects::input_delay::Cursor;
 use crate::num::MinMax;
 use glam::DVec3;
-
-/// Value, first and second derivative of a local quadratic fit at each sample,
-/// using the samples within `half` seconds (at least `min_side` each side).
-pub fn local_quadratic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
-    local_poly(t, y, half, min_side, false)
-}
-
-/// [`local_quadratic`] with a cubic: value, first and second derivative.
-/// On a symmetric window the cubic's slope carries no bias from the third
-/// derivative (a quadratic's does, ∝ y‴·half²), so a wider window can beat
-/// the noise: for a velocity from positions at 100 Hz with 2 mm of noise,
-/// ±0.15 s gives 10 mm/s (±0.03 s of a quadratic: 57 mm/s; tested) and
-/// loses 2.5 % of the slope of a 2 Hz motion.
-pub fn local_cubic(t: &[f64], y: &[f64], half: f64, min_side: usize) -> Vec<[f64; 3]> {
-    local_poly(t, y, half, min_side, true)
-}
-
-fn local_poly(t: &[f64], y: &[f64], half: f64, min_side: usize, cubic: bool) -> Vec<[f64; 3]> {
-    local_poly_at(t, y, None, half, min_side, cubic)
-}
-
-/// As [`local_quadratic`] (or [`local_cubic`] with `cubic`), evaluated at the
-/// times `tq` (increasing) instead of at the samples: each query takes the
-/// fit around the sample nearest to it, evaluated at its offset. With `tq`
-/// the sample times this is exactly the fit at each sample.
-pub fn local_poly_at(
-    t: &[f64],
-    y: &[f64],
-    tq: Option<&[f64]>,
-    half: f64,
-    min_side: usize,
-    cubic: bool,
-) -> Vec<[f64; 3]> {
-    let n = t.len();
-    let nq = tq.map_or(n, <[f64]>::len);
-    let mut out = vec![[0.0; 3]; nq];
-    if n == 0 {
-        return out;
-    }
-    let nearest = |q: usize, from: usize| -> usize {
-        let Some(tq) = tq else { return q };
-        let mut i = from;
-        while i + 1 < n && (t[i + 1] - tq[q]).abs() <= (t[i] - tq[q]).abs() {
-            i += 1;
-        }
-        i
-    };
-    if n < 3 {
-        let mut i = 0;
-        for (q, o) in out.iter_mut().enumerate() {
-            i = nearest(q, i);
-            *o = [y[i], 0.0, 0.0];
-        }
-        return out;
-    }
-    let (mut lo, mut hi) = (0usize, 0usize);
-    let mut i = 0;
-    for q in 0..nq {
-        i = nearest(q, i);
-        while t[i] - t[lo] > half && i - lo > min_side {
-            lo += 1;
-        }
-        while hi + 1 < n && (t[hi + 1] - t[i] <= half || hi + 1 - i <= min_side) {
-            hi += 1;
-        }
-        let (mut a, mut b) = (lo, hi);
-        // Keep at least 5 points where the data allow it.
-        while b < a + 4 {
-            a = a.saturating_sub(1);
-            if b + 1 < n {
-                b += 1;
-            }
-            if a == 0 && b + 1 == n {
-                break;
-            }
-        }
-        // Normal equations of a 3- or 4-parameter fit in scaled time: tiny
-        // and well conditioned (τ in [−1, 1]).
-        let scale = (t[b] - t[i]).abs().fmax((t[i] - t[a]).abs()).fmax(1e-12);
-        let mut s = [0.0f64; 7];
-        let mut r = [0.0f64; 4];
-        for j in a..=b {
-            let x = (t[j] - t[i]) / scale;
-            let mut p = 1.0;
-            for sk in s.iter_mut() {
-                *sk += p;
-                p *= x;
-            }
-            r[0] += y[j];
-            r[1] += y[j] * x;
-            r[2] += y[j] * x * x;
-            r[3] += y[j] * x * x * x;
-        }
-        let c = if cubic && b - a >= 5 {
-            let m = nalgebra::Matrix4::from_fn(|u, v| s[u + v]);
-            m.lu()
-                .solve(&nalgebra::Vector4::new(r[0], r[1], r[2], r[3]))
-                .map(|c| [c[0], c[1], c[2], c[3]])
-        } else {
-            let m = nalgebra::Matrix3::from_fn(|u, v| s[u + v]);
-            m.lu()
-                .solve(&nalgebra::Vector3::new(r[0], r[1], r[2]))
-                .map(|c| [c[0], c[1], c[2], 0.0])
-        }
-        .unwrap_or([y[i], 0.0, 0.0, 0.0]);
-        let x = tq.map_or(0.0, |tq| (tq[q] - t[i]) / scale);
-        out[q] = if x == 0.0 {
-            [c[0], c[1] / scale, 2.0 * c[2] / (scale * scale)]
-        } else {
-            [
-                c[0] + x * (c[1] + x * (c[2] + x * c[3])),
-                (c[1] + x * (2.0 * c[2] + 3.0 * x * c[3])) / scale,
-                (2.0 * c[2] + 6.0 * x * c[3]) / (scale * scale),
-            ]
-        };
-    }
-    out
-}
+use local_poly::local_poly;
+pub use local_poly::{local_cubic, local_poly_at, local_quadratic};
 
 /// The quantisation step of `y`, or 0 when its values are not whole
 /// multiples of one step. The step is the smallest gap between its distinct
@@ -445,9 +331,10 @@ pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) 
     out.push(w);
     if delay <= 0.0 {
         // One piece per interval: the row's own command.
+        let mut decay = Decay::new(tau);
         for j in 1..cmd.len() {
             if t[j] > t[j - 1] {
-                let e = (-(t[j] - t[j - 1]) / tau).exp();
+                let e = decay.over(t[j] - t[j - 1]);
                 for i in 0..4 {
                     w[i] = cmd[j - 1][i] + (w[i] - cmd[j - 1][i]) * e;
                 }
@@ -457,11 +344,12 @@ pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) 
         return out;
     }
     let mut cursor = Cursor::default();
+    let mut decay = Decay::new(tau);
     for j in 1..cmd.len() {
         // The exact response of the lag over each piece of the interval
         // with one command acting.
         cursor.pieces(t, delay, t[j - 1], t[j], |a, b, jj| {
-            let e = (-(b - a) / tau).exp();
+            let e = decay.over(b - a);
             for i in 0..4 {
                 w[i] = cmd[jj][i] + (w[i] - cmd[jj][i]) * e;
             }
@@ -469,6 +357,29 @@ pub fn lagged_rotors(t: &[f64], cmd: &[[f64; 4]], tau: Option<f64>, delay: f64) 
         out.push(w);
     }
     out
+}
+
+/// exp(−Δt/τ), remembered for the last Δt: an evenly sampled log asks for
+/// the same few steps again and again (the same value, bit for bit).
+struct Decay {
+    tau: f64,
+    last: (f64, f64),
+}
+
+impl Decay {
+    fn new(tau: f64) -> Self {
+        Decay {
+            tau,
+            last: (f64::NAN, f64::NAN),
+        }
+    }
+
+    fn over(&mut self, dt: f64) -> f64 {
+        if dt.to_bits() != self.last.0.to_bits() {
+            self.last = (dt, (-dt / self.tau).exp());
+        }
+        self.last.1
+    }
 }
 
 #[cfg(test)]

@@ -10,8 +10,11 @@
 //! the bounds when there are any, and accepts the step if the cost falls
 //! (λ ← max(0.3·λ, 1e-9)), else raises λ tenfold and tries again, at most
 //! `tries` times (the diagnosis: eight). It stops when no step lowers the
-//! cost, when one lowers it by less than `rel_tol` of it, or after
-//! `max_iter` iterations. Residuals that
+//! cost, when one lowers it by less than `rel_tol` of it, when the fall the
+//! linearised residuals predict for the next try is below that (more
+//! damping would only shorten it; after a step that fell as predicted,
+//! the residuals are affine along it and that prediction needs no new
+//! Jacobian), or after `max_iter` iterations. Residuals that
 //! are not finite (a θ outside the model's domain) count as a step that
 //! fails.
 //!
@@ -191,19 +194,34 @@ pub fn minimize(mut f: impl FnMut(&[f64]) -> Vec<f64>, x0: &[f64], s: &Settings)
                 lambda *= 10.0;
                 continue;
             };
+            // More damping only shortens the step and its predicted fall:
+            // once that is below the tolerance, no try can do better.
+            let pred = predicted_fall(&jtj, &g, &delta);
+            if !(pred > s.rel_tol * c) {
+                break;
+            }
             let mut xn: Vec<f64> = (0..p).map(|j| x[j] + delta[j]).collect();
             clamp(&mut xn);
+            let clamped = (0..p).any(|j| xn[j] != x[j] + delta[j]);
             let rn = f(&xn);
             evals += 1;
             let cn = cost(&rn);
             if cn.is_finite() && cn < c {
                 let rel = (c - cn) / c.fmax(1e-300);
+                let fall = c - cn;
                 x = xn;
                 r = rn;
                 c = cn;
                 lambda = (lambda * 0.3).fmax(1e-9);
                 improved = true;
-                if rel < s.rel_tol {
+                let step = Step {
+                    delta: &delta,
+                    fall,
+                    pred,
+                };
+                if rel < s.rel_tol
+                    || (!clamped && affine_done(&jtj, &g, &step, lambda, &held, s.rel_tol * c))
+                {
                     return done(x, c, r, evals, iterations, sens);
                 }
                 break;
@@ -215,6 +233,41 @@ pub fn minimize(mut f: impl FnMut(&[f64]) -> Vec<f64>, x0: &[f64], s: &Settings)
         }
     }
     done(x, c, r, evals, iterations, sens)
+}
+
+/// The fall of ½·|r|² that the linearised residuals predict for a step δ:
+/// −gᵀδ − ½·δᵀ·JᵀJ·δ.
+fn predicted_fall(jtj: &DMatrix<f64>, g: &DVector<f64>, delta: &DVector<f64>) -> f64 {
+    -g.dot(delta) - 0.5 * delta.dot(&(jtj * delta))
+}
+
+/// An accepted step: δ, the fall of the cost it gave and the fall predicted.
+struct Step<'a> {
+    delta: &'a DVector<f64>,
+    fall: f64,
+    pred: f64,
+}
+
+/// Whether the next step could lower the cost by no more than `tol`, known
+/// without a new Jacobian: when the step fell as the linearised residuals
+/// predicted (to 1e-6), the residuals are affine along it, so the Jacobian
+/// is the same and the gradient is now g + JᵀJ·δ; the next damped step's
+/// predicted fall follows from those. This spares an equation-error fit of
+/// a law linear in its parameters the Jacobian that would only confirm it
+/// is done.
+fn affine_done(
+    jtj: &DMatrix<f64>,
+    g: &DVector<f64>,
+    step: &Step,
+    lambda: f64,
+    held: &[bool],
+    tol: f64,
+) -> bool {
+    if !((step.fall - step.pred).abs() <= 1e-6 * step.pred) {
+        return false;
+    }
+    let g2 = g + jtj * step.delta;
+    damped_step(jtj, &g2, lambda, held).is_some_and(|d2| !(predicted_fall(jtj, &g2, &d2) > tol))
 }
 
 /// Which parameters sit at a bound with the gradient g = Jᵀr pushing them
@@ -404,6 +457,59 @@ mod tests {
         let s = Settings::bounded(&scale, &[0.0, 1e-3], &[1.5, 10.0], 100);
         let r = minimize(f, &[1.0, 0.1], &s);
         assert!(r.theta[0] <= 1.5);
+    }
+
+    /// r_i = a·x_i + b − y_i over noisy y: affine in (a, b), its minimum
+    /// the normal equations' solution.
+    fn line_fit(start: &[f64]) -> (LmResult, [f64; 2]) {
+        let x: Vec<f64> = (0..200).map(|i| i as f64 * 0.05).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| 0.7 * x - 1.3 + 0.05 * ((i * 37 % 11) as f64 - 5.0))
+            .collect();
+        let n = x.len() as f64;
+        let (sx, sy) = (x.iter().sum::<f64>(), y.iter().sum::<f64>());
+        let sxx: f64 = x.iter().map(|v| v * v).sum();
+        let sxy: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let a = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+        let exact = [a, (sy - a * sx) / n];
+        let f = |th: &[f64]| -> Vec<f64> {
+            x.iter()
+                .zip(&y)
+                .map(|(&x, &y)| th[0] * x + th[1] - y)
+                .collect()
+        };
+        let scale = [1.0, 1.0];
+        let inf = [f64::INFINITY; 2];
+        let s = Settings::bounded(&scale, &[-f64::INFINITY; 2], &inf, 50);
+        (minimize(f, start, &s), exact)
+    }
+
+    #[test]
+    fn residuals_affine_in_the_parameters_end_without_a_jacobian_only_to_confirm_it() {
+        let (r, exact) = line_fit(&[0.0, 0.0]);
+        for k in 0..2 {
+            assert!(
+                (r.theta[k] - exact[k]).abs() < 1e-6 * exact[k].abs(),
+                "{:?} vs {exact:?}",
+                r.theta
+            );
+        }
+        // The start, then per iteration a Jacobian (2 evaluations) and a
+        // step (1): the steps fall as predicted, so the last one needs no
+        // further Jacobian to show it is done (which would leave 3k + 3).
+        assert_eq!(r.evals % 3, 1, "{} evaluations", r.evals);
+        assert!(r.evals <= 1 + 3 * 3, "{} evaluations", r.evals);
+    }
+
+    #[test]
+    fn at_its_minimum_a_fit_tries_no_step_that_cannot_lower_the_cost() {
+        let (_, exact) = line_fit(&[0.0, 0.0]);
+        let (r, _) = line_fit(&exact);
+        // The start and one Jacobian: no damped step is worth evaluating.
+        assert_eq!(r.evals, 3, "{} evaluations", r.evals);
+        assert!((r.theta[0] - exact[0]).abs() < 1e-12 && (r.theta[1] - exact[1]).abs() < 1e-12);
     }
 
     #[test]
