@@ -2,12 +2,15 @@
 # quadlab's measured speed (issue 8): the workloads of
 # crates/quadlab-core/src/workloads.rs timed natively by criterion and in
 # wasm under Node by the same runner (examples/bench_wasm.rs built for
-# wasm32-unknown-unknown, wasm-bindgen --target nodejs), printed as ONE
-# table (native, wasm, wasm speed / native speed); then the peak resident
-# memory (/usr/bin/time -v) of `quadlab diagnose` on a 60 s, 1 kHz log, of
-# `quadlab fit` on a 1 M-row file and of `quadlab fly --monte-carlo 1000`,
-# with input files made at bench time in a temporary directory; and the
-# page's wasm size (scripts/wasm-size.sh) if dist/ holds a build.
+# wasm32-unknown-unknown with the page's profile, wasm-bindgen --target
+# nodejs), printed as ONE table (native, wasm, wasm speed / native speed);
+# then the peak resident memory (/usr/bin/time -v) of `quadlab diagnose` on
+# a 60 s, 1 kHz log, of `quadlab fit` on a 1 M-row file and of `quadlab fly
+# --monte-carlo 1000`, with input files made at bench time in a temporary
+# directory; and, if dist/ holds a build of the page, its wasm size
+# (scripts/wasm-size.sh) and the 50 s, 500 Hz diagnosis timed in the page in
+# headless Chromium (tests/e2e/bench_page.mjs; needs Chromium and
+# tests/e2e's npm packages, as scripts/e2e.sh installs them).
 #
 # Usage: scripts/bench.sh [--quick]
 #   --quick: natively the runner (median of a few runs) instead of criterion.
@@ -73,9 +76,11 @@ fi
 
 # --- wasm in Node ---------------------------------------------------------------
 say "building the wasm runner and running it in Node..."
-cargo build --release -q --target wasm32-unknown-unknown -p quadlab-core --example bench_wasm
+# The page's profile (Cargo.toml [profile.web]: the numerics at opt-level 3,
+# the rest for size, whole-program LTO), so that these are the page's speeds.
+cargo build --profile web -q --target wasm32-unknown-unknown -p quadlab-core --example bench_wasm
 wasm-bindgen --target nodejs --out-dir "$tmp/wasm" \
-  "$target/wasm32-unknown-unknown/release/examples/bench_wasm.wasm"
+  "$target/wasm32-unknown-unknown/web/examples/bench_wasm.wasm"
 node -e 'process.stdout.write(require(process.argv[1]).run(""))' "$tmp/wasm/bench_wasm.js" > "$tmp/wasm.json"
 
 # --- memory and the CLI ---------------------------------------------------------
@@ -107,14 +112,25 @@ measure() { # name, command...: peak RSS (kB) and wall time (s) as JSON
 verdict=$(node -e 'const d=JSON.parse(require("fs").readFileSync(process.argv[1],"utf8")); console.log(d.verdict + ", gain " + d.gain.toFixed(3))' "$tmp/diagnose.json")
 
 size=""
+page=""
 if ls dist/*.wasm >/dev/null 2>&1; then
   size=$(scripts/wasm-size.sh | tail -1)
+  # The diagnosis in the page itself, when a browser and Playwright are here.
+  if [ -x "${CHROMIUM:-/usr/bin/chromium}" ] && [ -d tests/e2e/node_modules/playwright-core ]; then
+    say "timing the diagnosis in the page (headless Chromium)..."
+    port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+    python3 -m http.server "$port" --bind 127.0.0.1 --directory dist >/dev/null 2>&1 &
+    server=$!
+    sleep 1
+    page=$(node tests/e2e/bench_page.mjs "http://127.0.0.1:$port/" "$tmp/log_50s_500hz.csv" "$tmp/nominal.json" 3 || true)
+    kill "$server" 2>/dev/null || true
+  fi
 fi
 
 # --- the table ------------------------------------------------------------------
-node - "$tmp/native.json" "$tmp/wasm.json" "$tmp/mem.jsonl" "$verdict" "$size" "$model" "$cores" <<'EOF'
+node - "$tmp/native.json" "$tmp/wasm.json" "$tmp/mem.jsonl" "$verdict" "$size" "$model" "$cores" "$page" <<'EOF'
 const fs = require("fs");
-const [nf, wf, mf, verdict, size, model, cores] = process.argv.slice(2);
+const [nf, wf, mf, verdict, size, model, cores, page] = process.argv.slice(2);
 const nat = JSON.parse(fs.readFileSync(nf, "utf8"));
 const wasm = JSON.parse(fs.readFileSync(wf, "utf8"));
 const label = {
@@ -156,7 +172,7 @@ for (const k of Object.keys(label)) {
 const wid = rows[0].map((_, j) => Math.max(...rows.map((r) => r[j].length)));
 const line = (r) => "| " + r.map((c, j) => c.padEnd(wid[j])).join(" | ") + " |";
 console.log(`machine: ${model}, ${cores} cores; ${new Date().toISOString().slice(0, 16)}Z; load now ${fs.readFileSync("/proc/loadavg", "utf8").split(" ").slice(0, 3).join(" ")}`);
-console.log(`native: ${nat.runner}; wasm: ${wasm.runner}, single-threaded (the Monte Carlo natively uses every core)`);
+console.log(`native: ${nat.runner}; wasm: ${wasm.runner}, the page's profile, single-threaded (the Monte Carlo natively uses every core)`);
 console.log(line(rows[0]));
 console.log("|" + wid.map((x) => "-".repeat(x + 2)).join("|") + "|");
 for (const r of rows.slice(1)) console.log(line(r));
@@ -172,6 +188,10 @@ if (size) {
   console.log(`page wasm (dist/): ${(s.wasm_raw_bytes / 1048576).toFixed(2)} MB raw, ${(s.wasm_gzip_bytes / 1048576).toFixed(2)} MB gzipped`);
 } else {
   console.log("page wasm: no dist/*.wasm (build the page first, e.g. scripts/serve.sh)");
+}
+if (page) {
+  const p = JSON.parse(page);
+  console.log(`diagnose 50 s log at 500 Hz in the page (headless Chromium): its stages ${p.busy_median.toFixed(2)} s (median of ${p.busy.join(", ")} s); wall ${p.median.toFixed(2)} s with the frames drawn between them in software (${p.verdict}, gain ${p.gain})`);
 }
 EOF
 say "load after: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -20,6 +20,9 @@ pub struct DiagRun {
     pub steps: usize,
     /// The longest single stage (ms): how long the page may hold a frame.
     pub longest_ms: f64,
+    /// The stages' time together (ms): the diagnosis's own work, without
+    /// the frames the page drew between its slices.
+    pub busy_ms: f64,
 }
 
 impl DiagRun {
@@ -39,6 +42,7 @@ impl DiagRun {
             source: source.to_string(),
             steps: 0,
             longest_ms: 0.0,
+            busy_ms: 0.0,
         })
     }
 
@@ -65,7 +69,9 @@ impl DiagRun {
         loop {
             let ts = now_ms();
             let done = self.step();
-            self.longest_ms = self.longest_ms.max(now_ms() - ts);
+            let took = now_ms() - ts;
+            self.longest_ms = self.longest_ms.max(took);
+            self.busy_ms += took;
             if done {
                 return true;
             }

@@ -102,14 +102,18 @@ fn export(lab: &Shared, ctx: &egui::Context, name: JsValue) -> Result<JsValue, J
 async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<String, String> {
     let p =
         quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
-    let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
     let now = super::panels::diagnosis::now_ms;
     let t0 = now();
+    // Reading the log and preparing the job (smoothing, the horizon) is one
+    // piece of work too, before the first slice.
+    let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
+    let prepared = now() - t0;
     while !run.step_for(10.0, &now) {
         yield_now().await;
     }
     if let Ok(mut l) = lab.try_borrow_mut() {
-        l.diag_stats = Some((run.steps, run.longest_ms, now() - t0));
+        let longest = run.longest_ms.max(prepared);
+        l.diag_stats = Some((run.steps, longest, prepared + run.busy_ms, now() - t0));
     }
     run.report()
         .map(super::diag_job::report_json)

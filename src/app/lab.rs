@@ -67,9 +67,9 @@ pub struct Lab {
     /// scene (building it; the GPU work is not counted).
     pub timings: [f64; 4],
     /// The last diagnosis run through the hook: stages, longest stage (ms),
-    /// total (ms).
+    /// the stages' time together (ms), total (ms).
     #[cfg(any(test, target_arch = "wasm32"))]
-    pub diag_stats: Option<(usize, f64, f64)>,
+    pub diag_stats: Option<(usize, f64, f64, f64)>,
     /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
     pub mc: Option<McJob>,
     /// The bands of the last Monte Carlo (dropped when the model, the rig
@@ -450,7 +450,7 @@ impl Lab {
             "fps": (self.fps * 10.0).round() / 10.0,
             "frame_ms": (self.frame_ms * 100.0).round() / 100.0,
             "cpu_ms": (self.cpu_ms * 100.0).round() / 100.0,
-            "last_diagnosis": self.diag_stats.map(|(n, longest, total)| json!({"stages": n, "longest_stage_ms": longest.round(), "total_ms": total.round()})),
+            "last_diagnosis": self.diag_stats.map(|(n, longest, busy, total)| json!({"stages": n, "longest_stage_ms": longest.round(), "busy_ms": busy.round(), "total_ms": total.round()})),
             "timings_ms": {
                 "simulation": (self.timings[0] * 100.0).round() / 100.0,
                 "side_panel": (self.timings[1] * 100.0).round() / 100.0,

@@ -347,7 +347,7 @@ try {
     const took = Date.now() - t0;
     diagMs = took;
     const ds = (await status(page)).last_diagnosis;
-    notes.push(`diagnosis of the gimbal example: ${took} ms in ${ds && ds.stages} stages, the longest ${ds && ds.longest_stage_ms} ms`);
+    notes.push(`diagnosis of the gimbal example: ${took} ms in ${ds && ds.stages} stages (${ds && ds.busy_ms} ms of them), the longest ${ds && ds.longest_stage_ms} ms`);
     check(d.verdict === 'motor_lag' && d.gain > 0.2, `diagnose() names the hidden motor_lag (verdict ${d.verdict}, gain ${d.gain.toFixed(3)})`);
     const drawn = out.frames.length ? out.frames[out.frames.length - 1] - f0 : 0;
     check(out.frames.length === 0 || drawn > 0, `the page kept drawing during the diagnosis (${drawn} frames in ${took} ms)`);

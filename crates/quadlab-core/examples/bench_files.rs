@@ -6,7 +6,10 @@
 //!   `motor_lag` (tau_m = 40 ms), typical motion-capture noise, flown by
 //!   quadlab's controller;
 //! - `bench_1m.csv`: the 1 M-row thrust-stand file of the fit workload
-//!   (`t,pwm,w,thrust`, f = 1.18e-5·ω² + noise).
+//!   (`t,pwm,w,thrust`, f = 1.18e-5·ω² + noise);
+//! - `log_50s_500hz.csv` and `nominal.json`: the diagnosis workload's log
+//!   (50 s at 500 Hz, the same as `diagnose_50s`) and its baseline, for
+//!   timing the diagnosis in the page (`scripts/bench.sh` with a page built).
 //!
 //! `cargo run --release -p quadlab-core --example bench_files -- DIR`
 
@@ -25,5 +28,13 @@ fn main() {
         write("log_60s_1khz.csv", &log);
         drop(log);
         write("bench_1m.csv", &workloads::bench_csv(workloads::FIT_ROWS));
+        write(
+            "log_50s_500hz.csv",
+            &workloads::diagnosis_log_of(500.0, 50.0, 2),
+        );
+        write(
+            "nominal.json",
+            &workloads::diagnosis_nominal().to_json_pretty(),
+        );
     }
 }

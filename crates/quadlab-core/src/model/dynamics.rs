@@ -372,15 +372,20 @@ pub struct Model {
     pub rig: Rig,
     /// What the derivative is made of.
     pub c: Coeffs,
+    /// [`Model::kinks`], found once.
+    kinks: (Option<f64>, Option<f64>),
 }
 
 impl Model {
     /// Precompute a model for `params` on `rig`.
     pub fn new(params: &Params, rig: Rig) -> Model {
+        let c = Coeffs::new(params, rig);
+        let k = c.fx.kinks();
         Model {
             params: params.clone(),
             rig,
-            c: Coeffs::new(params, rig),
+            c,
+            kinks: (k.z, k.t),
         }
     }
 
@@ -393,8 +398,7 @@ impl Model {
     /// and the time 1/sigma at which `battery_sag` reaches zero.
     #[inline(always)]
     pub fn kinks(&self) -> (Option<f64>, Option<f64>) {
-        let k = self.c.fx.kinks();
-        (k.z, k.t)
+        self.kinks
     }
 
     /// Into how many pieces a step of length `h` from state `s` is cut so
