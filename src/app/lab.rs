@@ -67,7 +67,8 @@ pub struct Lab {
     /// scene (building it; the GPU work is not counted).
     pub timings: [f64; 4],
     /// The last diagnosis run through the hook: stages, longest stage (ms),
-    /// the stages' time together (ms), total (ms).
+    /// its work (ms: reading and preparing the log, then the stages), total
+    /// (ms, with the frames drawn between its slices).
     #[cfg(any(test, target_arch = "wasm32"))]
     pub diag_stats: Option<(usize, f64, f64, f64)>,
     /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
