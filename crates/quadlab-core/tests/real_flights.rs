@@ -161,3 +161,79 @@ fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
         "a weak rotor must keep being found: rotor 3 in {cuts_named} of {cuts}"
     );
 }
+
+/// The thrust per unit mass, k/m (N·s²/kg), that a report on a log
+/// flown with `file` implies: the file's, with the named parameter
+/// corrected. Near hover a log without roll or pitch sees only this
+/// ratio, so a wrong k and a wrong mass are one cause to it.
+fn implied_k_over_m(r: &Report, file: &Params) -> Option<f64> {
+    let value = |key: &str| verdict_params(r)?.get(key)?.as_f64();
+    match r.verdict.as_str() {
+        "k" => Some(value("k")? / file.mass),
+        "mass" => Some(file.k / value("mass")?),
+        _ => None,
+    }
+}
+
+/// A thrust coefficient off in the parameters file, the commonest reason
+/// a simulation and a vehicle disagree (issue 13 item 3: 11 % too low was
+/// reported as "wind"), tried on the normal flights with the file's k
+/// 11 % low and 10 % high. The cause named is a parameter of the file on
+/// most flights and never an effect; and the k/m it implies is the
+/// flight's own: the same whichever way the file was off, to within the
+/// scatter of the vehicles' hover balance between flights (0.76 g of
+/// 32.8 g, 2.3 %, params_E8.json's sources).
+#[test]
+fn a_thrust_coefficient_off_in_the_file_is_named_as_a_parameter_with_the_flights_own_k_over_m() {
+    let truth: Value = serde_json::from_str(&read("truth.json")).unwrap();
+    let e8 = Params::from_json_str(&read("params_E8.json"), "params_E8.json").unwrap();
+    let e9 = Params::from_json_str(&read("params_E9.json"), "params_E9.json").unwrap();
+    let normal: Vec<(&String, &Value)> = truth["logs"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(_, v)| v["family"] == "normal")
+        .collect();
+    let mut wrong = Vec::new();
+    let mut named = [0usize; 2];
+    for (file, info) in &normal {
+        let base = if info["vehicle"] == "E8" { &e8 } else { &e9 };
+        let mut ratios = Vec::new();
+        for (j, scale) in [0.89, 1.10].into_iter().enumerate() {
+            let mut off = base.clone();
+            off.k *= scale;
+            let r = run(file, &off);
+            let ratio = implied_k_over_m(&r, &off).map(|km| km / (base.k / base.mass));
+            let shown = ratio.map_or(String::new(), |x| format!(", k/m {x:.4} of the file's"));
+            println!("{file}: k × {scale}: {}{shown}", r.verdict);
+            match (r.verdict.as_str(), ratio) {
+                ("k" | "mass", Some(x)) => {
+                    named[j] += 1;
+                    ratios.push(x);
+                }
+                ("none", _) => {}
+                (v, _) => wrong.push(format!("{file}: k × {scale} named {v}: {}", r.explanation)),
+            }
+        }
+        if let [a, b] = ratios[..] {
+            if (a / b - 1.0).abs() > 0.023 {
+                wrong.push(format!("{file}: k/m {a:.4} and {b:.4} of the file's"));
+            }
+        }
+    }
+    println!(
+        "a parameter named: k × 0.89 on {} of {}, k × 1.10 on {} of {}",
+        named[0],
+        normal.len(),
+        named[1],
+        normal.len()
+    );
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    for n in named {
+        assert!(
+            2 * n > normal.len(),
+            "a parameter named on {n} of {} flights",
+            normal.len()
+        );
+    }
+}

@@ -5,6 +5,7 @@
 //! put together from the job's state, in `summary`.
 
 mod fitting;
+mod parsimony;
 mod summary;
 
 use super::candidates::{self, Candidate};
@@ -99,6 +100,8 @@ pub struct Job {
     next_cand: usize,
     report: Option<Report>,
     eq_base: Vec<f64>,
+    /// The ties parsimony settled, one per round that had one.
+    ties: Vec<parsimony::Tie>,
 }
 
 impl Job {
@@ -146,6 +149,7 @@ impl Job {
             first_round: Vec::new(),
             next_cand: 0,
             report: None,
+            ties: Vec::new(),
         })
     }
 
@@ -235,6 +239,11 @@ impl Job {
                         .cmp(&sig(a))
                         .then(a.heldout_error.total_cmp(&b.heldout_error))
                 });
+                if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {
+                    let r = self.round.remove(i);
+                    self.round.insert(0, r);
+                    self.ties.push(tie);
+                }
                 self.stage = Stage::Next;
             }
             Stage::Next => {

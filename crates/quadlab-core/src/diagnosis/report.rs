@@ -27,6 +27,8 @@ pub struct CandidateResult {
     /// Paired t-statistic of the per-window log error ratios.
     pub consistency: f64,
     pub heldout_error: f64,
+    /// The held-out error of each window, as `heldout_error` sums them.
+    pub per_window: Vec<f64>,
     /// Correlation of the baseline's equation-error residual with this
     /// effect's signature, and in which channel.
     pub evidence: Option<(String, f64)>,

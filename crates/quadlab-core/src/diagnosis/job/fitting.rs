@@ -171,6 +171,7 @@ impl Job {
             consistency,
             at_bound: cand.at_bound(&mean),
             heldout_error: e1,
+            per_window: after,
             evidence: None,
             theta: mean,
             thetas,

@@ -205,6 +205,9 @@ impl Job {
                 .collect();
             s.push_str(&format!(" The log also shows {}.", more.join(" and ")));
         }
+        for tie in &self.ties {
+            s.push_str(&tie.sentence());
+        }
         s
     }
 }

@@ -1,0 +1,233 @@
+//! Parsimony: among causes the held-out data cannot tell apart, the one
+//! with the fewest fitted parameters.
+//!
+//! Two candidates scored on the same held-out windows are told apart by a
+//! paired test of their per-window errors, as forecasts are compared
+//! (Diebold & Mariano 1995): the t-statistic of the per-window log error
+//! ratios (`stats::paired_t`). When the candidate of lowest held-out error
+//! is not better than another significant one with t ≥ 2 (a two-sided 5 %
+//! test), the data favour neither, and a cause with more parameters has
+//! bought nothing with them: the verdict takes the one with fewer (a
+//! variant chosen from several, as the rotor of `motor_imbalance`, counts
+//! its choice as one). Equal
+//! counts keep the lower held-out error, and the report says which causes
+//! the log cannot tell apart.
+//!
+//! The case it settles is the commonest on real flights: a thrust
+//! coefficient 11 % too low in the parameters file is, near hover, as well
+//! explained by a constant vertical "wind" (three components) as by the one
+//! number that is wrong.
+
+use crate::diagnosis::report::CandidateResult;
+use crate::diagnosis::stats::paired_t;
+
+/// The paired t-statistic below which two candidates' held-out errors do
+/// not differ (two-sided, 5 %).
+pub const TIE_T: f64 = 2.0;
+
+/// What a tie chose, to say in the explanation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tie {
+    /// The candidate chosen, and its number of fitted parameters.
+    pub chosen: (String, usize),
+    /// The one of lowest held-out error, its count, and the paired t of the
+    /// chosen one's per-window errors against it; the chosen one itself
+    /// when parsimony displaced none.
+    pub best: (String, usize, f64),
+    /// The other tied candidates, each with its paired t against the best.
+    pub alike: Vec<(String, f64)>,
+}
+
+impl Tie {
+    /// The explanation's sentences.
+    pub fn sentence(&self) -> String {
+        let mut s = String::new();
+        if self.best.0 != self.chosen.0 {
+            s.push_str(&format!(
+                " {} predicts the held-out windows as well as {} (a paired t of {:.2} between their errors, below the {} a difference needs) with {} fitted parameter{} against {}: the simpler cause is named.",
+                self.chosen.0,
+                self.best.0,
+                self.best.2,
+                TIE_T,
+                self.chosen.1,
+                if self.chosen.1 == 1 { "" } else { "s" },
+                self.best.1
+            ));
+        }
+        if !self.alike.is_empty() {
+            let names: Vec<String> = self
+                .alike
+                .iter()
+                .map(|(n, t)| format!("{n} (t = {t:.2})"))
+                .collect();
+            s.push_str(&format!(
+                " {} also {} the held-out windows as well, within the t of {} a difference needs: the log cannot tell {} from {}.",
+                names.join(" and "),
+                if names.len() == 1 { "predicts" } else { "predict" },
+                TIE_T,
+                if names.len() == 1 { "it" } else { "them" },
+                self.chosen.0,
+            ));
+        }
+        s
+    }
+}
+
+/// The number of parameters of a candidate the data chose: its fitted
+/// components, and for one variant of several (the rotor of
+/// `motor_imbalance`, its `motor` key) the choice of the variant.
+fn count(r: &CandidateResult) -> usize {
+    r.cand.spec.free.len() + usize::from(r.cand.spec.qualifier.is_some())
+}
+
+/// How much better `best`'s per-window held-out errors are than `r`'s:
+/// the paired t of ln(E_r/E_best) over the windows.
+fn t_against(best: &CandidateResult, r: &CandidateResult) -> f64 {
+    paired_t(&r.per_window, &best.per_window)
+}
+
+/// The index in `round` (sorted significant first, then by held-out error)
+/// of the candidate to name, the simplest significant one whose held-out
+/// errors the first's do not beat by [`TIE_T`], and the tie it settled;
+/// None when no other significant candidate is that close to the first.
+pub fn simplest_tied(
+    round: &[CandidateResult],
+    significant: impl Fn(&CandidateResult) -> bool,
+) -> Option<(usize, Tie)> {
+    let best = round.first().filter(|r| significant(r))?;
+    let tied: Vec<usize> = (0..round.len())
+        .filter(|&i| i == 0 || (significant(&round[i]) && t_against(best, &round[i]) < TIE_T))
+        .collect();
+    let &pick = tied.iter().min_by(|&&a, &&b| {
+        let (a, b) = (&round[a], &round[b]);
+        count(a)
+            .cmp(&count(b))
+            .then(a.heldout_error.total_cmp(&b.heldout_error))
+    })?;
+    let chosen = &round[pick];
+    let alike = tied
+        .iter()
+        .filter(|&&i| i != pick && i != 0)
+        .map(|&i| (round[i].label.clone(), t_against(best, &round[i])))
+        .collect();
+    (tied.len() > 1).then(|| {
+        (
+            pick,
+            Tie {
+                chosen: (chosen.label.clone(), count(chosen)),
+                best: (best.label.clone(), count(best), t_against(best, chosen)),
+                alike,
+            },
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnosis::candidates::Candidate;
+    use crate::effects::Spec;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// A candidate with `free` parameters whose held-out windows have the
+    /// errors `per_window`.
+    fn result(name: &'static str, free: usize, per_window: &[f64]) -> CandidateResult {
+        let spec = Spec::uniform(free, 1.0, 0.0, 1.0, 0.5);
+        CandidateResult {
+            name: name.into(),
+            label: name.into(),
+            params: Default::default(),
+            gain: 0.5,
+            score: 100.0,
+            robust_score: 100.0,
+            at_bound: false,
+            consistency: 1.0,
+            heldout_error: per_window.iter().sum(),
+            per_window: per_window.to_vec(),
+            evidence: None,
+            theta: vec![0.5; free],
+            thetas: vec![],
+            cand: Candidate {
+                name,
+                param: None,
+                spec,
+            },
+        }
+    }
+
+    fn sig(r: &CandidateResult) -> bool {
+        r.robust_score > 8.0
+    }
+
+    /// Errors of 1 ± `wobble` over 12 windows, alternating in sign by `phase`.
+    fn windows(level: f64, wobble: f64, phase: usize) -> Vec<f64> {
+        (0..12)
+            .map(|i| {
+                level
+                    * (1.0
+                        + if (i / (1 + phase)).is_multiple_of(2) {
+                            wobble
+                        } else {
+                            -wobble
+                        })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_three_parameter_cause_no_better_than_a_one_parameter_one_gives_way_to_it() {
+        let round = [
+            result("wind", 3, &windows(1.0, 0.01, 0)),
+            result("mass", 1, &windows(1.001, 0.01, 1)),
+            result("k", 1, &windows(1.002, 0.01, 2)),
+        ];
+        let (i, tie) = simplest_tied(&round, sig).unwrap();
+        assert_eq!(i, 1, "of the two one-parameter causes, the lower error");
+        assert_eq!(tie.chosen, ("mass".to_string(), 1));
+        assert_eq!((tie.best.0.as_str(), tie.best.1), ("wind", 3));
+        assert!(tie.best.2.abs() < TIE_T);
+        assert_eq!(tie.alike.len(), 1);
+        assert_eq!(tie.alike[0].0, "k");
+        let s = tie.sentence();
+        assert!(
+            s.contains("mass predicts the held-out windows as well as wind"),
+            "{s}"
+        );
+        assert!(s.contains("k (t = "), "{s}");
+    }
+
+    #[test]
+    fn more_parameters_are_kept_where_they_beat_the_simpler_cause_in_window_after_window() {
+        // Only 10 % better, but in every window.
+        let round = [
+            result("rotational_drag", 3, &windows(0.9, 0.01, 0)),
+            result("bearing_friction", 1, &windows(1.0, 0.01, 0)),
+        ];
+        assert_eq!(simplest_tied(&round, sig), None);
+    }
+
+    #[test]
+    fn equal_counts_keep_the_lower_error_and_say_the_log_cannot_tell_them_apart() {
+        let round = [
+            result("mass", 1, &windows(1.0, 0.01, 0)),
+            result("k", 1, &windows(1.001, 0.01, 1)),
+        ];
+        let (i, tie) = simplest_tied(&round, sig).unwrap();
+        assert_eq!(i, 0);
+        let s = tie.sentence();
+        assert!(!s.contains("simpler"), "{s}");
+        assert!(s.contains("the log cannot tell it from mass"), "{s}");
+    }
+
+    #[test]
+    fn a_candidate_that_is_not_significant_is_never_preferred_for_its_fewer_parameters() {
+        let mut mass = result("mass", 1, &windows(1.0, 0.01, 1));
+        mass.robust_score = 7.0;
+        let round = [result("wind", 3, &windows(1.0, 0.01, 0)), mass];
+        assert_eq!(simplest_tied(&round, sig), None);
+        let mut alone = result("mass", 1, &windows(1.0, 0.01, 0));
+        alone.robust_score = 3.0;
+        assert_eq!(simplest_tied(&[alone], sig), None);
+    }
+}
