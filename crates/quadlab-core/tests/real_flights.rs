@@ -237,3 +237,54 @@ fn a_thrust_coefficient_off_in_the_file_is_named_as_a_parameter_with_the_flights
         );
     }
 }
+
+/// Two adjacent damaged rotors, emulated on the normal flights: the
+/// logged commands of rotors 1 and 4 (CrazyPAD's M1 and M2) raised by
+/// 1/√(1+δ), δ = −0.2, so that each of them gives (1+δ) of the thrust its
+/// command implies, as a propeller cut short does. Their mean moment
+/// points between them and the total thrust falls by what two such
+/// rotors make up; without roll or pitch in the log the hover balance is
+/// the evidence. No rotor other than 1 or 4, and no stronger rotor, is
+/// ever named; no wind carries the thrust deficit; and a damaged rotor is
+/// named on most flights (a uniform k leaves the moment unexplained).
+#[test]
+fn two_weak_rotors_emulated_on_real_flights_are_named_as_one_of_them_not_as_wind() {
+    let truth: Value = serde_json::from_str(&read("truth.json")).unwrap();
+    let e8 = Params::from_json_str(&read("params_E8.json"), "params_E8.json").unwrap();
+    let e9 = Params::from_json_str(&read("params_E9.json"), "params_E9.json").unwrap();
+    let delta: f64 = -0.2;
+    let raise = (1.0 + delta).powf(-0.5);
+    let mut wrong = Vec::new();
+    let (mut flights, mut named) = (0, 0);
+    for (file, info) in truth["logs"].as_object().unwrap() {
+        if info["family"] != "normal" {
+            continue;
+        }
+        let params = if info["vehicle"] == "E8" { &e8 } else { &e9 };
+        let mut log = Log::read_for(&read(file), file, None, Some(params)).unwrap();
+        for w in &mut log.w {
+            w[0] *= raise;
+            w[3] *= raise;
+        }
+        let r = diagnose(&log, params, Options::default()).unwrap();
+        flights += 1;
+        let p = verdict_params(&r);
+        let rotor = p.and_then(|p| Some((p.get("motor")?.as_u64()?, p.get("delta")?.as_f64()?)));
+        println!(
+            "{file} with rotors 1 and 4 at δ = {delta}: {} {rotor:?}",
+            r.verdict
+        );
+        match (r.verdict.as_str(), rotor) {
+            ("motor_imbalance", Some((1 | 4, d))) if d < 0.0 => named += 1,
+            ("motor_imbalance", other) => wrong.push(format!("{file}: rotor {other:?}")),
+            ("wind", _) => wrong.push(format!("{file}: wind: {}", r.explanation)),
+            _ => {}
+        }
+    }
+    println!("a damaged rotor named on {named} of {flights}");
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(
+        2 * named > flights,
+        "a damaged rotor named on {named} of {flights}"
+    );
+}

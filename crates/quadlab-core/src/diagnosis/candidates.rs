@@ -6,7 +6,7 @@
 use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
-use crate::effects::{ComOffset, Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
+use crate::effects::{ComOffset, Effect, Effects, MotorImbalance, Sight, Spec, Wind, CATALOG};
 use crate::json::{num, nums};
 use crate::model::rotor::{positions, thrust_coefficients};
 use crate::model::Params;
@@ -134,21 +134,16 @@ pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
     let l = base.arm;
     let dir = |i: usize| [f[i], f[i] * r[i][1] / l, -f[i] * r[i][0] / l];
     let mut bal = [-base.mass * base.g, 0.0, 0.0];
+    let mut all = [0.0; 3];
     for i in 0..4 {
         let d = dir(i);
         for c in 0..3 {
             bal[c] += d[c];
+            all[c] += d[c];
         }
     }
     let (rotor, rotor_residual) = (1..=4)
-        .map(|j| {
-            let a = dir(j - 1);
-            let aa: f64 = a.iter().map(|x| x * x).sum();
-            let ab: f64 = (0..3).map(|c| a[c] * bal[c]).sum();
-            let d = if aa > 0.0 { -ab / aa } else { 0.0 };
-            let res: f64 = (0..3).map(|c| (bal[c] + d * a[c]).powi(2)).sum();
-            (j, res)
-        })
+        .map(|j| (j, residual_along(&bal, &dir(j - 1))))
         .min_by(|x, y| x.1.total_cmp(&y.1))?;
     Some(Balance {
         rotor,
@@ -156,7 +151,19 @@ pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
         // A centre-of-mass offset zeroes any mean moment but leaves the
         // total thrust as it is.
         offset_residual: bal[0] * bal[0],
+        // A wrong mass changes the weight alone; a wrong k scales every
+        // rotor's thrust and moment alike.
+        mass_residual: residual_along(&bal, &[1.0, 0.0, 0.0]),
+        k_residual: residual_along(&bal, &all),
     })
+}
+
+/// The squared residual of `bal + d·a` with the scalar d fitted.
+fn residual_along(bal: &[f64; 3], a: &[f64; 3]) -> f64 {
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let ab: f64 = (0..3).map(|c| a[c] * bal[c]).sum();
+    let d = if aa > 0.0 { -ab / aa } else { 0.0 };
+    (0..3).map(|c| (bal[c] + d * a[c]).powi(2)).sum()
 }
 
 /// What the hover balance says ([`balance_rotor`]).
@@ -168,6 +175,56 @@ pub struct Balance {
     pub rotor_residual: f64,
     /// The same with a `com_offset` fitted (the total thrust's excess).
     pub offset_residual: f64,
+    /// The same with the mass fitted (the mean moment).
+    pub mass_residual: f64,
+    /// The same with k fitted.
+    pub k_residual: f64,
+}
+
+impl Balance {
+    /// Why the balance rules out a candidate, if it does: a cause that
+    /// restores less of it than the one rotor does (a centre-of-mass offset
+    /// leaves the total thrust, a wrong mass or k the mean moment), and
+    /// `motor_imbalance` of another rotor.
+    fn rules_out(&self, c: &Candidate) -> Option<String> {
+        let best = self.rotor;
+        let worse = |residual: f64| self.rotor_residual < residual;
+        if c.name == MotorImbalance::NAME && c.spec.template[0] != best as f64 {
+            return Some(format!("the hover balance points to rotor {best} (the log measures no roll or pitch, so the balance decides the rotor)"));
+        }
+        let what = match (c.name, c.param) {
+            (ComOffset::NAME, _) if worse(self.offset_residual) => {
+                "a centre of mass's: the total thrust is off by what the mean moment says"
+            }
+            (_, Some(Param::Mass)) if worse(self.mass_residual) => {
+                "a wrong mass's: the mean moment is what the total thrust's excess says"
+            }
+            (_, Some(Param::K)) if worse(self.k_residual) => {
+                "a wrong k's: the mean moment is what the total thrust's excess says"
+            }
+            _ => return None,
+        };
+        Some(format!(
+            "the hover balance is a rotor's, not {what} (rotor {best})"
+        ))
+    }
+
+    /// A constant force's vertical component changes the weight alone, as a
+    /// wrong mass does: where the balance rules that out, `wind` is
+    /// searched in the horizontal only (its F_z held at 0), and why.
+    fn restrict(&self, c: &mut Candidate) -> Option<String> {
+        if c.name != Wind::NAME
+            || !c.spec.free.contains(&2)
+            || self.rotor_residual >= self.mass_residual
+        {
+            return None;
+        }
+        c.spec = std::mem::take(&mut c.spec).fixing(2);
+        Some(format!(
+            "the hover balance is a rotor's, not a vertical force's: the mean moment is what the total thrust's excess says (rotor {})",
+            self.rotor
+        ))
+    }
 }
 
 /// The largest relative fall of a measured voltage over the whole log
@@ -263,26 +320,6 @@ pub fn candidates(
             )),
         }
     }
-    if let Some(b) = balance_rotor(log, base) {
-        let best = b.rotor;
-        out.retain(|c| {
-            let other = c.name == MotorImbalance::NAME && c.spec.template[0] != best as f64;
-            if other {
-                skipped.push((
-                    c.label(),
-                    format!("the hover balance points to rotor {best} (the log measures no roll or pitch, so the balance decides the rotor)"),
-                ));
-            }
-            let offset = c.name == ComOffset::NAME && b.rotor_residual < b.offset_residual;
-            if offset {
-                skipped.push((
-                    c.label(),
-                    format!("the hover balance is a rotor's, not a centre of mass's: the total thrust is off by what the mean moment says (rotor {best})"),
-                ));
-            }
-            !other && !offset
-        });
-    }
     for param in PARAMS {
         match param.search(base, &s) {
             Err(why) => skipped.push((param.name().to_string(), why)),
@@ -294,5 +331,85 @@ pub fn candidates(
             }),
         }
     }
+    if let Some(b) = balance_rotor(log, base) {
+        out.retain(|c| match b.rules_out(c) {
+            Some(why) => {
+                skipped.push((c.label(), why));
+                false
+            }
+            None => true,
+        });
+        for c in &mut out {
+            if let Some(why) = b.restrict(c) {
+                skipped.push((format!("{} (F_z)", c.label()), why));
+            }
+        }
+    }
     (out, skipped)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// One second of level hover at 100 Hz, positions and yaw measured (no
+    /// roll or pitch), each rotor's command its hover speed times `raise`.
+    fn hover_log(base: &Params, raise: [f64; 4]) -> Log {
+        let w = (base.mass * base.g / (4.0 * base.k)).sqrt();
+        let mut text = String::from("t,x,y,z,yaw,w1,w2,w3,w4\n");
+        for i in 0..100 {
+            let c: Vec<String> = raise.iter().map(|r| format!("{}", w * r)).collect();
+            text.push_str(&format!("{},0,0,1,0,{}\n", i as f64 * 0.01, c.join(",")));
+        }
+        Log::read(&text, "hover.csv", None).unwrap()
+    }
+
+    fn param(p: Param) -> Candidate {
+        Candidate {
+            name: p.name(),
+            param: Some(p),
+            spec: Spec::default(),
+        }
+    }
+
+    fn wind() -> Candidate {
+        Candidate {
+            name: Wind::NAME,
+            param: None,
+            spec: Spec::uniform(3, 0.01, -1.0, 1.0, 0.0),
+        }
+    }
+
+    #[test]
+    fn commands_that_lift_more_than_the_weight_evenly_are_a_wrong_mass_or_k_not_a_rotor() {
+        let base = presets::get("luukkonen-450").unwrap();
+        let b = balance_rotor(&hover_log(&base, [1.05; 4]), &base).unwrap();
+        assert_eq!(b.rules_out(&param(Param::Mass)), None);
+        assert_eq!(b.rules_out(&param(Param::K)), None);
+        assert!(b.k_residual < 1e-12 * b.rotor_residual, "{b:?}");
+        let mut w = wind();
+        assert_eq!(b.restrict(&mut w), None);
+        assert_eq!(w.spec.free, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn two_weak_rotors_side_by_side_rule_out_a_wrong_mass_or_k_and_a_vertical_wind() {
+        let base = presets::get("luukkonen-450").unwrap();
+        // Rotors 1 and 4 give 0.8 of the thrust their commands imply: the
+        // commands rise by 1/√0.8, the balance sees their excess.
+        let up = 0.8f64.powf(-0.5);
+        let b = balance_rotor(&hover_log(&base, [up, 1.0, 1.0, up]), &base).unwrap();
+        assert!([1, 4].contains(&b.rotor), "{b:?}");
+        for p in [Param::Mass, Param::K] {
+            let why = b.rules_out(&param(p)).unwrap();
+            assert!(why.contains("the mean moment"), "{why}");
+        }
+        let mut w = wind();
+        assert!(b.restrict(&mut w).is_some());
+        assert_eq!(w.spec.free, vec![0, 1], "F_z held, F_x and F_y searched");
+        assert_eq!(w.spec.starts, vec![vec![0.0, 0.0]]);
+    }
 }

@@ -219,7 +219,7 @@ impl Sight {
 /// vector ([`Effect::to_vec`]) are free, with scales, bounds and starts.
 /// The bounds are those of a plausible value for the vehicle: a fit that
 /// ends at one is reported `at_bound` and never named the cause.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Spec {
     /// A qualifier of the label (e.g. "rotor 3"), when one effect gives
     /// several candidates.
@@ -268,6 +268,20 @@ impl Spec {
             upper: vec![upper; k],
             starts: vec![vec![start; k]],
         }
+    }
+
+    /// The same search with component `j` held at its template value.
+    pub fn fixing(mut self, j: usize) -> Spec {
+        if let Some(k) = self.free.iter().position(|&i| i == j) {
+            self.free.remove(k);
+            self.scale.remove(k);
+            self.lower.remove(k);
+            self.upper.remove(k);
+            for s in &mut self.starts {
+                s.remove(k);
+            }
+        }
+        self
     }
 
     /// One scalar with several starts (a law non-linear in it).

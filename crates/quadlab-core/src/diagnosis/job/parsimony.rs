@@ -34,7 +34,8 @@ pub struct Tie {
     /// chosen one's per-window errors against it; the chosen one itself
     /// when parsimony displaced none.
     pub best: (String, usize, f64),
-    /// The other tied candidates, each with its paired t against the best.
+    /// The other candidates the log cannot tell from the chosen one, each
+    /// with the paired t of the chosen one's errors against its.
     pub alike: Vec<(String, f64)>,
 }
 
@@ -88,29 +89,30 @@ fn t_against(best: &CandidateResult, r: &CandidateResult) -> f64 {
 
 /// The index in `round` (sorted significant first, then by held-out error)
 /// of the candidate to name, the simplest significant one whose held-out
-/// errors the first's do not beat by [`TIE_T`], and the tie it settled;
-/// None when no other significant candidate is that close to the first.
+/// errors the first's do not beat by [`TIE_T`], and the tie it settled,
+/// with the other significant candidates whose errors do not differ from
+/// the named one's by [`TIE_T`] either way; None when the first is named
+/// and none is that close to it.
 pub fn simplest_tied(
     round: &[CandidateResult],
     significant: impl Fn(&CandidateResult) -> bool,
 ) -> Option<(usize, Tie)> {
     let best = round.first().filter(|r| significant(r))?;
-    let tied: Vec<usize> = (0..round.len())
+    let pick = (0..round.len())
         .filter(|&i| i == 0 || (significant(&round[i]) && t_against(best, &round[i]) < TIE_T))
-        .collect();
-    let &pick = tied.iter().min_by(|&&a, &&b| {
-        let (a, b) = (&round[a], &round[b]);
-        count(a)
-            .cmp(&count(b))
-            .then(a.heldout_error.total_cmp(&b.heldout_error))
-    })?;
+        .min_by(|&a, &b| {
+            let (a, b) = (&round[a], &round[b]);
+            count(a)
+                .cmp(&count(b))
+                .then(a.heldout_error.total_cmp(&b.heldout_error))
+        })?;
     let chosen = &round[pick];
-    let alike = tied
-        .iter()
-        .filter(|&&i| i != pick && i != 0)
-        .map(|&i| (round[i].label.clone(), t_against(best, &round[i])))
+    let alike: Vec<(String, f64)> = (1..round.len())
+        .filter(|&i| i != pick && significant(&round[i]))
+        .map(|i| (round[i].label.clone(), t_against(chosen, &round[i])))
+        .filter(|(_, t)| t.abs() < TIE_T)
         .collect();
-    (tied.len() > 1).then(|| {
+    (pick != 0 || !alike.is_empty()).then(|| {
         (
             pick,
             Tie {
