@@ -16,6 +16,7 @@
 //! and its size, for this 33 g vehicle, must be the one hidden (a drag
 //! several times too strong would halt it in a fraction of a second).
 
+use quadlab_core::control::{fly, ControllerConfig, FlyOptions, Scenario};
 use quadlab_core::diagnosis::log::Log;
 use quadlab_core::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
 use quadlab_core::diagnosis::{self, Options};
@@ -25,6 +26,14 @@ use quadlab_core::Params;
 const E9: &str = include_str!("../../../tests/data/flight/crazypad-masalimov2024/params_E9.json");
 /// The hidden drag, as the linear drag it equals at hover speed (kg/s).
 const DRAG: f64 = 0.012;
+
+/// Motion capture's noise: 0.5 mm in position, 0.004 rad in the angles.
+const MOCAP: Noise = Noise {
+    pos: 0.0005,
+    vel: 0.0,
+    ang: 0.004,
+    rate: 0.0,
+};
 
 fn e9() -> Params {
     Params::from_json_str(E9, "params_E9.json").unwrap()
@@ -37,13 +46,7 @@ fn hover_speed(p: &Params) -> f64 {
 /// 30 s at 500 Hz: positions and angles (0.5 mm, 0.004 rad of noise), the
 /// commands, and the rotor speeds measured to 0.5 %.
 fn measured_speed_log(plant: &Params, nominal: &Params) -> String {
-    let noise = Noise {
-        pos: 0.0005,
-        vel: 0.0,
-        ang: 0.004,
-        rate: 0.0,
-    };
-    let mut o = SynthOptions::new(500.0, 30.0, noise, 11);
+    let mut o = SynthOptions::new(500.0, 30.0, MOCAP, 11);
     o.channels = vec!["x", "y", "z", "roll", "pitch", "yaw"];
     o.measured_speeds = Some(0.005);
     controlled_flight_log(plant, nominal, &o).unwrap()
@@ -102,6 +105,119 @@ fn a_crazyflie_with_measured_rotor_speeds_shows_its_drag_and_not_its_lag_at_ever
             r.gain > 0.1,
             "horizon {horizon:?}: held-out gain {}",
             r.gain
+        );
+    }
+}
+
+/// The fitted value of the cause `name` in a report (its one number).
+fn fitted(r: &diagnosis::Report, name: &str) -> f64 {
+    let e = r
+        .effects
+        .iter()
+        .find(|e| e.name == name)
+        .unwrap_or_else(|| {
+            panic!("{name} not tried: {:?}", r.dropped);
+        });
+    e.params[name].as_f64().unwrap()
+}
+
+/// The room tour flown by quadlab's controller with `plant`, logged as
+/// motion capture logs it: positions and angles with [`MOCAP`]'s noise
+/// (a fixed seed), the commands as inputs.
+fn room_tour_log(plant: &Params, nominal: &Params) -> Log {
+    let scenario = Scenario::builtin("room-tour").unwrap();
+    let gains = ControllerConfig::for_vehicle(nominal);
+    let r = fly(plant, nominal, &gains, &scenario, &FlyOptions::default()).unwrap();
+    let text = r.csv();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep = [
+        "t", "x", "y", "z", "roll", "pitch", "yaw", "w1", "w2", "w3", "w4",
+    ];
+    let idx: Vec<usize> = keep
+        .iter()
+        .map(|k| head.iter().position(|h| h == k).unwrap())
+        .collect();
+    let mut seed = 7u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let mut out = keep.join(",") + "\n";
+    for line in lines {
+        let f: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        let row: Vec<String> = keep
+            .iter()
+            .zip(&idx)
+            .map(|(k, &i)| {
+                let sigma = match *k {
+                    "x" | "y" | "z" => MOCAP.pos,
+                    "roll" | "pitch" | "yaw" => MOCAP.ang,
+                    _ => 0.0,
+                };
+                // Box–Muller.
+                let n = (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos();
+                format!("{}", f[i] + sigma * n)
+            })
+            .collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    Log::read(&out, "room_tour.csv", None).unwrap()
+}
+
+/// A thrust coefficient 10 % high, or a mass 10 % low, in the parameters
+/// file of the same vehicle (issue 13 item 3), flying the room tour with
+/// its rotor drag. With the angles measured, k shows twice, in the thrust
+/// and in the rotors' moments; its candidate must come back to the
+/// plant's k, and the mass candidate to the plant's mass, each from the
+/// file's wrong value (an equation-error fit of k read through smoothed
+/// angular accelerations once ended at 57 % of it here, and was dropped as
+/// diverged, leaving the mass to be named for the k). The verdict is one
+/// of the two, and the k/m it implies is the plant's.
+#[test]
+fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
+    let nominal = e9();
+    let mut plant = nominal.clone();
+    plant.effects.rotor_drag = Some(RotorDrag {
+        k_d: DRAG / (4.0 * hover_speed(&nominal)),
+        k_z: 0.0,
+    });
+    let log = room_tour_log(&plant, &nominal);
+    let ratio = nominal.k / nominal.mass;
+    for (what, k, mass) in [
+        ("k", nominal.k * 1.1, nominal.mass),
+        ("mass", nominal.k, nominal.mass * 0.9),
+    ] {
+        let mut file = nominal.clone();
+        file.k = k;
+        file.mass = mass;
+        let r = diagnosis::diagnose(&log, &file, Options::default()).unwrap();
+        let k_fit = fitted(&r, "k");
+        let m_fit = fitted(&r, "mass");
+        println!(
+            "{what} off: verdict {}, k {k_fit:.4e}, mass {m_fit:.5}",
+            r.verdict
+        );
+        let (value, truth) = if what == "k" {
+            (k_fit, nominal.k)
+        } else {
+            (m_fit, nominal.mass)
+        };
+        assert!(
+            (value / truth - 1.0).abs() < 0.02,
+            "{what}: {value} against {truth}"
+        );
+        let implied = match r.verdict.as_str() {
+            "k" => k_fit / file.mass,
+            "mass" => file.k / m_fit,
+            v => panic!("{what} off named {v}: {}", r.explanation),
+        };
+        assert!(
+            (implied / ratio - 1.0).abs() < 0.02,
+            "k/m {implied} against {ratio}"
         );
     }
 }

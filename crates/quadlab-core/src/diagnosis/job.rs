@@ -234,9 +234,12 @@ impl Job {
                 self.refine_best(self.opts.refine.min(self.round.len()));
                 let opts = self.opts.clone();
                 let sig = |r: &CandidateResult| significant(&opts, r);
+                // Best first: the causes that qualify, then the plausible
+                // rest, then the fits that ended at a bound.
                 self.round.sort_by(|a, b| {
                     sig(b)
                         .cmp(&sig(a))
+                        .then(a.at_bound.cmp(&b.at_bound))
                         .then(a.heldout_error.total_cmp(&b.heldout_error))
                 });
                 if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {

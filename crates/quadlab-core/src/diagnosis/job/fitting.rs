@@ -69,22 +69,6 @@ impl Job {
             fits.push((r.cost, r.theta));
         }
         let part = fold.map_or(Part::All, Part::Train);
-        if fits.is_empty() {
-            // The equation error does not see it (a moment on angles the
-            // log does not measure): fit the predictions, which do.
-            let budget = eng.windows_for(3000);
-            let f = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), part, budget);
-            let start = cand.starts().first()?;
-            let r = minimize(
-                f,
-                start,
-                &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10),
-            );
-            return r.sensitivity.iter().any(|&s| s != 0.0).then_some(r.theta);
-        }
-        if fits.len() < 2 {
-            return fits.pop().map(|(_, t)| t);
-        }
         let budget = eng.windows_for(3000);
         let pred_cost = |th: &[f64]| -> f64 {
             eng.window_residuals(&cand.apply(base, th), part, budget)
@@ -92,6 +76,38 @@ impl Job {
                 .map(|v| v * v)
                 .sum()
         };
+        // Fit the predictions from `start`, which see what the equation
+        // error does not or misreads.
+        let pred_fit = |start: &[f64]| {
+            let f = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), part, budget);
+            let r = minimize(
+                f,
+                start,
+                &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10),
+            );
+            r.sensitivity.iter().any(|&s| s != 0.0).then_some(r.theta)
+        };
+        if fits.is_empty() {
+            // The equation error does not see it (a moment on angles the
+            // log does not measure).
+            return pred_fit(cand.starts().first()?);
+        }
+        if fits.len() < 2 {
+            // One start: the fit stands, unless it is a baseline value's
+            // that predicts the training windows worse than the value it
+            // left. Those scale terms the model has (k the rotors' thrust
+            // and moments, the inertia the response to them), read through
+            // smoothed angular accelerations, which shrink fast moments:
+            // then the predictions are fitted instead. An effect keeps its
+            // fit: a prediction fit of a wrong rotor's imbalance would
+            // mimic the right one's moment and displace it.
+            let (_, th) = fits.pop()?;
+            let start = &starts.first()?.1;
+            if cand.param.is_none() || pred_cost(&th) <= pred_cost(start) {
+                return Some(th);
+            }
+            return pred_fit(start).or(Some(th));
+        }
         // A ranked start's prediction cost is known already.
         let tries = fits.into_iter().map(|(_, t)| (None, t)).chain(starts);
         let mut best: Option<(f64, Vec<f64>)> = None;
