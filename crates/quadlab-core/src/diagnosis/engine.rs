@@ -706,6 +706,16 @@ impl Engine {
         (samples / per.max(1)).max(6)
     }
 
+    /// The fitting windows of `part` that [`Engine::window_residuals`]
+    /// uses: at most `max_windows` of them, evenly spread.
+    pub fn fit_windows_of(&self, part: Part, max_windows: usize) -> impl Iterator<Item = usize> {
+        let ws: Vec<usize> = (0..self.fit_windows.len())
+            .filter(|&w| in_part(self.fit_fold[w], part))
+            .collect();
+        let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
+        ws.into_iter().step_by(stride)
+    }
+
     /// A residual divided by its channel's noise.
     pub fn normalised_residual(&self, c: usize, k: usize, row: &[f64; 12]) -> f64 {
         self.residual(c, k, row) / self.scale[c]
@@ -723,15 +733,11 @@ impl Engine {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
-        let ws: Vec<usize> = (0..self.fit_windows.len())
-            .filter(|&w| in_part(self.fit_fold[w], part))
-            .collect();
-        let stride = ws.len().div_ceil(max_windows.max(1)).max(1);
         let views = self.views();
         let nc = views.len();
         let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
         let mut times: Vec<Vec<f64>> = vec![Vec::new(); nc];
-        for &w in ws.iter().step_by(stride) {
+        for w in self.fit_windows_of(part, max_windows) {
             for (b, ts) in buf.iter_mut().zip(times.iter_mut()) {
                 b.clear();
                 ts.clear();

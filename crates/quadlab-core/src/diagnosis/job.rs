@@ -102,6 +102,9 @@ pub struct Job {
     eq_base: Vec<f64>,
     /// The ties parsimony settled, one per round that had one.
     ties: Vec<parsimony::Tie>,
+    /// Per fold, the prediction cost of `current` on the fold's training
+    /// windows (what a baseline value's fit is checked against).
+    train_cost: Vec<f64>,
 }
 
 impl Job {
@@ -150,6 +153,7 @@ impl Job {
             next_cand: 0,
             report: None,
             ties: Vec::new(),
+            train_cost: Vec::new(),
         })
     }
 
@@ -207,6 +211,7 @@ impl Job {
             Stage::Baseline => {
                 self.baseline_cv = self.cv_errors(None);
                 self.current_cv = self.baseline_cv.clone();
+                self.train_cost = self.train_costs();
                 self.stage = Stage::Candidates;
                 self.next_cand = 0;
             }
@@ -261,6 +266,7 @@ impl Job {
                             self.current[f] = b.cand.apply(&self.current[f], &b.thetas[f]);
                         }
                         self.current_cv = self.cv_errors(None);
+                        self.train_cost = self.train_costs();
                         self.cands.retain(|c| c.name != b.name);
                         self.chosen.push(b);
                         if self.chosen.len() < self.opts.max_effects && !self.cands.is_empty() {

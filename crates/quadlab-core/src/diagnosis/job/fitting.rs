@@ -36,6 +36,27 @@ impl Job {
         e
     }
 
+    /// The budget of fitting windows a start or a fit is checked on.
+    fn check_budget(&self) -> usize {
+        self.eng.windows_for(3000)
+    }
+
+    /// The prediction cost (the sum of squared window residuals) of
+    /// `p` on the training windows of `part`.
+    fn prediction_cost(&self, p: &Params, part: Part) -> f64 {
+        let r = self.eng.window_residuals(p, part, self.check_budget());
+        r.iter().map(|v| v * v).sum()
+    }
+
+    /// Per fold, the prediction cost of the current model on its training
+    /// windows.
+    pub(super) fn train_costs(&self) -> Vec<f64> {
+        let folds: Vec<usize> = (0..self.eng.folds).collect();
+        par::map(&folds, |&f| {
+            self.prediction_cost(&self.current[f], Part::Train(f))
+        })
+    }
+
     /// Equation-error fit of `cand` on top of `base` on the training samples
     /// of `fold` (all samples for None), from each start.
     ///
@@ -69,13 +90,8 @@ impl Job {
             fits.push((r.cost, r.theta));
         }
         let part = fold.map_or(Part::All, Part::Train);
-        let budget = eng.windows_for(3000);
-        let pred_cost = |th: &[f64]| -> f64 {
-            eng.window_residuals(&cand.apply(base, th), part, budget)
-                .iter()
-                .map(|v| v * v)
-                .sum()
-        };
+        let budget = self.check_budget();
+        let pred_cost = |th: &[f64]| self.prediction_cost(&cand.apply(base, th), part);
         // Fit the predictions from `start`, which see what the equation
         // error does not or misreads.
         let pred_fit = |start: &[f64]| {
@@ -95,7 +111,9 @@ impl Job {
         if fits.len() < 2 {
             // One start: the fit stands, unless it is a baseline value's
             // that predicts the training windows worse than the value it
-            // left. Those scale terms the model has (k the rotors' thrust
+            // left, by the likelihood ratio n·ln(cost/cost₀) over the n
+            // windows that a cause must beat (`Options::significance`).
+            // Those values scale terms the model has (k the rotors' thrust
             // and moments, the inertia the response to them), read through
             // smoothed angular accelerations, which shrink fast moments:
             // then the predictions are fitted instead. An effect keeps its
@@ -103,10 +121,24 @@ impl Job {
             // mimic the right one's moment and displace it.
             let (_, th) = fits.pop()?;
             let start = &starts.first()?.1;
-            if cand.param.is_none() || pred_cost(&th) <= pred_cost(start) {
+            if cand.param.is_none() {
                 return Some(th);
             }
-            return pred_fit(start).or(Some(th));
+            // The start is the baseline's own value: the current model.
+            let at_start = match fold {
+                Some(f) => self
+                    .train_cost
+                    .get(f)
+                    .copied()
+                    .unwrap_or_else(|| pred_cost(start)),
+                None => pred_cost(start),
+            };
+            let n = eng.fit_windows_of(part, budget).count() as f64;
+            let worse = n * (pred_cost(&th) / at_start).ln();
+            if worse.is_nan() || worse > self.opts.significance {
+                return pred_fit(start).or(Some(th));
+            }
+            return Some(th);
         }
         // A ranked start's prediction cost is known already.
         let tries = fits.into_iter().map(|(_, t)| (None, t)).chain(starts);
