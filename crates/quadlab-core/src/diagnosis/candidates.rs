@@ -188,7 +188,7 @@ impl Balance {
     /// `motor_imbalance` of another rotor.
     fn rules_out(&self, c: &Candidate) -> Option<String> {
         let best = self.rotor;
-        let worse = |residual: f64| self.rotor_residual < residual;
+        let worse = |residual: f64| self.rotor_beats(residual);
         if c.name == MotorImbalance::NAME && c.spec.template[0] != best as f64 {
             return Some(format!("the hover balance points to rotor {best} (the log measures no roll or pitch, so the balance decides the rotor)"));
         }
@@ -209,13 +209,19 @@ impl Balance {
         ))
     }
 
+    /// Whether the one rotor restores the balance better than a cause that
+    /// leaves `residual`.
+    fn rotor_beats(&self, residual: f64) -> bool {
+        self.rotor_residual < residual
+    }
+
     /// A constant force's vertical component changes the weight alone, as a
     /// wrong mass does: where the balance rules that out, `wind` is
     /// searched in the horizontal only (its F_z held at 0), and why.
     fn restrict(&self, c: &mut Candidate) -> Option<String> {
         if c.name != Wind::NAME
             || !c.spec.free.contains(&2)
-            || self.rotor_residual >= self.mass_residual
+            || !self.rotor_beats(self.mass_residual)
         {
             return None;
         }

@@ -167,14 +167,14 @@ impl Job {
         if starts.len() <= 3 {
             return starts.iter().map(|th| (None, th.clone())).collect();
         }
-        let eng = &self.eng;
         let part = fold.map_or(Part::All, Part::Train);
-        let budget = eng.windows_for(3000);
         let mut ranked: Vec<(f64, Vec<f64>)> = starts
             .iter()
             .map(|th| {
-                let r = eng.window_residuals(&cand.apply(base, th), part, budget);
-                (r.iter().map(|v| v * v).sum::<f64>(), th.clone())
+                (
+                    self.prediction_cost(&cand.apply(base, th), part),
+                    th.clone(),
+                )
             })
             .filter(|(c, _)| c.is_finite())
             .collect();
