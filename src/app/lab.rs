@@ -40,6 +40,10 @@ pub struct Lab {
     pub time_scale: f64,
     /// The latest message (errors of loads, of shared links, of the run).
     pub notice: Option<Notice>,
+    /// The last few messages, oldest first, for `window.quadlab.status()`:
+    /// a script that waits for one is not fooled when the next replaces it.
+    #[cfg(any(test, target_arch = "wasm32"))]
+    pub recent_notices: std::collections::VecDeque<Notice>,
     /// Frames per second, smoothed.
     pub fps: f64,
     /// Frame time in ms, smoothed.
@@ -108,6 +112,8 @@ impl Lab {
             running: true,
             time_scale: 1.0,
             notice: None,
+            #[cfg(any(test, target_arch = "wasm32"))]
+            recent_notices: std::collections::VecDeque::new(),
             fps: 0.0,
             frame_ms: 0.0,
             cpu_ms: 0.0,
@@ -176,7 +182,7 @@ impl Lab {
 
     /// Show an error.
     pub fn error(&mut self, text: impl Into<String>) {
-        self.notice = Some(Notice {
+        self.show(Notice {
             text: text.into(),
             error: true,
         });
@@ -184,10 +190,23 @@ impl Lab {
 
     /// Show an information.
     pub fn info(&mut self, text: impl Into<String>) {
-        self.notice = Some(Notice {
+        self.show(Notice {
             text: text.into(),
             error: false,
         });
+    }
+
+    /// Make `n` the notice, and keep it among the recent ones.
+    fn show(&mut self, n: Notice) {
+        #[cfg(any(test, target_arch = "wasm32"))]
+        {
+            const KEPT: usize = 8;
+            if self.recent_notices.len() == KEPT {
+                self.recent_notices.pop_front();
+            }
+            self.recent_notices.push_back(n.clone());
+        }
+        self.notice = Some(n);
     }
 
     /// The current parameters file as JSON text.
@@ -467,6 +486,7 @@ impl Lab {
             "state": self.flight.row().to_vec(),
             "stopped": self.flight.stopped(),
             "notice": self.notice.as_ref().map(|n| json!({"text": n.text, "error": n.error})),
+            "recent_notices": self.recent_notices.iter().map(|n| json!({"text": n.text, "error": n.error})).collect::<Vec<_>>(),
             "monte_carlo": {
                 "running": self.mc.is_some(),
                 "done": self.mc.as_ref().map(|j| j.done),
@@ -553,6 +573,24 @@ mod tests {
         lab.restore_fragment("#s=@@@");
         assert_eq!(lab.setup, Setup::default());
         assert!(lab.notice.as_ref().unwrap().error);
+    }
+
+    #[test]
+    fn a_replaced_notice_stays_among_the_recent_ones_until_eight_newer_came() {
+        let mut lab = Lab::default();
+        lab.error("broken-log.csv:2:8: not a number (the diagnosis is kept)");
+        lab.info("scenario finished at t = 10.00 s");
+        assert_eq!(
+            lab.notice.as_ref().unwrap().text,
+            "scenario finished at t = 10.00 s"
+        );
+        assert!(lab.recent_notices[0].error && lab.recent_notices[0].text.contains("broken-log"));
+        for i in 0..8 {
+            lab.info(format!("notice {i}"));
+        }
+        assert_eq!(lab.recent_notices.len(), 8);
+        assert_eq!(lab.recent_notices[0].text, "notice 0");
+        assert_eq!(lab.recent_notices[7], *lab.notice.as_ref().unwrap());
     }
 
     #[test]

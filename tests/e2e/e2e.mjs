@@ -84,6 +84,9 @@ async function ready(page, frames = 5) {
 }
 
 const status = (page) => page.evaluate(() => JSON.parse(window.quadlab.status()));
+// Whether one of the page's recent notices (the current one or those it
+// replaced) satisfies `pred`: a later notice does not hide an earlier one.
+const saw = (s, pred) => (s.recent_notices || []).some(pred);
 const params = (page) => page.evaluate(() => JSON.parse(window.quadlab.params()));
 
 /** Pixel statistics of a PNG over a rectangle (CSS px), decoded in a blank page. */
@@ -247,7 +250,7 @@ try {
     const s = await status(page);
     await page.keyboard.up('KeyW');
     check(s.state[7] > 0.05, `W pitches the vehicle forward (pitch ${s.state[7].toFixed(3)} rad)`);
-    check(s.notice && /manual flight/.test(s.notice.text), 'the sticks took over (manual flight)');
+    check(saw(s, (n) => /manual flight/.test(n.text)), 'the sticks took over (manual flight)');
   }
 
   // 7b. A gamepad (the Gamepad API, stood in by a script): right stick
@@ -268,7 +271,7 @@ try {
     await ready(pg);
     await pg.waitForFunction(() => JSON.parse(window.quadlab.status()).state[7] > 0.05, null, { timeout: 20000, polling: 100 }).catch(() => {});
     const s = await status(pg);
-    check(s.state[7] > 0.05 && s.notice && /manual flight/.test(s.notice.text), `the gamepad's right stick pitches the vehicle (pitch ${s.state[7].toFixed(3)} rad)`);
+    check(s.state[7] > 0.05 && saw(s, (n) => /manual flight/.test(n.text)), `the gamepad's right stick pitches the vehicle (pitch ${s.state[7].toFixed(3)} rad)`);
     await ctx.close();
   }
 
@@ -314,8 +317,8 @@ try {
         return d;
       }, [text, name]);
       await page.dispatchEvent('#quadlab_canvas', 'drop', { dataTransfer: dt });
-      await page.waitForFunction((n) => { const s = JSON.parse(window.quadlab.status()); return s.notice && s.notice.text.includes(n); }, name, { timeout: 10000, polling: 100 }).catch(() => {});
-      return (await status(page)).notice;
+      await page.waitForFunction((n) => JSON.parse(window.quadlab.status()).recent_notices.some((x) => x.text.includes(n)), name, { timeout: 10000, polling: 100 }).catch(() => {});
+      return (await status(page)).recent_notices.filter((x) => x.text.includes(name)).pop();
     };
     let n1 = await drop(real, 'a1_11.csv');
     check(n1 && !n1.error && /loaded a1_11.csv/.test(n1.text), `a dropped RCbenchmark export loads in the bench workshop (${n1 && n1.text})`);
@@ -490,8 +493,8 @@ try {
     check(diag1.verdict === 'motor_lag' && diag1.horizon && diag1.horizon.chosen > 0,
       `a dropped .csv.gz log is diagnosed in the workshop (verdict ${diag1.verdict}, horizon ${diag1.horizon && diag1.horizon.chosen} s)`);
     await drop(Buffer.from('t,roll\n0,abc\n'), 'broken-log.csv', 'text/csv');
-    await pd.waitForFunction(() => { const s = JSON.parse(window.quadlab.status()); return s.notice && s.notice.text.includes('broken-log.csv'); }, null, { timeout: 10000, polling: 100 }).catch(() => {});
-    const nb = (await status(pd)).notice;
+    await pd.waitForFunction(() => JSON.parse(window.quadlab.status()).recent_notices.some((n) => n.text.includes('broken-log.csv')), null, { timeout: 10000, polling: 100 }).catch(() => {});
+    const nb = (await status(pd)).recent_notices.filter((n) => n.text.includes('broken-log.csv')).pop();
     const diag2 = JSON.parse(await pd.evaluate(() => window.quadlab.export('diagnosis.json')));
     check(nb && nb.error && /kept/.test(nb.text) && diag2.verdict === diag1.verdict && diag2.gain === diag1.gain,
       `a broken log keeps the diagnosis before (${nb && nb.text})`);
