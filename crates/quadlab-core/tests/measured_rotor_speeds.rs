@@ -17,6 +17,7 @@
 //! several times too strong would halt it in a fraction of a second).
 
 use quadlab_core::control::{fly, ControllerConfig, FlyOptions, Scenario};
+use quadlab_core::diagnosis::engine::Engine;
 use quadlab_core::diagnosis::log::Log;
 use quadlab_core::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
 use quadlab_core::diagnosis::{self, Options};
@@ -168,15 +169,42 @@ fn room_tour_log(plant: &Params, nominal: &Params) -> Log {
     Log::read(&out, "room_tour.csv", None).unwrap()
 }
 
-/// A thrust coefficient 10 % high, or a mass 10 % low, in the parameters
+/// The equation error compares the model's accelerations with ones
+/// estimated by smoothing the measured angles and positions; on the room
+/// tour the attitude loop moves the rotors' moments faster than that
+/// smoothing passes. Then the true model must still leave no residual along
+/// its own thrust coefficient (which scales both the thrust and the
+/// moments): the least-squares k of the equation error, linear in k, is the
+/// plant's. Read through the smoothed accelerations without passing the
+/// model's inputs through the same smoothing, it came out at 57 %.
+#[test]
+fn the_equation_error_of_the_true_model_has_no_component_along_its_thrust_coefficient() {
+    let p = e9();
+    let eng = Engine::new(room_tour_log(&p, &p), &p, None, 3);
+    let r0 = eng.eq_residuals(&p, None);
+    let mut q = p.clone();
+    q.k *= 1.01;
+    let j: Vec<f64> = eng
+        .eq_residuals(&q, None)
+        .iter()
+        .zip(&r0)
+        .map(|(a, b)| (a - b) / 0.01)
+        .collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let scale = 1.0 - dot(&r0, &j) / dot(&j, &j);
+    println!("least-squares k / true k = {scale:.4}");
+    assert!((scale - 1.0).abs() < 0.02, "{scale}");
+}
+
+/// A thrust coefficient or a mass 10 % off either way in the parameters
 /// file of the same vehicle (issue 13 item 3), flying the room tour with
 /// its rotor drag. With the angles measured, k shows twice, in the thrust
-/// and in the rotors' moments; its candidate must come back to the
-/// plant's k, and the mass candidate to the plant's mass, each from the
-/// file's wrong value (an equation-error fit of k read through smoothed
-/// angular accelerations once ended at 57 % of it here, and was dropped as
-/// diverged, leaving the mass to be named for the k). The verdict is one
-/// of the two, and the k/m it implies is the plant's.
+/// and in the rotors' moments, and the mass once, in the thrust: the
+/// verdict must be the one that is wrong (not the other, which gives the
+/// same k/m), its fitted value the plant's, and the k/m it implies the
+/// plant's. An equation-error fit of k read through smoothed angular
+/// accelerations, with the model's moments not smoothed alike, once ended
+/// at 57 % of it here; then the verdict followed the sign of the k/m error.
 #[test]
 fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
     let nominal = e9();
@@ -190,6 +218,8 @@ fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
     for (what, k, mass) in [
         ("k", nominal.k * 1.1, nominal.mass),
         ("mass", nominal.k, nominal.mass * 0.9),
+        ("k", nominal.k * 0.9, nominal.mass),
+        ("mass", nominal.k, nominal.mass * 1.1),
     ] {
         let mut file = nominal.clone();
         file.k = k;
@@ -210,10 +240,10 @@ fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
             (value / truth - 1.0).abs() < 0.02,
             "{what}: {value} against {truth}"
         );
+        assert_eq!(r.verdict, what, "{}", r.explanation);
         let implied = match r.verdict.as_str() {
             "k" => k_fit / file.mass,
-            "mass" => file.k / m_fit,
-            v => panic!("{what} off named {v}: {}", r.explanation),
+            _ => file.k / m_fit,
         };
         assert!(
             (implied / ratio - 1.0).abs() < 0.02,

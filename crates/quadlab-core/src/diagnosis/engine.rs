@@ -26,6 +26,8 @@ use crate::num::MinMax;
 use crate::{Model, Params};
 use std::sync::{Arc, Mutex};
 
+mod eq_inputs;
+
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Part {
@@ -126,7 +128,17 @@ pub struct Engine {
     /// both alone, and the lag filter over the whole log would otherwise be
     /// redone at every evaluation.
     rotor_cache: Mutex<Vec<(RotorKey, Rotors)>>,
+    /// The inputs of every row as the equation error sees them: filtered
+    /// as the linear (0) and angular (1) accelerations were estimated
+    /// (`eq_inputs.rs`).
+    eq_commands: [Vec<Command>; 2],
+    /// The rotor-speed series of `rotor_cache`, filtered the same two ways.
+    eq_rotor_cache: Mutex<Vec<(RotorKey, EqRotors)>>,
 }
+
+/// A rotor-speed series filtered as the linear and the angular
+/// accelerations were estimated.
+type EqRotors = Arc<[Vec<[f64; 4]>; 2]>;
 
 /// Rotor speeds over the log, shared between evaluations.
 pub type Rotors = Arc<Vec<[f64; 4]>>;
@@ -289,8 +301,13 @@ impl Engine {
             dt_max: 0.005,
             states: Vec::new(),
             rotor_cache: Mutex::new(Vec::new()),
+            eq_commands: [Vec::new(), Vec::new()],
+            eq_rotor_cache: Mutex::new(Vec::new()),
         };
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
+        let cmds: Vec<Command> = (0..n).map(|j| eng.command(j)).collect();
+        let by = [eng.series.acc_by, eng.series.alpha_by];
+        eng.eq_commands = by.map(|b| eq_inputs::filter_commands(&eng.log.t, &cmds, b));
         eng.choice = horizon::choose(&eng, base, horizon);
         eng.set_windows(eng.choice.chosen);
         eng.choice.fit = eng.fit_horizon;
@@ -480,14 +497,8 @@ impl Engine {
     /// schedule) and ignores the state's rotor entries, so the delay does not
     /// enter here and a fit of a delay does not recompute them at each step.
     pub fn rotors(&self, p: &Params) -> Rotors {
-        let tau = p.effects.motor_lag.as_ref().map(|m| m.tau_m);
-        let delay = if tau.is_some() { delay_of(p) } else { 0.0 };
-        let key = (tau.map(f64::to_bits), delay.to_bits());
-        let key = if self.log.wm.is_some() {
-            (None, 0)
-        } else {
-            key
-        };
+        let (tau, delay) = self.lag_of(p);
+        let key = self.rotor_key(p);
         let mut cache = self.rotor_cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
             return r.clone();
@@ -496,6 +507,50 @@ impl Engine {
             Some(wm) => wm.clone(),
             None => lagged_rotors(&self.log.t, &self.log.w, tau, delay),
         });
+        if cache.len() >= ROTOR_CACHE {
+            cache.remove(0);
+        }
+        cache.push((key, r.clone()));
+        r
+    }
+
+    /// The lag's time constant and the delay that shape the rotor speeds
+    /// of `p` (neither where the log measures the speeds: they are in them).
+    fn lag_of(&self, p: &Params) -> (Option<f64>, f64) {
+        if self.log.wm.is_some() {
+            return (None, 0.0);
+        }
+        let tau = p.effects.motor_lag.as_ref().map(|m| m.tau_m);
+        let delay = if tau.is_some() { delay_of(p) } else { 0.0 };
+        (tau, delay)
+    }
+
+    /// What the rotor-speed series of `p` depends on.
+    fn rotor_key(&self, p: &Params) -> RotorKey {
+        let (tau, delay) = self.lag_of(p);
+        (tau.map(f64::to_bits), delay.to_bits())
+    }
+
+    /// The rotor speeds of `p` as the equation error sees them: the lag
+    /// driven by the filtered commands (`eq_commands`). The lag is linear
+    /// in the speeds and the filter nearly so (it filters ω·|ω|), so the
+    /// two commute to second order in how much the speeds move within the
+    /// filter's width, and the filter runs once, not at each time constant
+    /// a fit tries.
+    fn eq_rotors(&self, p: &Params) -> EqRotors {
+        let key = self.rotor_key(p);
+        let mut cache = self
+            .eq_rotor_cache
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
+            return r.clone();
+        }
+        let (tau, delay) = self.lag_of(p);
+        let r: EqRotors = Arc::new([0, 1].map(|g| {
+            let w: Vec<[f64; 4]> = self.eq_commands[g].iter().map(|c| c.w).collect();
+            lagged_rotors(&self.log.t, &w, tau, delay)
+        }));
         if cache.len() >= ROTOR_CACHE {
             cache.remove(0);
         }
@@ -551,15 +606,6 @@ impl Engine {
         Model::new(&q, self.log.rig)
     }
 
-    /// The command acting at sample `k` (the row given `delay` before),
-    /// found from `cursor` on.
-    fn acting_command(&self, k: usize, delay: f64, cursor: &mut Cursor) -> Command {
-        if delay <= 0.0 {
-            return self.command(k);
-        }
-        self.command(cursor.acting(&self.log.t, delay, self.log.t[k]))
-    }
-
     /// Whether window `w` belongs to `part`.
     pub fn in_part(&self, w: usize, part: Part) -> bool {
         in_part(self.fold[w], part)
@@ -571,8 +617,8 @@ impl Engine {
     pub fn eq_raw(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
         let samples = &self.eq_samples[fold.unwrap_or(self.folds)];
         let model = self.model_of(p);
-        let rotors = self.rotors(p);
-        let t0 = self.log.t[0];
+        let rotors = self.eq_rotors(p);
+        let t = &self.log.t;
         let delay = if self.log.wm.is_some() {
             0.0
         } else {
@@ -581,10 +627,19 @@ impl Engine {
         let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
         let mut cursor = Cursor::default();
         for &k in samples {
-            let s = self.state_at(k, &rotors);
-            let u = self.acting_command(k, delay, &mut cursor);
-            let d = model.derivative::<false>(self.log.t[k] - t0, &s, &u);
+            // The row whose command acts at sample k.
+            let j = if delay > 0.0 {
+                cursor.acting(t, delay, t[k])
+            } else {
+                k
+            };
+            let mut d = [None; 2];
             for &c in &self.eq_channels {
+                let g = usize::from(c >= 3);
+                let d = d[g].get_or_insert_with(|| {
+                    let s = self.state_at(k, &rotors[g]);
+                    model.derivative::<false>(t[k] - t[0], &s, &self.eq_commands[g][j])
+                });
                 let (meas, pred) = if c < 3 {
                     (self.series.acc[k][c], d[ix::V + c])
                 } else {

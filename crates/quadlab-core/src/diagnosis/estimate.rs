@@ -23,11 +23,13 @@
 //! - Rotor speeds under `motor_lag` from the commands alone: with the command
 //!   held over [t_j, t_j+1], ω_j+1 = c_j + (ω_j − c_j)·exp(−Δt/τ) exactly.
 
+mod derivation;
 mod local_poly;
 
 use super::log::Log;
 use crate::effects::input_delay::Cursor;
 use crate::num::MinMax;
+pub use derivation::Derivation;
 use glam::DVec3;
 use local_poly::local_poly;
 pub use local_poly::{local_cubic, local_poly_at, local_quadratic};
@@ -108,6 +110,10 @@ pub struct Series {
     pub known: [bool; 12],
     /// Noise σ per measured channel (0 where not measured).
     pub sigma: [f64; 12],
+    /// How `acc` (of the vertical axis) and `alpha` were estimated, where
+    /// they were: the filter the model's accelerations pass through too.
+    pub acc_by: Option<Derivation>,
+    pub alpha_by: Option<Derivation>,
 }
 
 /// The new measurements of channel `c`: (times, values), or None when every
@@ -209,6 +215,7 @@ impl Series {
         let mut p = vec![DVec3::ZERO; n];
         let mut v = vec![DVec3::ZERO; n];
         let mut acc = vec![DVec3::ZERO; n];
+        let mut acc_by = None;
         for ax in 0..3 {
             let pc = ax;
             let vc = 3 + ax;
@@ -222,6 +229,13 @@ impl Series {
                 } else if let Some(fv) = &vel_from_pos[ax] {
                     v[i][ax] = fv[i][1];
                     acc[i][ax] = get(&fits_d[pc], i, 2);
+                }
+            }
+            if ax == 2 || acc_by.is_none() {
+                if fits[vc].is_some() {
+                    acc_by = Some(Derivation::SlopeOfRate(half_d));
+                } else if vel_from_pos[ax].is_some() {
+                    acc_by = Some(Derivation::CurvatureOfValue(half_d));
                 }
             }
         }
@@ -248,7 +262,9 @@ impl Series {
         }
         let mut nu = vec![DVec3::ZERO; n];
         let mut alpha = vec![DVec3::ZERO; n];
+        let mut alpha_by = None;
         if rates_logged {
+            alpha_by = Some(Derivation::SlopeOfRate(half_d));
             for ax in 0..3 {
                 let c = 9 + ax;
                 known[c] = fits[c].is_some();
@@ -258,6 +274,7 @@ impl Series {
                 }
             }
         } else if (6..9).any(|c| fits[c].is_some()) {
+            alpha_by = Some(Derivation::SlopeOfCubicSlope { half_r, half_d });
             for i in 0..n {
                 nu[i] = rates_from_euler(eta[i], eta_dot[i]);
             }
@@ -302,6 +319,8 @@ impl Series {
             alpha,
             known,
             sigma,
+            acc_by,
+            alpha_by,
         }
     }
 }

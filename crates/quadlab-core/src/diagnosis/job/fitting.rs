@@ -114,9 +114,11 @@ impl Job {
             // left, by the likelihood ratio n·ln(cost/cost₀) over the n
             // windows that a cause must beat (`Options::significance`).
             // Those values scale terms the model has (k the rotors' thrust
-            // and moments, the inertia the response to them), read through
-            // smoothed angular accelerations, which shrink fast moments:
-            // then the predictions are fitted instead. An effect keeps its
+            // and moments, the inertia the response to them), and the
+            // equation error reads them through smoothed accelerations (the
+            // model's inputs are smoothed alike, `engine/eq_inputs.rs`, but
+            // the state terms are not): where its fit still predicts
+            // worse, the predictions are fitted instead. An effect keeps its
             // fit: a prediction fit of a wrong rotor's imbalance would
             // mimic the right one's moment and displace it.
             let (_, th) = fits.pop()?;
