@@ -132,7 +132,8 @@ pub struct Engine {
     /// as the linear (0) and angular (1) accelerations were estimated
     /// (`eq_inputs.rs`).
     eq_commands: [Vec<Command>; 2],
-    /// The rotor-speed series of `rotor_cache`, filtered the same two ways.
+    /// By (lag, delay), the rotor speeds that each of `eq_commands` drives
+    /// through the lag (see `Engine::eq_rotors`).
     eq_rotor_cache: Mutex<Vec<(RotorKey, EqRotors)>>,
 }
 
