@@ -251,3 +251,51 @@ fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
         );
     }
 }
+
+/// The arm and the inertia set the roll and pitch response together: the
+/// rotors' moment k·(l/√2)·Σ±ωᵢ² (x layout, FORMATS §4) over I_xx or I_yy.
+/// On the room tour, with its angles measured, an arm 10 % off in the file
+/// must come back as the arm, at the plant's. An inertia 30 % off changes
+/// I_zz too, which a tour with little yaw hardly shows, so the log tells
+/// the inertia from an arm with the same l/I only through the gyroscopic
+/// terms: the verdict may be either (the report then says the two predict
+/// alike), but the l/I_xx it implies must be the plant's.
+#[test]
+fn a_wrong_arm_is_named_and_a_wrong_inertia_comes_back_as_the_plants_arm_over_inertia() {
+    let nominal = e9();
+    let mut plant = nominal.clone();
+    plant.effects.rotor_drag = Some(RotorDrag {
+        k_d: DRAG / (4.0 * hover_speed(&nominal)),
+        k_z: 0.0,
+    });
+    let log = room_tour_log(&plant, &nominal);
+    let ratio = plant.arm / plant.inertia[0];
+    // The file has the plant's drag: one value is wrong at a time.
+    let mut file = plant.clone();
+    file.arm *= 1.1;
+    let r = diagnosis::diagnose(&log, &file, Options::default()).unwrap();
+    let arm = fitted(&r, "arm");
+    println!("arm off: verdict {}, arm {arm:.5}", r.verdict);
+    assert_eq!(r.verdict, "arm", "{}", r.explanation);
+    assert!((arm / nominal.arm - 1.0).abs() < 0.02, "arm {arm}");
+
+    let mut file = plant.clone();
+    file.inertia = plant.inertia.map(|v| v * 1.3);
+    let r = diagnosis::diagnose(&log, &file, Options::default()).unwrap();
+    let implied = match r.verdict.as_str() {
+        "arm" => fitted(&r, "arm") / file.inertia[0],
+        "inertia" => {
+            let e = r.effects.iter().find(|e| e.name == "inertia").unwrap();
+            file.arm / e.params["inertia"][0].as_f64().unwrap()
+        }
+        v => panic!("inertia off named {v}: {}", r.explanation),
+    };
+    println!(
+        "inertia off: verdict {}, l/I_xx {implied:.1} against {ratio:.1}",
+        r.verdict
+    );
+    assert!(
+        (implied / ratio - 1.0).abs() < 0.02,
+        "l/I_xx {implied} against {ratio}"
+    );
+}
