@@ -151,7 +151,11 @@ fn quadlab_app_says_the_window_is_the_pages_own_binary() {
 }
 
 fn fails_with(args: &[&str], code: i32, want: &str) {
-    let d = dir("fails");
+    // A directory of its own per call: the tests run in parallel, and one
+    // that removed another's directory made its run fail with NotFound.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let d = dir(&format!("fails-{n}"));
     let (c, out, err) = quadlab_in(&d, args);
     assert_eq!(c, code, "{args:?}: {err}");
     assert!(err.contains(want), "{args:?}: {want:?} in {err}");
