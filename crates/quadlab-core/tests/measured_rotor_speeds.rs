@@ -169,6 +169,17 @@ fn room_tour_log(plant: &Params, nominal: &Params) -> Log {
     Log::read(&out, "room_tour.csv", None).unwrap()
 }
 
+/// `p` with the rotor drag a real Crazyflie has, without a lag (the room
+/// tour's plant: its rotor speeds are its commands).
+fn with_rotor_drag(p: &Params) -> Params {
+    let mut plant = p.clone();
+    plant.effects.rotor_drag = Some(RotorDrag {
+        k_d: DRAG / (4.0 * hover_speed(p)),
+        k_z: 0.0,
+    });
+    plant
+}
+
 /// The equation error compares the model's accelerations with ones
 /// estimated by smoothing the measured angles and positions; on the room
 /// tour the attitude loop moves the rotors' moments faster than that
@@ -208,11 +219,7 @@ fn the_equation_error_of_the_true_model_has_no_component_along_its_thrust_coeffi
 #[test]
 fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
     let nominal = e9();
-    let mut plant = nominal.clone();
-    plant.effects.rotor_drag = Some(RotorDrag {
-        k_d: DRAG / (4.0 * hover_speed(&nominal)),
-        k_z: 0.0,
-    });
+    let plant = with_rotor_drag(&nominal);
     let log = room_tour_log(&plant, &nominal);
     let ratio = nominal.k / nominal.mass;
     for (what, k, mass) in [
@@ -263,11 +270,7 @@ fn a_wrong_k_or_mass_in_the_file_is_fitted_back_to_the_vehicles_own() {
 #[test]
 fn a_wrong_arm_is_named_and_a_wrong_inertia_comes_back_as_the_plants_arm_over_inertia() {
     let nominal = e9();
-    let mut plant = nominal.clone();
-    plant.effects.rotor_drag = Some(RotorDrag {
-        k_d: DRAG / (4.0 * hover_speed(&nominal)),
-        k_z: 0.0,
-    });
+    let plant = with_rotor_drag(&nominal);
     let log = room_tour_log(&plant, &nominal);
     let ratio = plant.arm / plant.inertia[0];
     // The file has the plant's drag: one value is wrong at a time.
