@@ -96,7 +96,10 @@ fn its_rotor_drag_missing_from_the_file_is_named_at_the_plants_size() {
     assert_eq!(r.verdict, "rotor_drag", "{}", r.explanation);
     let k_d = top_value(&r, "k_d");
     let truth = v.effects.rotor_drag.as_ref().unwrap().k_d;
-    assert!((k_d / truth - 1.0).abs() < 0.05, "k_d {k_d} against {truth}");
+    assert!(
+        (k_d / truth - 1.0).abs() < 0.05,
+        "k_d {k_d} against {truth}"
+    );
 }
 
 #[test]
@@ -110,7 +113,11 @@ fn its_k_or_mass_ten_percent_off_is_named_as_itself_at_the_plants_value() {
     let mut file = v.clone();
     file.mass *= 1.1;
     let m = top_value(&diagnose(&plant, &file), "mass");
-    assert!((m / v.mass - 1.0).abs() < 0.01, "mass {m} against {}", v.mass);
+    assert!(
+        (m / v.mass - 1.0).abs() < 0.01,
+        "mass {m} against {}",
+        v.mass
+    );
 }
 
 #[test]
