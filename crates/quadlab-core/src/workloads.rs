@@ -27,10 +27,7 @@ pub fn full_model_params() -> Params {
     e.wind = Some(Wind {
         f_w: [0.1, -0.2, 0.0],
     });
-    e.motor_imbalance = Some(MotorImbalance {
-        motor: 3,
-        delta: -0.02,
-    });
+    e.motor_imbalance = Some(MotorImbalance::one(3, -0.02));
     p
 }
 

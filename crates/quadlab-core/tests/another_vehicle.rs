@@ -124,10 +124,7 @@ fn its_k_or_mass_ten_percent_off_is_named_as_itself_at_the_plants_value() {
 fn its_weak_rotor_is_named_with_the_deficit_it_has() {
     let v = vehicle();
     let mut plant = plant_of(&v);
-    plant.effects.motor_imbalance = Some(MotorImbalance {
-        motor: 2,
-        delta: -0.1,
-    });
+    plant.effects.motor_imbalance = Some(MotorImbalance::one(2, -0.1));
     let r = diagnose(&plant, &v);
     let delta = top_value(&r, "delta");
     assert_eq!(r.effects[0].params["motor"].as_u64(), Some(2));

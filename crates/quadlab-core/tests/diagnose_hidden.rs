@@ -108,12 +108,7 @@ fn free_effect(name: &str, p: &Params, m: f64) -> Params {
                 f_w: [0.06 * mass * p.g * m, -0.04 * mass * p.g * m, 0.0],
             })
         }
-        "motor_imbalance" => {
-            e.motor_imbalance = Some(MotorImbalance {
-                motor: 3,
-                delta: -0.04 * m,
-            })
-        }
+        "motor_imbalance" => e.motor_imbalance = Some(MotorImbalance::one(3, -0.04 * m)),
         "none" => {}
         other => panic!("no free-flight case for {other}"),
     })
@@ -150,12 +145,7 @@ fn bench_effect(name: &str, p: &Params, m: f64) -> Params {
             })
         }
         "battery_sag" => e.battery_sag = Some(BatterySag { sigma: 0.006 * m }),
-        "motor_imbalance" => {
-            e.motor_imbalance = Some(MotorImbalance {
-                motor: 2,
-                delta: 0.05 * m,
-            })
-        }
+        "motor_imbalance" => e.motor_imbalance = Some(MotorImbalance::one(2, 0.05 * m)),
         "none" => {}
         other => panic!("no bench case for {other}"),
     })

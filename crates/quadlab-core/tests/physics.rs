@@ -436,10 +436,7 @@ fn all_effects(p: &mut Params) {
     e.wind = Some(Wind {
         f_w: [0.1, -0.2, 0.0],
     });
-    e.motor_imbalance = Some(MotorImbalance {
-        motor: 3,
-        delta: -0.05,
-    });
+    e.motor_imbalance = Some(MotorImbalance::one(3, -0.05));
     e.rotor_drag = Some(RotorDrag {
         k_d: 4e-5,
         k_z: 2e-5,

@@ -245,17 +245,19 @@ fn a_thrust_coefficient_off_in_the_file_is_named_as_a_parameter_with_the_flights
 /// points between them and the total thrust falls by what two such
 /// rotors make up; without roll or pitch in the log the hover balance is
 /// the evidence. No rotor other than 1 or 4, and no stronger rotor, is
-/// ever named; no wind carries the thrust deficit; and a damaged rotor is
-/// named on most flights (a uniform k leaves the moment unexplained).
+/// ever named (as `motor`, or as the second rotor `motor_2` of a pair); no
+/// wind carries the thrust deficit; and a damaged rotor is named on most
+/// flights (a uniform k leaves the moment unexplained), both of them (a
+/// pair, `motor_2`) on most too.
 #[test]
-fn two_weak_rotors_emulated_on_real_flights_are_named_as_one_of_them_not_as_wind() {
+fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
     let truth: Value = serde_json::from_str(&read("truth.json")).unwrap();
     let e8 = Params::from_json_str(&read("params_E8.json"), "params_E8.json").unwrap();
     let e9 = Params::from_json_str(&read("params_E9.json"), "params_E9.json").unwrap();
     let delta: f64 = -0.2;
     let raise = (1.0 + delta).powf(-0.5);
     let mut wrong = Vec::new();
-    let (mut flights, mut named) = (0, 0);
+    let (mut flights, mut named, mut both) = (0, 0, 0);
     for (file, info) in truth["logs"].as_object().unwrap() {
         if info["family"] != "normal" {
             continue;
@@ -269,22 +271,33 @@ fn two_weak_rotors_emulated_on_real_flights_are_named_as_one_of_them_not_as_wind
         let r = diagnose(&log, params, Options::default()).unwrap();
         flights += 1;
         let p = verdict_params(&r);
-        let rotor = p.and_then(|p| Some((p.get("motor")?.as_u64()?, p.get("delta")?.as_f64()?)));
+        let rotor_of =
+            |m: &str, d: &str| p.and_then(|p| Some((p.get(m)?.as_u64()?, p.get(d)?.as_f64()?)));
+        let rotor = rotor_of("motor", "delta");
+        let second = rotor_of("motor_2", "delta_2");
         println!(
-            "{file} with rotors 1 and 4 at δ = {delta}: {} {rotor:?}",
+            "{file} with rotors 1 and 4 at δ = {delta}: {} {rotor:?} {second:?}",
             r.verdict
         );
+        let weak = |x: Option<(u64, f64)>| matches!(x, Some((1 | 4, d)) if d < 0.0);
         match (r.verdict.as_str(), rotor) {
-            ("motor_imbalance", Some((1 | 4, d))) if d < 0.0 => named += 1,
-            ("motor_imbalance", other) => wrong.push(format!("{file}: rotor {other:?}")),
+            ("motor_imbalance", _) if weak(rotor) && (second.is_none() || weak(second)) => {
+                named += 1;
+                both += usize::from(second.is_some());
+            }
+            ("motor_imbalance", _) => wrong.push(format!("{file}: rotors {rotor:?} {second:?}")),
             ("wind", _) => wrong.push(format!("{file}: wind: {}", r.explanation)),
             _ => {}
         }
     }
-    println!("a damaged rotor named on {named} of {flights}");
+    println!("a damaged rotor named on {named} of {flights}, both on {both}");
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     assert!(
         2 * named > flights,
         "a damaged rotor named on {named} of {flights}"
+    );
+    assert!(
+        2 * both > flights,
+        "both damaged rotors named on {both} of {flights}"
     );
 }

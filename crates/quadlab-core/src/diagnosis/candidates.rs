@@ -3,13 +3,15 @@
 //! each with a parameter vector, its bounds, scales and starting points, as
 //! its own file declares them ([`crate::effects::Effect::search`]).
 
+mod balance;
+
 use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
-use crate::effects::{ComOffset, Effect, Effects, MotorImbalance, Sight, Spec, Wind, CATALOG};
+use crate::effects::{Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
 use crate::json::{num, nums};
-use crate::model::rotor::{positions, thrust_coefficients};
 use crate::model::Params;
+pub use balance::{balance_pair, balance_rotor, Balance, Pair};
 use serde_json::{Map, Value};
 
 /// One candidate: an effect or a baseline parameter, which of its numbers
@@ -29,6 +31,9 @@ impl Candidate {
         let mut v = self.spec.template.clone();
         for (k, &j) in self.spec.free.iter().enumerate() {
             v[j] = theta[k];
+        }
+        if let Some((i, j, c)) = self.spec.tie {
+            v[j] = c * v[i];
         }
         v
     }
@@ -102,136 +107,16 @@ fn varies(v: &[[f64; 4]]) -> bool {
         .any(|w| (0..4).any(|i| (w[i] - first[i]).abs() > 1e-9 * (1.0 + first[i].abs())))
 }
 
-/// The rotor whose thrust change best restores the hover balance, when the
-/// log measures no roll or pitch in free flight (else None: the predictions
-/// of the measured angles tell the rotors apart).
-///
-/// A vehicle's momentum and angular momentum stay bounded, so over a log its
-/// mean force and moment vanish: Σ_i k_i·⟨ω_i²⟩ = m·g (for small tilts) and
-/// Σ_i k_i·(y_i, −x_i)·⟨ω_i²⟩ = 0 (FORMATS §1's equations averaged; the
-/// gyroscopic and ν × I·ν terms are second order in the rates). With the
-/// baseline's k_i what is left over, b̄ = (Σ f̄_i − m·g, τ̄x/L, τ̄y/L), is
-/// what a weak (or strong) rotor j explains as b̄ + δ_j·f̄_j·(1, y_j/L,
-/// −x_j/L) = 0. The rotor of the least residual of that one-parameter fit
-/// is the one `motor_imbalance` can be: the moment alone cannot tell a weak
-/// rotor from a strong one opposite it, the total thrust can. The others
-/// would fit the predictions only through what the log cannot resolve (the
-/// tilt it does not measure).
-pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
-    let roll_pitch = [6, 7, 9, 10].iter().any(|&c| log.meas[c].is_some());
-    if log.rig != crate::rigs::Rig::Free || roll_pitch || !log.has_w || log.t.is_empty() {
-        return None;
-    }
-    let r = positions(base.layout, base.arm);
-    let k = thrust_coefficients(base);
-    let n = log.w.len() as f64;
-    let mut f = [0.0; 4];
-    for w in &log.w {
-        for i in 0..4 {
-            f[i] += k[i] * w[i] * w[i] / n;
-        }
-    }
-    let l = base.arm;
-    let dir = |i: usize| [f[i], f[i] * r[i][1] / l, -f[i] * r[i][0] / l];
-    let mut bal = [-base.mass * base.g, 0.0, 0.0];
-    let mut all = [0.0; 3];
-    for i in 0..4 {
-        let d = dir(i);
-        for c in 0..3 {
-            bal[c] += d[c];
-            all[c] += d[c];
-        }
-    }
-    let (rotor, rotor_residual) = (1..=4)
-        .map(|j| (j, residual_along(&bal, &dir(j - 1))))
-        .min_by(|x, y| x.1.total_cmp(&y.1))?;
-    Some(Balance {
-        rotor,
-        rotor_residual,
-        // A centre-of-mass offset zeroes any mean moment but leaves the
-        // total thrust as it is.
-        offset_residual: bal[0] * bal[0],
-        // A wrong mass changes the weight alone; a wrong k scales every
-        // rotor's thrust and moment alike.
-        mass_residual: residual_along(&bal, &[1.0, 0.0, 0.0]),
-        k_residual: residual_along(&bal, &all),
-    })
+/// The two rotors of a `motor_imbalance` candidate of a pair of rotors.
+pub fn pair_of(c: &Candidate) -> Option<(usize, usize)> {
+    let s = &c.spec;
+    (c.name == MotorImbalance::NAME && (s.free.contains(&3) || s.tie.is_some()))
+        .then(|| (s.template[0] as usize, s.template[2] as usize))
 }
 
-/// The squared residual of `bal + d·a` with the scalar d fitted.
-fn residual_along(bal: &[f64; 3], a: &[f64; 3]) -> f64 {
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let ab: f64 = (0..3).map(|c| a[c] * bal[c]).sum();
-    let d = if aa > 0.0 { -ab / aa } else { 0.0 };
-    (0..3).map(|c| (bal[c] + d * a[c]).powi(2)).sum()
-}
-
-/// What the hover balance says ([`balance_rotor`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Balance {
-    /// The rotor a `motor_imbalance` can be.
-    pub rotor: usize,
-    /// The squared residual (N²) of the balance with that rotor's δ fitted.
-    pub rotor_residual: f64,
-    /// The same with a `com_offset` fitted (the total thrust's excess).
-    pub offset_residual: f64,
-    /// The same with the mass fitted (the mean moment).
-    pub mass_residual: f64,
-    /// The same with k fitted.
-    pub k_residual: f64,
-}
-
-impl Balance {
-    /// Why the balance rules out a candidate, if it does: a cause that
-    /// restores less of it than the one rotor does (a centre-of-mass offset
-    /// leaves the total thrust, a wrong mass or k the mean moment), and
-    /// `motor_imbalance` of another rotor.
-    fn rules_out(&self, c: &Candidate) -> Option<String> {
-        let best = self.rotor;
-        let worse = |residual: f64| self.rotor_beats(residual);
-        if c.name == MotorImbalance::NAME && c.spec.template[0] != best as f64 {
-            return Some(format!("the hover balance points to rotor {best} (the log measures no roll or pitch, so the balance decides the rotor)"));
-        }
-        let what = match (c.name, c.param) {
-            (ComOffset::NAME, _) if worse(self.offset_residual) => {
-                "a centre of mass's: the total thrust is off by what the mean moment says"
-            }
-            (_, Some(Param::Mass)) if worse(self.mass_residual) => {
-                "a wrong mass's: the mean moment is what the total thrust's excess says"
-            }
-            (_, Some(Param::K)) if worse(self.k_residual) => {
-                "a wrong k's: the mean moment is what the total thrust's excess says"
-            }
-            _ => return None,
-        };
-        Some(format!(
-            "the hover balance is a rotor's, not {what} (rotor {best})"
-        ))
-    }
-
-    /// Whether the one rotor restores the balance better than a cause that
-    /// leaves `residual`.
-    fn rotor_beats(&self, residual: f64) -> bool {
-        self.rotor_residual < residual
-    }
-
-    /// A constant force's vertical component changes the weight alone, as a
-    /// wrong mass does: where the balance rules that out, `wind` is
-    /// searched in the horizontal only (its F_z held at 0), and why.
-    fn restrict(&self, c: &mut Candidate) -> Option<String> {
-        if c.name != Wind::NAME
-            || !c.spec.free.contains(&2)
-            || !self.rotor_beats(self.mass_residual)
-        {
-            return None;
-        }
-        c.spec = std::mem::take(&mut c.spec).fixing(2);
-        Some(format!(
-            "the hover balance is a rotor's, not a vertical force's: the mean moment is what the total thrust's excess says (rotor {})",
-            self.rotor
-        ))
-    }
-}
+/// Why no pair of rotors is searched where the hover balance does not
+/// decide the rotors.
+const NO_PAIR: &str = "two weak rotors are searched where the hover balance decides the rotors (a free flight with its commands and no roll or pitch); with the angles measured, two weak rotors side by side tilt and lower the thrust as a centre-of-mass offset with a thrust change does, and a pair would take the place of those causes";
 
 /// The largest relative fall of a measured voltage over the whole log
 /// that its new readings allow (`fresh`: not interpolated, not stale
@@ -337,7 +222,30 @@ pub fn candidates(
             }),
         }
     }
-    if let Some(b) = balance_rotor(log, base) {
+    let decides = balance_rotor(log, base);
+    let pair = decides.and_then(|_| balance_pair(log, base));
+    out.retain(|c| match pair_of(c) {
+        Some(p) if Some(p) != pair.map(|q| q.rotors) => {
+            let why = match (pair, decides) {
+                (Some(Pair { rotors: (a, b), .. }), _) => {
+                    format!("the hover balance points to rotors {a} and {b}")
+                }
+                (None, Some(_)) => {
+                    "no two neighbouring rotors, both weaker, restore the hover balance".into()
+                }
+                (None, None) => NO_PAIR.into(),
+            };
+            skipped.push((c.label(), why));
+            false
+        }
+        _ => true,
+    });
+    if let Some(b) = decides {
+        if let Some(p) = pair {
+            for c in out.iter_mut().filter(|c| pair_of(c).is_some()) {
+                p.along_balance(&mut c.spec);
+            }
+        }
         out.retain(|c| match b.rules_out(c) {
             Some(why) => {
                 skipped.push((c.label(), why));
@@ -357,7 +265,9 @@ pub fn candidates(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::presets;
+    use crate::effects::motor_imbalance::NEIGHBOURS;
+    use crate::effects::Wind;
+    use crate::model::{presets, Layout};
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
 
@@ -378,6 +288,28 @@ mod tests {
             name: p.name(),
             param: Some(p),
             spec: Spec::default(),
+        }
+    }
+
+    #[test]
+    fn the_hover_balance_points_to_two_weak_rotors_side_by_side() {
+        let mut base = presets::get("luukkonen-450").unwrap();
+        for layout in [Layout::Plus, Layout::X] {
+            base.layout = layout;
+            for (a, b) in NEIGHBOURS {
+                // Rotors a and b give 0.85 and 0.9 of the thrust their
+                // commands imply: the commands rise by 1/√0.85 and 1/√0.9.
+                let mut raise = [1.0; 4];
+                raise[a - 1] = 0.85f64.powf(-0.5);
+                raise[b - 1] = 0.9f64.powf(-0.5);
+                let pair = balance_pair(&hover_log(&base, raise), &base).unwrap();
+                assert_eq!(pair.rotors, (a, b), "{layout:?}");
+                let (d, e) = pair.deltas;
+                assert!(
+                    (d + 0.15).abs() < 1e-9 && (e + 0.1).abs() < 1e-9,
+                    "{pair:?}"
+                );
+            }
         }
     }
 

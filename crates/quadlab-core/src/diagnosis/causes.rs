@@ -121,6 +121,7 @@ impl Param {
             upper: free.iter().map(|&j| 2.0 * v[j]).collect(),
             starts: vec![free.iter().map(|&j| v[j]).collect()],
             free,
+            tie: None,
         })
     }
 }

@@ -8,7 +8,7 @@ mod fitting;
 mod parsimony;
 mod summary;
 
-use super::candidates::{self, Candidate};
+use super::candidates::{self, pair_of, Candidate};
 use super::engine::{Engine, Errors};
 use super::log::Log;
 use super::report::{CandidateResult, Report};
@@ -225,14 +225,17 @@ impl Job {
             Stage::Refine => {
                 self.round
                     .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
-                // One motor_imbalance entry: the best rotor.
-                let mut seen_imb = false;
+                // One motor_imbalance entry of one rotor, the best, and
+                // one of two rotors, so that the simpler one can be named
+                // when the pair predicts no better (parsimony).
+                let mut seen_imb = [false; 2];
                 self.round.retain(|r| {
                     if r.name == "motor_imbalance" {
-                        if seen_imb {
+                        let two = usize::from(pair_of(&r.cand).is_some());
+                        if seen_imb[two] {
                             return false;
                         }
-                        seen_imb = true;
+                        seen_imb[two] = true;
                     }
                     true
                 });

@@ -233,6 +233,10 @@ pub struct Spec {
     pub upper: Vec<f64>,
     /// Starting points of the free components.
     pub starts: Vec<Vec<f64>>,
+    /// A component that follows another: (i, j, c) sets component j to
+    /// c times component i (after the free ones are set), for a direction
+    /// known from elsewhere whose size the fit finds.
+    pub tie: Option<(usize, usize, f64)>,
 }
 
 impl Spec {
@@ -267,6 +271,7 @@ impl Spec {
             lower: vec![lower; k],
             upper: vec![upper; k],
             starts: vec![vec![start; k]],
+            tie: None,
         }
     }
 
@@ -294,6 +299,7 @@ impl Spec {
             lower: vec![lower],
             upper: vec![upper],
             starts: starts.iter().map(|&s| vec![s]).collect(),
+            tie: None,
         }
     }
 }
@@ -365,7 +371,9 @@ pub trait Effect: Sized + Clone + PartialEq + std::fmt::Debug {
     fn read(o: &Obj) -> Result<Self>;
     /// The JSON object under the contract's keys.
     fn write(&self) -> Map<String, Value>;
-    /// The parameters as a flat vector, in [`Effect::KEYS`] order.
+    /// The parameters as a flat vector, in [`Effect::KEYS`] order (then any
+    /// the parameters file holds outside the effect: `motor_imbalance`'s
+    /// second rotor).
     fn to_vec(&self) -> Vec<f64>;
     /// The inverse of [`Effect::to_vec`].
     fn from_vec(v: &[f64]) -> Self;

@@ -1,7 +1,16 @@
-//! `motor_imbalance`: one rotor gives more (or less) thrust than the others.
+//! `motor_imbalance`: one rotor, or two, give more (or less) thrust than the
+//! others.
 //!
 //! Rotor `motor` has thrust coefficient k·(1 + delta) (FORMATS §4): a worn
 //! propeller or a weak motor. Thrust only: the yaw moment is unchanged.
+//! quadlab's extension: a second rotor with k·(1 + delta_2), for two
+//! damaged propellers at once. The contract makes an unknown key of an
+//! effect an error and keeps unknown top-level keys, so a parameters file
+//! holds it at the top level, `"motor_imbalance_2": {"motor", "delta"}`
+//! ([`SECOND_KEY`], read and written by [`crate::model::Params`]); the
+//! effect's own keys stay the contract's, with the rotor of the larger
+//! change. A diagnosis report names both in the effect's params (`motor`,
+//! `delta`, `motor_2`, `delta_2`).
 
 use super::effect::*;
 use crate::error::Result;
@@ -16,6 +25,10 @@ pub struct MotorImbalance {
     pub motor: usize,
     /// `delta`: relative change of that rotor's k.
     pub delta: f64,
+    /// `motor_2`: a second rotor, 1..4 (its change is 0 unless `delta_2`).
+    pub motor_2: usize,
+    /// `delta_2`: relative change of the second rotor's k.
+    pub delta_2: f64,
 }
 
 impl MotorImbalance {
@@ -23,9 +36,89 @@ impl MotorImbalance {
     #[inline(always)]
     pub fn factors(&self) -> [f64; 4] {
         let mut f = [1.0; 4];
-        f[self.motor - 1] = 1.0 + self.delta;
+        f[self.motor - 1] *= 1.0 + self.delta;
+        f[self.motor_2 - 1] *= 1.0 + self.delta_2;
         f
     }
+
+    /// One rotor changed by `delta` (the contract's v2 effect).
+    pub fn one(motor: usize, delta: f64) -> MotorImbalance {
+        MotorImbalance {
+            motor,
+            delta,
+            motor_2: motor % 4 + 1,
+            delta_2: 0.0,
+        }
+    }
+
+    /// Why a second rotor that is the first is refused in a file (in the
+    /// model the two changes would compound).
+    fn same_rotor_twice(&self) -> Option<String> {
+        (self.has_second() && self.motor_2 == self.motor).then(|| {
+            format!(
+                "must differ from effects.motor_imbalance.motor ({})",
+                self.motor
+            )
+        })
+    }
+
+    /// (rotor, δ) of the larger change, and of the other when a second
+    /// rotor is changed.
+    pub fn ordered(&self) -> ((usize, f64), Option<(usize, f64)>) {
+        let a = (self.motor, self.delta);
+        let b = (self.motor_2, self.delta_2);
+        match (self.has_second(), self.delta_2.abs() > self.delta.abs()) {
+            (false, _) => (a, None),
+            (true, false) => (a, Some(b)),
+            (true, true) => (b, Some(a)),
+        }
+    }
+
+    /// The second rotor from the parameters file's [`SECOND_KEY`] object.
+    pub fn read_second(&mut self, o: &Obj) -> Result<()> {
+        o.only(&["motor", "delta"])?;
+        self.motor_2 = rotor_of(o, "motor")?;
+        self.delta_2 = Self::KEYS[1].read_f64(o)?;
+        match self.same_rotor_twice() {
+            Some(why) => Err(o.err("motor", why)),
+            None => Ok(()),
+        }
+    }
+
+    /// The parameters file's [`SECOND_KEY`] object, when a second rotor is
+    /// changed.
+    pub fn second_json(&self) -> Option<Map<String, Value>> {
+        self.ordered().1.map(rotor_json)
+    }
+
+    /// Whether a second rotor is changed too.
+    pub fn has_second(&self) -> bool {
+        self.delta_2 != 0.0
+    }
+}
+
+/// The pairs of rotors side by side (rotor i sits at azimuth (i − 1)·90°,
+/// plus 45° in the x layout: FORMATS §1).
+pub const NEIGHBOURS: [(usize, usize); 4] = [(1, 2), (2, 3), (3, 4), (1, 4)];
+
+/// The top-level key of a parameters file that holds the second rotor.
+pub const SECOND_KEY: &str = "motor_imbalance_2";
+
+/// `{"motor": m, "delta": d}`.
+fn rotor_json((motor, delta): (usize, f64)) -> Map<String, Value> {
+    let mut m = Map::new();
+    m.insert("motor".into(), Value::from(motor as u64));
+    m.insert("delta".into(), num(delta));
+    m
+}
+
+/// A rotor number 1..4 read from key `key`, or an error naming it.
+fn rotor_of(o: &Obj, key: &str) -> Result<usize> {
+    let m = o.f64(key)?;
+    if !(m.fract() == 0.0 && (1.0..=4.0).contains(&m)) {
+        return Err(o.err(key, format!("must be a rotor number 1..4, found {m}")));
+    }
+    Ok(m as usize)
 }
 
 impl Effect for MotorImbalance {
@@ -54,60 +147,179 @@ impl Effect for MotorImbalance {
     ];
     const APPLIES: Applies = Applies::Both;
     const SUMMARY: &'static str =
-        "One rotor gives more (or less) thrust.\nk_motor = k·(1 + δ)  (yaw torque unchanged)";
+        "One rotor (or two) gives more (or less) thrust.\nk_motor = k·(1 + δ), k_motor₂ = k·(1 + δ₂)  (yaw torque unchanged)";
     const CAUSE: &'static str =
-        "One rotor gives a different thrust from the others (motor imbalance)";
+        "A rotor gives a different thrust from the others (motor imbalance)";
     fn read(o: &Obj) -> Result<Self> {
-        let m = o.f64("motor")?;
-        if !(m.fract() == 0.0 && (1.0..=4.0).contains(&m)) {
-            return Err(o.err("motor", format!("must be a rotor number 1..4, found {m}")));
-        }
-        Ok(MotorImbalance {
-            motor: m as usize,
-            delta: Self::KEYS[1].read_f64(o)?,
-        })
+        let motor = rotor_of(o, "motor")?;
+        Ok(MotorImbalance::one(motor, Self::KEYS[1].read_f64(o)?))
     }
+    /// The contract's keys, of the rotor of the larger change, and where a
+    /// second rotor is changed `motor_2` and `delta_2` (a report's params;
+    /// a parameters file moves them to [`SECOND_KEY`]).
     fn write(&self) -> Map<String, Value> {
-        let mut m = Map::new();
-        m.insert("motor".into(), Value::from(self.motor as u64));
-        m.insert("delta".into(), num(self.delta));
+        let (first, second) = self.ordered();
+        let mut m = rotor_json(first);
+        if let Some((motor, delta)) = second {
+            m.insert("motor_2".into(), Value::from(motor as u64));
+            m.insert("delta_2".into(), num(delta));
+        }
         m
     }
     fn to_vec(&self) -> Vec<f64> {
-        vec![self.motor as f64, self.delta]
+        vec![
+            self.motor as f64,
+            self.delta,
+            self.motor_2 as f64,
+            self.delta_2,
+        ]
     }
     fn from_vec(v: &[f64]) -> Self {
-        MotorImbalance {
-            motor: (v[0].round() as usize).clamp(1, 4),
-            delta: v[1],
+        let rotor = |x: f64| (x.round() as usize).clamp(1, 4);
+        let mut m = MotorImbalance::one(rotor(v[0]), v[1]);
+        if let [_, _, m2, d2, ..] = *v {
+            m.motor_2 = rotor(m2);
+            m.delta_2 = d2;
         }
+        m
     }
     fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
         None
     }
     fn typical(_v: &Vehicle) -> Self {
-        MotorImbalance {
-            motor: 1,
-            delta: 0.05,
-        }
+        MotorImbalance::one(1, 0.05)
     }
-    /// One candidate per rotor; |δ| ≤ 0.5: a rotor that lost half its
-    /// thrust, or gained half, is a different vehicle.
+    /// One candidate per rotor and one per pair of neighbouring rotors;
+    /// |δ| ≤ 0.5: a rotor that lost half its thrust, or gained half, is a
+    /// different vehicle. A pair is two damaged propellers, so both its δ
+    /// are ≤ 0 (a fit that ends at 0 is one rotor, and at a bound). Two
+    /// opposite rotors are no candidate: their thrust changes move the
+    /// hover's total thrust and its moment about their diagonal only, as a
+    /// wrong k with one weak rotor does, and a thrust-only imbalance
+    /// changes no yaw moment that could tell them apart; a pair of them
+    /// would stand in for a wrong k. The diagnosis keeps the pair the hover
+    /// balance points to, on a log without roll or pitch
+    /// ([`crate::diagnosis::candidates::balance_pair`]).
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on {
             return Err("the rotors are off".into());
         }
-        Ok((1..=4)
-            .map(|motor| Spec {
+        let one = (1..=4).map(|motor| {
+            let m = MotorImbalance::one(motor, 0.0);
+            Spec {
                 qualifier: Some(format!("rotor {motor}")),
-                template: vec![motor as f64, 0.0],
-                ..Spec::axes(2, &[1], 0.05, -0.5, 0.5, 0.0)
-            })
-            .collect())
+                template: m.to_vec(),
+                ..Spec::axes(4, &[1], 0.05, -0.5, 0.5, 0.0)
+            }
+        });
+        let two = NEIGHBOURS.iter().map(|&(a, b)| Spec {
+            qualifier: Some(format!("rotors {a} and {b}")),
+            template: vec![a as f64, 0.0, b as f64, 0.0],
+            starts: vec![vec![-0.05, -0.05]],
+            ..Spec::axes(4, &[1, 3], 0.05, -0.5, 0.0, 0.0)
+        });
+        Ok(one.chain(two).collect())
     }
     /// No term of its own: the rotor's k is changed in the rotor map
     /// ([`crate::model::rotor::thrust_coefficients`]).
     fn pack(&self, _v: &Vehicle, _rig: Rig) -> Option<Pack<f64>> {
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Params;
+    use serde_json::json;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// A parameters file with `imbalance` as its motor_imbalance and, if
+    /// given, `second` at the top level.
+    fn params(imbalance: Value, second: Option<Value>) -> crate::Result<Params> {
+        let mut v = json!({"mass": 1.0, "arm": 0.2, "k": 1e-5, "b": 1e-7,
+            "inertia": [0.01, 0.01, 0.02], "effects": {"motor_imbalance": imbalance}});
+        if let Some(s) = second {
+            v[SECOND_KEY] = s;
+        }
+        Params::from_value(&v, "p.json")
+    }
+
+    fn factors(p: &Params) -> [f64; 4] {
+        p.effects.motor_imbalance.as_ref().unwrap().factors()
+    }
+
+    #[test]
+    fn a_contract_file_with_one_rotor_reads_and_writes_back_unchanged() {
+        let m = json!({"motor": 3, "delta": -0.1});
+        let p = params(m.clone(), None).unwrap();
+        assert_eq!(factors(&p), [1.0, 1.0, 0.9, 1.0]);
+        let v = p.to_value();
+        assert_eq!(v["effects"]["motor_imbalance"], m);
+        assert!(v.get(SECOND_KEY).is_none());
+    }
+
+    #[test]
+    fn two_rotors_scale_their_own_thrust_and_the_file_keeps_the_contracts_keys() {
+        let p = params(
+            json!({"motor": 1, "delta": -0.05}),
+            Some(json!({"motor": 2, "delta": -0.2})),
+        )
+        .unwrap();
+        assert_eq!(factors(&p), [0.95, 0.8, 1.0, 1.0]);
+        // The effect holds the contract's keys, of the larger change; the
+        // other rotor is the top-level key, which other programs ignore.
+        let v = p.to_value();
+        assert_eq!(
+            v["effects"]["motor_imbalance"],
+            json!({"motor": 2, "delta": -0.2})
+        );
+        assert_eq!(v[SECOND_KEY], json!({"motor": 1, "delta": -0.05}));
+        assert_eq!(
+            factors(&Params::from_value(&v, "again").unwrap()),
+            factors(&p)
+        );
+        // A report names both.
+        let w = Value::Object(p.effects.motor_imbalance.as_ref().unwrap().write());
+        assert_eq!(
+            w,
+            json!({"motor": 2, "delta": -0.2, "motor_2": 1, "delta_2": -0.05})
+        );
+        let m = p.effects.motor_imbalance.clone().unwrap();
+        assert_eq!(MotorImbalance::from_vec(&m.to_vec()), m);
+    }
+
+    #[test]
+    fn a_second_rotor_needs_the_first_and_another_rotor_and_stays_out_of_the_effect() {
+        let err = |m: Value, s: Option<Value>| params(m, s).unwrap_err().to_string();
+        let one = json!({"motor": 1, "delta": -0.1});
+        let e = err(one.clone(), Some(json!({"motor": 1, "delta": -0.1})));
+        assert!(
+            e.contains("motor_imbalance_2.motor") && e.contains("differ"),
+            "{e}"
+        );
+        let e = err(one.clone(), Some(json!({"motor": 5, "delta": -0.1})));
+        assert!(
+            e.contains("motor_imbalance_2.motor") && e.contains("1..4"),
+            "{e}"
+        );
+        let e = err(one.clone(), Some(json!({"motor": 2})));
+        assert!(e.contains("motor_imbalance_2.delta"), "{e}");
+        let e = err(
+            json!({"motor": 1, "delta": -0.1, "motor_2": 2, "delta_2": -0.1}),
+            None,
+        );
+        assert!(
+            e.contains("effects.motor_imbalance") && e.contains("unknown key"),
+            "{e}"
+        );
+        let v = json!({"mass": 1.0, "arm": 0.2, "k": 1e-5, "b": 1e-7,
+            "inertia": [0.01, 0.01, 0.02], SECOND_KEY: {"motor": 2, "delta": -0.1}});
+        let e = Params::from_value(&v, "p.json").unwrap_err().to_string();
+        assert!(
+            e.contains("motor_imbalance_2") && e.contains("effects.motor_imbalance"),
+            "{e}"
+        );
     }
 }

@@ -9,7 +9,11 @@
 //! - `"R_H"`: the torque/thrust ratio of the same paper (m), informative; b
 //!   of a preset that has it equals R_H·k.
 //! - `"w_max"`: the largest rotor speed (rad/s) the controller may command.
+//! - `"motor_imbalance_2": {"motor", "delta"}`: a second rotor of
+//!   `motor_imbalance` (two damaged propellers; the effect's own keys are
+//!   the contract's, which makes any other key of an effect an error).
 
+use crate::effects::motor_imbalance::SECOND_KEY;
 use crate::effects::{Effects, Vehicle};
 use crate::error::Result;
 use crate::json::{num, nums, parse_text, Obj};
@@ -76,8 +80,9 @@ pub struct Params {
     pub extra: Map<String, Value>,
 }
 
-const KNOWN: [&str; 12] = [
+const KNOWN: [&str; 13] = [
     "name", "g", "mass", "arm", "k", "b", "inertia", "layout", "effects", "pwm", "R_H", "w_max",
+    SECOND_KEY,
 ];
 
 impl Params {
@@ -111,10 +116,19 @@ impl Params {
                 ))
             }
         };
-        let effects = match o.map.get("effects") {
+        let mut effects = match o.map.get("effects") {
             None => Effects::default(),
             Some(e) => Effects::read(e, source, "effects")?,
         };
+        if let Some(v) = o.map.get(SECOND_KEY) {
+            let Some(m) = effects.motor_imbalance.as_mut() else {
+                return Err(o.err(
+                    SECOND_KEY,
+                    "needs effects.motor_imbalance (its first rotor)",
+                ));
+            };
+            m.read_second(&Obj::new(v, source, SECOND_KEY)?)?;
+        }
         let pwm = match o.map.get("pwm") {
             None => None,
             Some(p) => {
@@ -187,7 +201,22 @@ impl Params {
         m.insert("b".into(), num(self.b));
         m.insert("inertia".into(), nums(&self.inertia));
         m.insert("layout".into(), Value::String(self.layout.name().into()));
-        m.insert("effects".into(), Value::Object(self.effects.write()));
+        let mut effects = self.effects.write();
+        // The second rotor of motor_imbalance: at the top level, out of the
+        // effect (whose keys are the contract's).
+        if let Some(Value::Object(e)) = effects.get_mut("motor_imbalance") {
+            e.remove("motor_2");
+            e.remove("delta_2");
+        }
+        m.insert("effects".into(), Value::Object(effects));
+        if let Some(second) = self
+            .effects
+            .motor_imbalance
+            .as_ref()
+            .and_then(|i| i.second_json())
+        {
+            m.insert(SECOND_KEY.into(), Value::Object(second));
+        }
         if let Some(p) = &self.pwm {
             let mut pm = Map::new();
             pm.insert("kHa".into(), num(p.kha));

@@ -4,7 +4,7 @@
 //! evidence that gave it away.
 
 use super::{diverged, Job};
-use crate::diagnosis::candidates::Candidate;
+use crate::diagnosis::candidates::{pair_of, Candidate};
 use crate::diagnosis::engine::{Errors, Part};
 use crate::diagnosis::report::CandidateResult;
 use crate::diagnosis::stats::{lr_scores, paired_t};
@@ -283,6 +283,12 @@ impl Job {
                 r.heldout_error,
                 self.current_cv.total()
             )),
+            // A pair whose fit ends at a bound is one rotor (a δ at 0), tried
+            // alone already, or a rotor that lost half its thrust: it would
+            // take a place among the fits refined from the one-rotor fit.
+            Some(r) if r.at_bound && pair_of(c).is_some() => Some(
+                "one of its two rotors ends at a bound (unchanged, or half its thrust lost)".into(),
+            ),
             Some(r) => {
                 self.round.push(r);
                 None

@@ -75,10 +75,13 @@ impl Tie {
 }
 
 /// The number of parameters of a candidate the data chose: its fitted
-/// components, and for one variant of several (the rotor of
-/// `motor_imbalance`, its `motor` key) the choice of the variant.
+/// components, for one variant of several (the rotor of
+/// `motor_imbalance`, its `motor` key) the choice of the variant, and a
+/// component tied to a fitted one by a ratio the log gave (the two rotors'
+/// δ of a pair, from the hover balance).
 fn count(r: &CandidateResult) -> usize {
-    r.cand.spec.free.len() + usize::from(r.cand.spec.qualifier.is_some())
+    let s = &r.cand.spec;
+    s.free.len() + usize::from(s.qualifier.is_some()) + usize::from(s.tie.is_some())
 }
 
 /// How much better `best`'s per-window held-out errors are than `r`'s:
