@@ -26,14 +26,6 @@ use quadlab_core::effects::{MotorImbalance, MotorLag, RotorDrag};
 use quadlab_core::model::Layout;
 use quadlab_core::Params;
 
-/// Motion capture's noise: 0.5 mm in position, 0.004 rad in the angles.
-const MOCAP: Noise = Noise {
-    pos: 0.0005,
-    vel: 0.0,
-    ang: 0.004,
-    rate: 0.0,
-};
-
 /// The hidden drag, as the linear drag it equals at hover speed (kg/s).
 const DRAG: f64 = 0.1;
 
@@ -59,7 +51,7 @@ fn plant_of(v: &Params) -> Params {
 /// 30 s at 500 Hz of `plant` flown by the controller of `file`, diagnosed
 /// against `file`.
 fn diagnose(plant: &Params, file: &Params) -> Report {
-    let mut o = SynthOptions::new(500.0, 30.0, MOCAP, 1);
+    let mut o = SynthOptions::new(500.0, 30.0, Noise::MOCAP, 1);
     o.channels = vec!["x", "y", "z", "roll", "pitch", "yaw"];
     o.measured_speeds = Some(0.005);
     let text = controlled_flight_log(plant, file, &o).unwrap();

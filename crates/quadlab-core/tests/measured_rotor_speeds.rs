@@ -28,14 +28,6 @@ const E9: &str = include_str!("../../../tests/data/flight/crazypad-masalimov2024
 /// The hidden drag, as the linear drag it equals at hover speed (kg/s).
 const DRAG: f64 = 0.012;
 
-/// Motion capture's noise: 0.5 mm in position, 0.004 rad in the angles.
-const MOCAP: Noise = Noise {
-    pos: 0.0005,
-    vel: 0.0,
-    ang: 0.004,
-    rate: 0.0,
-};
-
 fn e9() -> Params {
     Params::from_json_str(E9, "params_E9.json").unwrap()
 }
@@ -47,7 +39,7 @@ fn hover_speed(p: &Params) -> f64 {
 /// 30 s at 500 Hz: positions and angles (0.5 mm, 0.004 rad of noise), the
 /// commands, and the rotor speeds measured to 0.5 %.
 fn measured_speed_log(plant: &Params, nominal: &Params) -> String {
-    let mut o = SynthOptions::new(500.0, 30.0, MOCAP, 11);
+    let mut o = SynthOptions::new(500.0, 30.0, Noise::MOCAP, 11);
     o.channels = vec!["x", "y", "z", "roll", "pitch", "yaw"];
     o.measured_speeds = Some(0.005);
     controlled_flight_log(plant, nominal, &o).unwrap()
@@ -123,7 +115,7 @@ fn fitted(r: &diagnosis::Report, name: &str) -> f64 {
 }
 
 /// The room tour flown by quadlab's controller with `plant`, logged as
-/// motion capture logs it: positions and angles with [`MOCAP`]'s noise
+/// motion capture logs it: positions and angles with [`Noise::MOCAP`]'s noise
 /// (a fixed seed), the commands as inputs.
 fn room_tour_log(plant: &Params, nominal: &Params) -> Log {
     let scenario = Scenario::builtin("room-tour").unwrap();
@@ -154,8 +146,8 @@ fn room_tour_log(plant: &Params, nominal: &Params) -> Log {
             .zip(&idx)
             .map(|(k, &i)| {
                 let sigma = match *k {
-                    "x" | "y" | "z" => MOCAP.pos,
-                    "roll" | "pitch" | "yaw" => MOCAP.ang,
+                    "x" | "y" | "z" => Noise::MOCAP.pos,
+                    "roll" | "pitch" | "yaw" => Noise::MOCAP.ang,
                     _ => 0.0,
                 };
                 // Box–Muller.

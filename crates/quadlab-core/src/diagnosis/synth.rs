@@ -33,6 +33,14 @@ impl Noise {
         ang: 0.004,
         rate: 0.02,
     };
+    /// Motion capture of positions and angles alone (0.5 mm, 0.004 rad),
+    /// as a lab logs a vehicle whose rotor speeds it also measures.
+    pub const MOCAP: Noise = Noise {
+        pos: 0.0005,
+        vel: 0.0,
+        ang: 0.004,
+        rate: 0.0,
+    };
     /// No noise.
     pub const NONE: Noise = Noise {
         pos: 0.0,
