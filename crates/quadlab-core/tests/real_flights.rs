@@ -280,13 +280,13 @@ fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
             r.verdict
         );
         let weak = |x: Option<(u64, f64)>| matches!(x, Some((1 | 4, d)) if d < 0.0);
-        match (r.verdict.as_str(), rotor) {
-            ("motor_imbalance", _) if weak(rotor) && (second.is_none() || weak(second)) => {
+        match r.verdict.as_str() {
+            "motor_imbalance" if weak(rotor) && (second.is_none() || weak(second)) => {
                 named += 1;
                 both += usize::from(second.is_some());
             }
-            ("motor_imbalance", _) => wrong.push(format!("{file}: rotors {rotor:?} {second:?}")),
-            ("wind", _) => wrong.push(format!("{file}: wind: {}", r.explanation)),
+            "motor_imbalance" => wrong.push(format!("{file}: rotors {rotor:?} {second:?}")),
+            "wind" => wrong.push(format!("{file}: wind: {}", r.explanation)),
             _ => {}
         }
     }
