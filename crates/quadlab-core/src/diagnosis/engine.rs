@@ -18,8 +18,10 @@ use super::estimate::{lagged_rotors, Series};
 use super::horizon::{self, HorizonChoice};
 use super::log::{is_angle, Log, CHANNELS};
 use crate::effects::input_delay::Cursor;
+use crate::integrator::batch::{Batch, LANES};
 use crate::integrator::rk4;
 use crate::integrator::state_to_row;
+use crate::lanes::Lanes;
 use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
 use crate::num::MinMax;
@@ -27,6 +29,7 @@ use crate::{Model, Params};
 use std::sync::{Arc, Mutex};
 
 mod eq_inputs;
+mod lockstep;
 
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -219,6 +222,25 @@ fn in_part(fold: usize, part: Part) -> bool {
         Part::Train(f) => fold != f,
         Part::Test(f) => fold == f,
         Part::All => true,
+    }
+}
+
+/// The pieces of the interval from sample j to j + 1 over which one command
+/// acts (`input_delay`'s schedule): without a delay the interval itself,
+/// under row j's command (the log's times increase strictly, so that is
+/// what the schedule would give, without its search).
+#[inline]
+fn pieces_of(
+    t: &[f64],
+    cursor: &mut Cursor,
+    delay: f64,
+    j: usize,
+    mut piece: impl FnMut(f64, f64, usize),
+) {
+    if delay == 0.0 {
+        piece(t[j], t[j + 1], j);
+    } else {
+        cursor.pieces(t, delay, t[j], t[j + 1], piece);
     }
 }
 
@@ -625,31 +647,83 @@ impl Engine {
         } else {
             delay_of(p)
         };
-        let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
+        // The row whose command acts at each sample.
         let mut cursor = Cursor::default();
-        for &k in samples {
-            // The row whose command acts at sample k.
-            let j = if delay > 0.0 {
-                cursor.acting(t, delay, t[k])
-            } else {
-                k
-            };
-            let mut d = [None; 2];
-            for &c in &self.eq_channels {
-                let g = usize::from(c >= 3);
-                let d = d[g].get_or_insert_with(|| {
-                    let s = self.state_at(k, &rotors[g]);
-                    model.derivative::<false>(t[k] - t[0], &s, &self.eq_commands[g][j])
-                });
-                let (meas, pred) = if c < 3 {
-                    (self.series.acc[k][c], d[ix::V + c])
+        let acting: Vec<usize> = samples
+            .iter()
+            .map(|&k| {
+                if delay > 0.0 {
+                    cursor.acting(t, delay, t[k])
                 } else {
-                    (self.series.alpha[k][c - 3], d[ix::NU + c - 3])
-                };
-                out.push(meas - pred);
+                    k
+                }
+            })
+            .collect();
+        // Which inputs the channels need: the filtered ones of the linear
+        // accelerations (0), of the angular ones (1).
+        let groups = [0, 1].map(|g| self.eq_channels.iter().any(|&c| usize::from(c >= 3) == g));
+        let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
+        let mut d = [[Lanes([0.0; LANES]); NX]; 2];
+        let rows: Vec<(usize, usize)> = samples.iter().copied().zip(acting).collect();
+        let batch = Batch::<LANES>::new([&model; LANES]);
+        for chunk in rows.chunks(LANES) {
+            for g in (0..2).filter(|&g| groups[g]) {
+                let (r, u) = (&rotors[g], &self.eq_commands[g]);
+                d[g] = self.derivatives(&model, batch.as_ref(), chunk, r, u);
+            }
+            for (l, &(k, _)) in chunk.iter().enumerate() {
+                for &c in &self.eq_channels {
+                    let (meas, pred) = if c < 3 {
+                        (self.series.acc[k][c], d[0][ix::V + c].0[l])
+                    } else {
+                        (self.series.alpha[k][c - 3], d[1][ix::NU + c - 3].0[l])
+                    };
+                    out.push(meas - pred);
+                }
             }
         }
         out
+    }
+
+    /// The model's state derivative at each of (at most [`LANES`]) samples
+    /// `(k, j)`, lane by lane: the smoothed state at k with `rotors`, under
+    /// row j of `cmds`; computed together in the lanes of `batch` (of
+    /// `model`), each, bit for bit, what [`Model::derivative`] gives alone
+    /// (an unused lane repeats the last sample).
+    fn derivatives(
+        &self,
+        model: &Model,
+        batch: Option<&Batch<LANES>>,
+        samples: &[(usize, usize)],
+        rotors: &[[f64; 4]],
+        cmds: &[Command],
+    ) -> [Lanes<LANES>; NX] {
+        let t = &self.log.t;
+        let at = |l: usize| samples[l.min(samples.len().saturating_sub(1))];
+        let Some(batch) = batch else {
+            let d: [State; LANES] = std::array::from_fn(|l| {
+                let (k, j) = at(l);
+                model.derivative::<false>(t[k] - t[0], &self.state_at(k, rotors), &cmds[j])
+            });
+            return std::array::from_fn(|i| Lanes::gather(|l| d[l][i]));
+        };
+        let zero = Lanes([0.0; LANES]);
+        let (mut x, mut w, mut m, mut tl) = ([zero; NX], [zero; 4], [zero; 3], zero);
+        for l in 0..LANES {
+            let (k, j) = at(l);
+            for (i, xi) in x.iter_mut().enumerate() {
+                xi.0[l] = self.states[k][i];
+            }
+            for r in 0..4 {
+                x[ix::ROTOR + r].0[l] = rotors[k][r];
+                w[r].0[l] = cmds[j].w[r];
+            }
+            for (i, mi) in m.iter_mut().enumerate() {
+                mi.0[l] = cmds[j].m[i];
+            }
+            tl.0[l] = t[k] - t[0];
+        }
+        batch.derivative_lanes(tl, &x, &w, &m)
     }
 
     /// Normalised equation-error residuals.
@@ -704,7 +778,7 @@ impl Engine {
         for j in a..b {
             // Each piece of the interval over which one command acts (one
             // piece without `input_delay`), in RK4 steps of at most dt_max.
-            cursor.pieces(t, delay, t[j], t[j + 1], |pa, pb, jj| {
+            pieces_of(t, &mut cursor, delay, j, |pa, pb, jj| {
                 let u = self.command(jj);
                 let dur = pb - pa;
                 let n = (dur / dt_max - 1e-9).ceil().fmax(1.0) as usize;
@@ -793,26 +867,30 @@ impl Engine {
         let nc = views.len();
         let mut buf: Vec<Vec<f64>> = vec![Vec::new(); nc];
         let mut times: Vec<Vec<f64>> = vec![Vec::new(); nc];
-        for w in self.fit_windows_of(part, max_windows) {
+        let spans: Vec<(usize, usize)> = self
+            .fit_windows_of(part, max_windows)
+            .map(|w| self.fit_windows[w])
+            .collect();
+        self.simulate_spans(&model, &rotors, &spans, |i, rows| {
             for (b, ts) in buf.iter_mut().zip(times.iter_mut()) {
                 b.clear();
                 ts.clear();
             }
-            let t0 = self.log.t[self.fit_windows[w].0];
-            self.simulate_span(&model, &rotors, self.fit_windows[w], |k, row| {
+            let t0 = self.log.t[spans[i].0];
+            for (k, row) in rows {
                 for (i, v) in views.iter().enumerate() {
-                    if v.measured_at(k) {
-                        times[i].push(self.log.t[k] - t0);
-                        buf[i].push(v.residual(k, row) / v.scale);
+                    if v.measured_at(*k) {
+                        times[i].push(self.log.t[*k] - t0);
+                        buf[i].push(v.residual(*k, row) / v.scale);
                     }
                 }
-            });
+            }
             for (i, &c) in self.channels.iter().enumerate() {
                 let ramp = c < 3 || (6..9).contains(&c);
                 project_out(&mut buf[i], &times[i], ramp);
                 out.extend_from_slice(&buf[i]);
             }
-        }
+        });
         out
     }
 
@@ -832,23 +910,24 @@ impl Engine {
         let rotors = self.rotors(p);
         let views = self.views();
         let mut e = Errors::default();
-        for (w, &span) in spans {
+        let (ws, spans): (Vec<usize>, Vec<(usize, usize)>) = spans.map(|(w, &s)| (w, s)).unzip();
+        self.simulate_spans(&model, &rotors, &spans, |i, rows| {
             let mut sw = 0.0;
-            self.simulate_span(&model, &rotors, span, |k, row| {
+            for (k, row) in rows {
                 for v in &views {
-                    if !v.measured_at(k) {
+                    if !v.measured_at(*k) {
                         continue;
                     }
-                    let d = v.residual(k, row);
+                    let d = v.residual(*k, row);
                     let nd = d / v.scale;
                     e.sse[v.c] += d * d;
                     e.nsse[v.c] += nd * nd;
                     e.n[v.c] += 1;
                     sw += nd * nd;
                 }
-            });
-            e.per_window.push((w, sw));
-        }
+            }
+            e.per_window.push((ws[i], sw));
+        });
         e
     }
 
@@ -858,16 +937,16 @@ impl Engine {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
         let mut out = Vec::new();
-        for w in 0..self.windows.len() {
-            self.simulate_window(&model, &rotors, w, |k, row| {
+        self.simulate_spans(&model, &rotors, &self.windows, |_, rows| {
+            for (k, row) in rows {
                 let r = self
                     .channels
                     .iter()
-                    .map(|&c| self.residual(c, k, row))
+                    .map(|&c| self.residual(c, *k, row))
                     .collect();
-                out.push((self.log.t[k], r));
-            });
-        }
+                out.push((self.log.t[*k], r));
+            }
+        });
         out
     }
 }
@@ -877,6 +956,46 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn the_equation_error_in_lanes_is_each_samples_model_derivative_bit_for_bit() {
+        use crate::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
+        use crate::effects::{InputDelay, RotorDrag};
+        let p = Params::preset("luukkonen-450").unwrap();
+        let o = SynthOptions::new(200.0, 6.0, Noise::TYPICAL, 4);
+        let text = controlled_flight_log(&p, &p, &o).unwrap();
+        // Windows of 51 samples: the sample sets are not whole batches.
+        let eng = Engine::new(Log::read(&text, "f.csv", None).unwrap(), &p, Some(0.255), 3);
+        // Without a lag the delayed commands are the rotor speeds.
+        let mut q = p.clone();
+        q.effects.input_delay = Some(InputDelay { delay: 0.0123 });
+        q.effects.rotor_drag = Some(RotorDrag {
+            k_d: 3e-5,
+            k_z: 0.0,
+        });
+        let (model, rotors) = (eng.model_of(&q), eng.eq_rotors(&q));
+        let t = &eng.log.t;
+        // A sample set whose last batch is left part empty.
+        let f = (0..=eng.folds)
+            .find(|&f| !eng.eq_samples[f].len().is_multiple_of(LANES))
+            .expect("a sample set of a length not a multiple of the lanes");
+        let samples = &eng.eq_samples[f];
+        let fold = (f < eng.folds).then_some(f);
+        assert_eq!(eng.eq_channels, [0, 1, 2, 3, 4, 5]);
+        let mut cursor = Cursor::default();
+        let mut expected = Vec::new();
+        for &k in samples {
+            let j = cursor.acting(t, 0.0123, t[k]);
+            for (g, range) in [(0, ix::V), (1, ix::NU)] {
+                let s = eng.state_at(k, &rotors[g]);
+                let d = model.derivative::<false>(t[k] - t[0], &s, &eng.eq_commands[g][j]);
+                let meas = [eng.series.acc[k], eng.series.alpha[k]][g];
+                expected.extend((0..3).map(|c| (meas[c] - d[range + c]).to_bits()));
+            }
+        }
+        let got: Vec<u64> = eng.eq_raw(&q, fold).iter().map(|v| v.to_bits()).collect();
+        assert_eq!(got, expected);
+    }
 
     #[test]
     fn the_fitting_pieces_end_where_the_tilt_drift_reaches_the_position_noise() {

@@ -39,32 +39,59 @@ pub fn step_split(model: &Model, form: AttitudeForm, t: f64, s: &mut State, u: &
     }
 }
 
-/// [`Batch::step_lanes`] for any processor of the target.
-#[inline(always)]
-fn step_lanes_baseline<const L: usize>(
-    c: &Coeffs<Lanes<L>>,
-    t: f64,
-    x: &mut [Lanes<L>; NX],
-    w: &[Lanes<L>; 4],
-    m: &[Lanes<L>; 3],
-    h: f64,
-) {
-    rk4::step_with::<Lanes<L>, false>(c, Lanes::splat(t), x, w, m, Lanes::splat(h));
+/// What a batch computes on its lanes: run by [`Batch::run`] as code for
+/// any processor of the target or, where the processor has it, as code
+/// compiled for AVX2 (the same operations in the same order).
+trait Work<const L: usize> {
+    fn run(self, c: &Coeffs<Lanes<L>>);
 }
 
-/// [`Batch::step_lanes`] compiled for AVX2 (the same code: inlined here,
-/// it is compiled with the feature).
+/// One RK4 step of every lane ([`rk4::step_with`], quaternion form).
+struct Step<'a, const L: usize> {
+    t: Lanes<L>,
+    x: &'a mut [Lanes<L>; NX],
+    w: &'a [Lanes<L>; 4],
+    m: &'a [Lanes<L>; 3],
+    h: Lanes<L>,
+}
+
+impl<const L: usize> Work<L> for Step<'_, L> {
+    #[inline(always)]
+    fn run(self, c: &Coeffs<Lanes<L>>) {
+        rk4::step_with::<Lanes<L>, false>(c, self.t, self.x, self.w, self.m, self.h);
+    }
+}
+
+/// The state derivative of every lane, as [`Model::derivative`] gives it
+/// (quaternion form).
+struct Derivative<'a, const L: usize> {
+    t: Lanes<L>,
+    x: &'a [Lanes<L>; NX],
+    w: &'a [Lanes<L>; 4],
+    m: &'a [Lanes<L>; 3],
+    out: &'a mut [Lanes<L>; NX],
+}
+
+impl<const L: usize> Work<L> for Derivative<'_, L> {
+    #[inline(always)]
+    fn run(self, c: &Coeffs<Lanes<L>>) {
+        let pre = c.rotor_terms_of_command(self.w);
+        *self.out = c.derivative_with::<false>(self.t, self.x, self.w, self.m, pre);
+    }
+}
+
+/// `work` for any processor of the target.
+#[inline(always)]
+fn run_baseline<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) {
+    work.run(c);
+}
+
+/// `work` compiled for AVX2 (the same code: inlined here, it is compiled
+/// with the feature).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn step_lanes_avx2<const L: usize>(
-    c: &Coeffs<Lanes<L>>,
-    t: f64,
-    x: &mut [Lanes<L>; NX],
-    w: &[Lanes<L>; 4],
-    m: &[Lanes<L>; 3],
-    h: f64,
-) {
-    step_lanes_baseline(c, t, x, w, m, h);
+fn run_avx2<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) {
+    run_baseline(c, work);
 }
 
 /// `L` vehicles with the same effects, ready to step together (quaternion
@@ -100,12 +127,8 @@ impl<const L: usize> Batch<L> {
 
     /// One plain RK4 step of every lane of a state kept by lanes
     /// (`x[i]` holds component i of the `L` states), under commanded rotor
-    /// speeds `w` and external moments `m`.
-    ///
-    /// On an x86-64 processor with AVX2 the step runs as code compiled for
-    /// it (four f64 to a register, sixteen registers of them, where baseline
-    /// x86-64 has SSE2's two); the program itself still runs on any x86-64.
-    /// The operations and their order are the same, so are the results.
+    /// speeds `w` and external moments `m` (as AVX2 code where the
+    /// processor has it, with the same results).
     #[inline]
     pub fn step_lanes(
         &self,
@@ -115,19 +138,66 @@ impl<const L: usize> Batch<L> {
         m: &[Lanes<L>; 3],
         h: f64,
     ) {
+        self.step_lanes_each(Lanes::splat(t), x, w, m, Lanes::splat(h));
+    }
+
+    /// [`Batch::step_lanes`] with a time and a step length of each lane's
+    /// own: lane i steps from `t.0[i]` by `h.0[i]`, as that vehicle would
+    /// alone.
+    #[inline]
+    pub fn step_lanes_each(
+        &self,
+        t: Lanes<L>,
+        x: &mut [Lanes<L>; NX],
+        w: &[Lanes<L>; 4],
+        m: &[Lanes<L>; 3],
+        h: Lanes<L>,
+    ) {
+        self.run(Step { t, x, w, m, h });
+    }
+
+    /// The state derivative of every lane at its own time `t`, state `x`,
+    /// rotor speeds `w` and external moments `m`: lane i is, bit for bit,
+    /// [`Model::derivative`] of that vehicle (quaternion form).
+    #[inline]
+    pub fn derivative_lanes(
+        &self,
+        t: Lanes<L>,
+        x: &[Lanes<L>; NX],
+        w: &[Lanes<L>; 4],
+        m: &[Lanes<L>; 3],
+    ) -> [Lanes<L>; NX] {
+        let mut out = [Lanes::splat(0.0); NX];
+        self.run(Derivative {
+            t,
+            x,
+            w,
+            m,
+            out: &mut out,
+        });
+        out
+    }
+
+    /// Run `work` on the lanes. On an x86-64 processor with AVX2 it runs as
+    /// code compiled for it (four f64 to a register, sixteen registers of
+    /// them, where baseline x86-64 has SSE2's two); the program itself still
+    /// runs on any x86-64. The operations and their order are the same, so
+    /// are the results.
+    #[inline]
+    fn run<W: Work<L>>(&self, work: W) {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // The crate's one unsafe block (the workspace denies unsafe_code).
-            // SAFETY: step_lanes_avx2 is safe code compiled for AVX2; calling
-            // it is sound on a processor that has AVX2, which Batch::new
-            // detected (`avx2` is only ever true from that detection).
+            // SAFETY: run_avx2 is safe code compiled for AVX2; calling it is
+            // sound on a processor that has AVX2, which Batch::new detected
+            // (`avx2` is only ever true from that detection).
             #[allow(unsafe_code)]
             unsafe {
-                step_lanes_avx2(&self.c, t, x, w, m, h)
+                run_avx2(&self.c, work)
             };
             return;
         }
-        step_lanes_baseline(&self.c, t, x, w, m, h);
+        run_baseline(&self.c, work);
     }
 
     /// One plain RK4 step ([`rk4::step`]) of each of the `L` states `s`
@@ -279,6 +349,34 @@ mod tests {
             "lane 1 fell through the clamp: {lowest} < {clamp}"
         );
         assert!(models[3].split(&start(&models[3], 3, &u[3]), &u[3], h) > 1);
+    }
+
+    #[test]
+    fn each_lanes_derivative_at_its_own_time_is_the_vehicles_alone_bit_for_bit() {
+        let ps = fleet();
+        let models: Vec<Model> = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
+        let batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
+        let u: [Command; LANES] = std::array::from_fn(|i| Command {
+            w: [ps[i].hover_speed() * (1.0 + 0.02 * i as f64); 4],
+            m: [1e-3 * i as f64, -2e-4, 0.0],
+        });
+        let s: [State; LANES] = std::array::from_fn(|i| start(&models[i], i, &u[i]));
+        // Lane 2's time is past the end of its battery, the others' before.
+        let t = [0.1, 0.2, 0.3, 0.05];
+        let x = std::array::from_fn(|i| Lanes::gather(|l| s[l][i]));
+        let w = std::array::from_fn(|i| Lanes::gather(|l| u[l].w[i]));
+        let m = std::array::from_fn(|i| Lanes::gather(|l| u[l].m[i]));
+        let d = batch.derivative_lanes(Lanes(t), &x, &w, &m);
+        for l in 0..LANES {
+            let alone = models[l].derivative::<false>(t[l], &s[l], &u[l]);
+            for i in 0..NX {
+                assert_eq!(
+                    d[i].0[l].to_bits(),
+                    alone[i].to_bits(),
+                    "lane {l}, state {i}"
+                );
+            }
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
