@@ -18,16 +18,15 @@ use super::estimate::{lagged_rotors, Series};
 use super::horizon::{self, HorizonChoice};
 use super::log::{is_angle, Log, CHANNELS};
 use crate::effects::input_delay::Cursor;
-use crate::integrator::batch::{Batch, LANES};
 use crate::integrator::rk4;
 use crate::integrator::state_to_row;
-use crate::lanes::Lanes;
 use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
 use crate::num::MinMax;
 use crate::{Model, Params};
 use std::sync::{Arc, Mutex};
 
+mod eq_batches;
 mod eq_inputs;
 mod lockstep;
 
@@ -120,6 +119,8 @@ pub struct Engine {
     /// Samples used for the equation error, per fold (its training windows)
     /// and, last, of every window.
     pub eq_samples: Vec<Vec<usize>>,
+    /// The same samples four at a time, as the model's lanes take them.
+    eq_batches: Vec<Vec<eq_batches::EqBatch>>,
     /// Equation-error channels: 0..3 linear acceleration, 3..6 angular.
     pub eq_channels: Vec<usize>,
     pub eq_scale: [f64; 6],
@@ -319,6 +320,7 @@ impl Engine {
             horizon: 0.0,
             choice: HorizonChoice::default(),
             eq_samples: Vec::new(),
+            eq_batches: Vec::new(),
             eq_channels,
             eq_scale: [1.0; 6],
             dt_max: 0.005,
@@ -412,6 +414,7 @@ impl Engine {
         self.fit_windows = fit_windows;
         self.fit_fold = fit_fold;
         self.fit_horizon = hf.fmin(h);
+        self.eq_batches = eq_samples.iter().map(|s| self.eq_batches_of(s)).collect();
         self.eq_samples = eq_samples;
         self.horizon = h;
     }
@@ -634,104 +637,14 @@ impl Engine {
         in_part(self.fold[w], part)
     }
 
-    /// Raw equation-error residuals (measured − model) on the training
-    /// samples of `fold` (every window for None), flattened sample by sample
-    /// over `eq_channels`, not yet normalised.
-    pub fn eq_raw(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
-        let samples = &self.eq_samples[fold.unwrap_or(self.folds)];
-        let model = self.model_of(p);
-        let rotors = self.eq_rotors(p);
-        let t = &self.log.t;
-        let delay = if self.log.wm.is_some() {
-            0.0
-        } else {
-            delay_of(p)
-        };
-        // The row whose command acts at each sample.
-        let mut cursor = Cursor::default();
-        let acting: Vec<usize> = samples
-            .iter()
-            .map(|&k| {
-                if delay > 0.0 {
-                    cursor.acting(t, delay, t[k])
-                } else {
-                    k
-                }
-            })
-            .collect();
-        // Which inputs the channels need: the filtered ones of the linear
-        // accelerations (0), of the angular ones (1).
-        let groups = [0, 1].map(|g| self.eq_channels.iter().any(|&c| usize::from(c >= 3) == g));
-        let mut out = Vec::with_capacity(samples.len() * self.eq_channels.len());
-        let mut d = [[Lanes([0.0; LANES]); NX]; 2];
-        let rows: Vec<(usize, usize)> = samples.iter().copied().zip(acting).collect();
-        let batch = Batch::<LANES>::new([&model; LANES]);
-        for chunk in rows.chunks(LANES) {
-            for g in (0..2).filter(|&g| groups[g]) {
-                let (r, u) = (&rotors[g], &self.eq_commands[g]);
-                d[g] = self.derivatives(&model, batch.as_ref(), chunk, r, u);
-            }
-            for (l, &(k, _)) in chunk.iter().enumerate() {
-                for &c in &self.eq_channels {
-                    let (meas, pred) = if c < 3 {
-                        (self.series.acc[k][c], d[0][ix::V + c].0[l])
-                    } else {
-                        (self.series.alpha[k][c - 3], d[1][ix::NU + c - 3].0[l])
-                    };
-                    out.push(meas - pred);
-                }
-            }
-        }
-        out
-    }
-
-    /// The model's state derivative at each of (at most [`LANES`]) samples
-    /// `(k, j)`, lane by lane: the smoothed state at k with `rotors`, under
-    /// row j of `cmds`; computed together in the lanes of `batch` (of
-    /// `model`), each, bit for bit, what [`Model::derivative`] gives alone
-    /// (an unused lane repeats the last sample).
-    fn derivatives(
-        &self,
-        model: &Model,
-        batch: Option<&Batch<LANES>>,
-        samples: &[(usize, usize)],
-        rotors: &[[f64; 4]],
-        cmds: &[Command],
-    ) -> [Lanes<LANES>; NX] {
-        let t = &self.log.t;
-        let at = |l: usize| samples[l.min(samples.len().saturating_sub(1))];
-        let Some(batch) = batch else {
-            let d: [State; LANES] = std::array::from_fn(|l| {
-                let (k, j) = at(l);
-                model.derivative::<false>(t[k] - t[0], &self.state_at(k, rotors), &cmds[j])
-            });
-            return std::array::from_fn(|i| Lanes::gather(|l| d[l][i]));
-        };
-        let zero = Lanes([0.0; LANES]);
-        let (mut x, mut w, mut m, mut tl) = ([zero; NX], [zero; 4], [zero; 3], zero);
-        for l in 0..LANES {
-            let (k, j) = at(l);
-            for (i, xi) in x.iter_mut().enumerate() {
-                xi.0[l] = self.states[k][i];
-            }
-            for r in 0..4 {
-                x[ix::ROTOR + r].0[l] = rotors[k][r];
-                w[r].0[l] = cmds[j].w[r];
-            }
-            for (i, mi) in m.iter_mut().enumerate() {
-                mi.0[l] = cmds[j].m[i];
-            }
-            tl.0[l] = t[k] - t[0];
-        }
-        batch.derivative_lanes(tl, &x, &w, &m)
-    }
-
     /// Normalised equation-error residuals.
     pub fn eq_residuals(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
         let mut r = self.eq_raw(p, fold);
-        let m = self.eq_channels.len().max(1);
-        for (i, v) in r.iter_mut().enumerate() {
-            *v /= self.eq_scale[self.eq_channels[i % m]];
+        let scale: Vec<f64> = self.eq_channels.iter().map(|&c| self.eq_scale[c]).collect();
+        for sample in r.chunks_mut(scale.len().max(1)) {
+            for (v, s) in sample.iter_mut().zip(&scale) {
+                *v /= s;
+            }
         }
         r
     }
@@ -956,46 +869,6 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
-
-    #[test]
-    fn the_equation_error_in_lanes_is_each_samples_model_derivative_bit_for_bit() {
-        use crate::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
-        use crate::effects::{InputDelay, RotorDrag};
-        let p = Params::preset("luukkonen-450").unwrap();
-        let o = SynthOptions::new(200.0, 6.0, Noise::TYPICAL, 4);
-        let text = controlled_flight_log(&p, &p, &o).unwrap();
-        // Windows of 51 samples: the sample sets are not whole batches.
-        let eng = Engine::new(Log::read(&text, "f.csv", None).unwrap(), &p, Some(0.255), 3);
-        // Without a lag the delayed commands are the rotor speeds.
-        let mut q = p.clone();
-        q.effects.input_delay = Some(InputDelay { delay: 0.0123 });
-        q.effects.rotor_drag = Some(RotorDrag {
-            k_d: 3e-5,
-            k_z: 0.0,
-        });
-        let (model, rotors) = (eng.model_of(&q), eng.eq_rotors(&q));
-        let t = &eng.log.t;
-        // A sample set whose last batch is left part empty.
-        let f = (0..=eng.folds)
-            .find(|&f| !eng.eq_samples[f].len().is_multiple_of(LANES))
-            .expect("a sample set of a length not a multiple of the lanes");
-        let samples = &eng.eq_samples[f];
-        let fold = (f < eng.folds).then_some(f);
-        assert_eq!(eng.eq_channels, [0, 1, 2, 3, 4, 5]);
-        let mut cursor = Cursor::default();
-        let mut expected = Vec::new();
-        for &k in samples {
-            let j = cursor.acting(t, 0.0123, t[k]);
-            for (g, range) in [(0, ix::V), (1, ix::NU)] {
-                let s = eng.state_at(k, &rotors[g]);
-                let d = model.derivative::<false>(t[k] - t[0], &s, &eng.eq_commands[g][j]);
-                let meas = [eng.series.acc[k], eng.series.alpha[k]][g];
-                expected.extend((0..3).map(|c| (meas[c] - d[range + c]).to_bits()));
-            }
-        }
-        let got: Vec<u64> = eng.eq_raw(&q, fold).iter().map(|v| v.to_bits()).collect();
-        assert_eq!(got, expected);
-    }
 
     #[test]
     fn the_fitting_pieces_end_where_the_tilt_drift_reaches_the_position_noise() {
