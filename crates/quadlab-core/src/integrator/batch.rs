@@ -43,7 +43,8 @@ pub fn step_split(model: &Model, form: AttitudeForm, t: f64, s: &mut State, u: &
 /// any processor of the target or, where the processor has it, as code
 /// compiled for AVX2 (the same operations in the same order).
 trait Work<const L: usize> {
-    fn run(self, c: &Coeffs<Lanes<L>>);
+    type Out;
+    fn run(self, c: &Coeffs<Lanes<L>>) -> Self::Out;
 }
 
 /// One RK4 step of every lane ([`rk4::step_with`], quaternion form).
@@ -56,6 +57,7 @@ struct Step<'a, const L: usize> {
 }
 
 impl<const L: usize> Work<L> for Step<'_, L> {
+    type Out = ();
     #[inline(always)]
     fn run(self, c: &Coeffs<Lanes<L>>) {
         rk4::step_with::<Lanes<L>, false>(c, self.t, self.x, self.w, self.m, self.h);
@@ -69,29 +71,29 @@ struct Derivative<'a, const L: usize> {
     x: &'a [Lanes<L>; NX],
     w: &'a [Lanes<L>; 4],
     m: &'a [Lanes<L>; 3],
-    out: &'a mut [Lanes<L>; NX],
 }
 
 impl<const L: usize> Work<L> for Derivative<'_, L> {
+    type Out = [Lanes<L>; NX];
     #[inline(always)]
-    fn run(self, c: &Coeffs<Lanes<L>>) {
+    fn run(self, c: &Coeffs<Lanes<L>>) -> Self::Out {
         let pre = c.rotor_terms_of_command(self.w);
-        *self.out = c.derivative_with::<false>(self.t, self.x, self.w, self.m, pre);
+        c.derivative_with::<false>(self.t, self.x, self.w, self.m, pre)
     }
 }
 
 /// `work` for any processor of the target.
 #[inline(always)]
-fn run_baseline<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) {
-    work.run(c);
+fn run_baseline<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) -> W::Out {
+    work.run(c)
 }
 
 /// `work` compiled for AVX2 (the same code: inlined here, it is compiled
 /// with the feature).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_avx2<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) {
-    run_baseline(c, work);
+fn run_avx2<const L: usize, W: Work<L>>(c: &Coeffs<Lanes<L>>, work: W) -> W::Out {
+    run_baseline(c, work)
 }
 
 /// `L` vehicles with the same effects, ready to step together (quaternion
@@ -167,15 +169,7 @@ impl<const L: usize> Batch<L> {
         w: &[Lanes<L>; 4],
         m: &[Lanes<L>; 3],
     ) -> [Lanes<L>; NX] {
-        let mut out = [Lanes::splat(0.0); NX];
-        self.run(Derivative {
-            t,
-            x,
-            w,
-            m,
-            out: &mut out,
-        });
-        out
+        self.run(Derivative { t, x, w, m })
     }
 
     /// Run `work` on the lanes. On an x86-64 processor with AVX2 it runs as
@@ -184,7 +178,7 @@ impl<const L: usize> Batch<L> {
     /// runs on any x86-64. The operations and their order are the same, so
     /// are the results.
     #[inline]
-    fn run<W: Work<L>>(&self, work: W) {
+    fn run<W: Work<L>>(&self, work: W) -> W::Out {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // The crate's one unsafe block (the workspace denies unsafe_code).
@@ -192,12 +186,9 @@ impl<const L: usize> Batch<L> {
             // sound on a processor that has AVX2, which Batch::new detected
             // (`avx2` is only ever true from that detection).
             #[allow(unsafe_code)]
-            unsafe {
-                run_avx2(&self.c, work)
-            };
-            return;
+            return unsafe { run_avx2(&self.c, work) };
         }
-        run_baseline(&self.c, work);
+        run_baseline(&self.c, work)
     }
 
     /// One plain RK4 step ([`rk4::step`]) of each of the `L` states `s`

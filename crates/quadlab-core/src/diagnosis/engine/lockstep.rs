@@ -141,6 +141,7 @@ impl Engine {
         lanes: &mut [Lane; LANES],
         x: &mut [Lanes<LANES>; NX],
     ) {
+        let kinked = model.kinks() != (None, None);
         loop {
             let mut t = Lanes::splat(0.0);
             let mut h = Lanes::splat(0.0);
@@ -167,12 +168,17 @@ impl Engine {
             if !stepping.contains(&true) {
                 return;
             }
-            let start = *x;
+            // Where the laws have kinks, a lane may have to step again alone.
+            let start = kinked.then_some(*x);
             batch.step_lanes_each(t, x, &w, &m, h);
             for (l, lane) in lanes.iter_mut().enumerate() {
                 if !stepping[l] {
                     continue;
                 }
+                lane.next += 1;
+                let Some(start) = &start else {
+                    continue;
+                };
                 let (tl, hl) = (t.0[l], h.0[l]);
                 if meets_kink(model, tl, hl, start[ix::P + 2].0[l], x[ix::P + 2].0[l]) {
                     let mut s: State = std::array::from_fn(|i| start[i].0[l]);
@@ -185,7 +191,6 @@ impl Engine {
                         xi.0[l] = s[i];
                     }
                 }
-                lane.next += 1;
             }
         }
     }
