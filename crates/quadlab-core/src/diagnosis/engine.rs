@@ -331,8 +331,12 @@ impl Engine {
         };
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         let cmds: Vec<Command> = (0..n).map(|j| eng.command(j)).collect();
+        // The two filters are independent: one a core.
         let by = [eng.series.acc_by, eng.series.alpha_by];
-        eng.eq_commands = by.map(|b| eq_inputs::filter_commands(&eng.log.t, &cmds, b));
+        let mut filtered =
+            crate::par::map(&by, |&b| eq_inputs::filter_commands(&eng.log.t, &cmds, b));
+        let angular = filtered.pop().unwrap_or_default();
+        eng.eq_commands = [filtered.pop().unwrap_or_default(), angular];
         eng.choice = horizon::choose(&eng, base, horizon);
         eng.set_windows(eng.choice.chosen);
         eng.choice.fit = eng.fit_horizon;

@@ -188,10 +188,9 @@ impl Series {
         let dt = log.median_dt().fmax(1e-6);
         let half = state_half(dt);
         let half_d = (5.0 * dt).fmax(0.05);
-        let mut sigma = [0.0; 12];
-        for (c, s) in sigma.iter_mut().enumerate() {
-            *s = channel_sigma(log, c);
-        }
+        let channels: Vec<usize> = (0..12).collect();
+        let sigmas = crate::par::map(&channels, |&c| channel_sigma(log, c));
+        let sigma: [f64; 12] = std::array::from_fn(|c| sigmas[c]);
         let mut known = [false; 12];
         // The 24 smoothing fits are independent: spread them over the cores.
         let jobs: Vec<(usize, f64)> = (0..12)
