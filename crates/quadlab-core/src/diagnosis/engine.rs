@@ -788,12 +788,12 @@ impl Engine {
             .fit_windows_of(part, max_windows)
             .map(|w| self.fit_windows[w])
             .collect();
-        self.simulate_spans(&model, &rotors, &spans, |i, rows| {
+        self.simulate_spans(&model, &rotors, &spans, |s, rows| {
             for (b, ts) in buf.iter_mut().zip(times.iter_mut()) {
                 b.clear();
                 ts.clear();
             }
-            let t0 = self.log.t[spans[i].0];
+            let t0 = self.log.t[spans[s].0];
             for (k, row) in rows {
                 for (i, v) in views.iter().enumerate() {
                     if v.measured_at(*k) {
