@@ -81,6 +81,20 @@ impl<const L: usize> Lanes<L> {
         Lanes(std::array::from_fn(f))
     }
 
+    /// Lane `l` of each of `N` values kept by lanes.
+    #[inline(always)]
+    pub fn lane<const N: usize>(x: &[Self; N], l: usize) -> [f64; N] {
+        std::array::from_fn(|i| x[i].0[l])
+    }
+
+    /// Set lane `l` of each of `N` values kept by lanes to `v`.
+    #[inline(always)]
+    pub fn set_lane<const N: usize>(x: &mut [Self; N], l: usize, v: &[f64; N]) {
+        for (xi, vi) in x.iter_mut().zip(v) {
+            xi.0[l] = *vi;
+        }
+    }
+
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let mut r = self;

@@ -110,11 +110,21 @@ impl<const L: usize> Batch<L> {
     /// A batch of `models`, or None unless they have the same effects on
     /// the same kind of rig.
     pub fn new(models: [&Model; L]) -> Option<Batch<L>> {
-        Coeffs::gather(models.map(|m| &m.c)).map(|c| Batch {
+        Coeffs::gather(models.map(|m| &m.c)).map(Self::from_coeffs)
+    }
+
+    /// `L` copies of one vehicle: one model stepped from `L` states at once
+    /// (the diagnosis's windows, its equation-error samples).
+    pub fn of(model: &Model) -> Batch<L> {
+        Self::from_coeffs(Coeffs::splat(&model.c))
+    }
+
+    fn from_coeffs(c: Coeffs<Lanes<L>>) -> Batch<L> {
+        Batch {
             c,
             #[cfg(target_arch = "x86_64")]
             avx2: std::arch::is_x86_feature_detected!("avx2"),
-        })
+        }
     }
 
     /// The same batch stepped by the code for any processor of the target
@@ -279,6 +289,13 @@ mod tests {
             .collect()
     }
 
+    /// The fleet and each of its vehicles' models (free flight).
+    fn fleet_models() -> (Vec<Params>, Vec<Model>) {
+        let ps = fleet();
+        let models = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
+        (ps, models)
+    }
+
     fn start(m: &Model, i: usize, u: &Command) -> State {
         let mut init = Init::default();
         // Lane 1 starts low and falls through the ground-effect clamp.
@@ -293,8 +310,7 @@ mod tests {
 
     #[test]
     fn each_lane_is_the_vehicle_stepped_alone_bit_for_bit() {
-        let ps = fleet();
-        let models: Vec<Model> = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
+        let (ps, models) = fleet_models();
         let refs: [&Model; LANES] = std::array::from_fn(|i| &models[i]);
         let batch = Batch::new(refs).expect("same effects");
         let u: [Command; LANES] = std::array::from_fn(|i| {
@@ -344,8 +360,7 @@ mod tests {
 
     #[test]
     fn each_lanes_derivative_at_its_own_time_is_the_vehicles_alone_bit_for_bit() {
-        let ps = fleet();
-        let models: Vec<Model> = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
+        let (ps, models) = fleet_models();
         let batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
         let u: [Command; LANES] = std::array::from_fn(|i| Command {
             w: [ps[i].hover_speed() * (1.0 + 0.02 * i as f64); 4],
@@ -373,8 +388,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx2_code_gives_the_baseline_bits() {
-        let ps = fleet();
-        let models: Vec<Model> = ps.iter().map(|p| Model::new(p, Rig::Free)).collect();
+        let (ps, models) = fleet_models();
         let batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
         let u: [Command; LANES] = std::array::from_fn(|i| Command {
             w: [ps[i].hover_speed() * (1.0 + 0.02 * i as f64); 4],

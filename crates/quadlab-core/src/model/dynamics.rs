@@ -164,14 +164,23 @@ impl<const L: usize> Coeffs<Lanes<L>> {
     pub fn gather(c: [&Coeffs; L]) -> Option<Coeffs<Lanes<L>>> {
         let c0 = c[0];
         let alike = c.iter().all(|ci| ci.shape() == c0.shape());
-        if !alike {
-            return None;
-        }
+        alike.then(|| Self::side_by_side(c))
+    }
+
+    /// One vehicle's coefficients in every lane (one model stepped from `L`
+    /// states at once).
+    pub fn splat(c: &Coeffs) -> Coeffs<Lanes<L>> {
+        Self::side_by_side([c; L])
+    }
+
+    /// The coefficients of `L` vehicles of the same shape side by side.
+    fn side_by_side(c: [&Coeffs; L]) -> Coeffs<Lanes<L>> {
+        let c0 = c[0];
         let s = |f: &dyn Fn(&Coeffs) -> f64| Lanes::gather(|i| f(c[i]));
         let v = |f: &dyn Fn(&Coeffs) -> V3<f64>| {
             V3::new(s(&|ci| f(ci).x), s(&|ci| f(ci).y), s(&|ci| f(ci).z))
         };
-        Some(Coeffs {
+        Coeffs {
             mass: s(&|ci| ci.mass),
             inv_mass: s(&|ci| ci.inv_mass),
             g: s(&|ci| ci.g),
@@ -184,7 +193,7 @@ impl<const L: usize> Coeffs<Lanes<L>> {
             translates: c0.translates,
             full_rotation: c0.full_rotation,
             fx: Packs::gather(c.map(|ci| &ci.fx)),
-        })
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! The equation error four samples at a time: the model's derivative at
 //! four samples in the lanes of one batch evaluation
 //! ([`Batch::derivative_lanes`]), each lane, bit for bit, what
-//! [`Model::derivative`] gives at that sample alone (tested).
+//! [`Model::derivative`](crate::Model::derivative) gives at that sample
+//! alone (tested).
 //!
 //! What does not change from one evaluation to the next — the samples'
 //! smoothed states, their times, the filtered inputs of their own rows — is
@@ -13,8 +14,8 @@ use super::{delay_of, Engine};
 use crate::effects::input_delay::Cursor;
 use crate::integrator::batch::{Batch, LANES};
 use crate::lanes::Lanes;
-use crate::model::dynamics::{ix, Command, State, NX};
-use crate::{Model, Params};
+use crate::model::dynamics::{ix, Command, NX};
+use crate::Params;
 
 const ZERO: Lanes<LANES> = Lanes([0.0; LANES]);
 
@@ -90,7 +91,7 @@ impl Engine {
         // Which inputs the channels need: the filtered ones of the linear
         // accelerations (group 0), of the angular ones (1).
         let groups = [0, 1].map(|g| self.eq_channels.iter().any(|&c| usize::from(c >= 3) == g));
-        let batch = Batch::<LANES>::new([&model; LANES]);
+        let batch = Batch::<LANES>::of(&model);
         let mut out = Vec::with_capacity(self.eq_samples[set].len() * self.eq_channels.len());
         let mut cursor = Cursor::default();
         let mut d = [[ZERO; NX]; 2];
@@ -108,7 +109,7 @@ impl Engine {
                     Some(j) => inputs_at(&self.eq_commands[g], j),
                     None => (b.w[g], b.m[g]),
                 };
-                d[g] = derivative(&model, batch.as_ref(), b.t, &x, &w, &m);
+                d[g] = batch.derivative_lanes(b.t, &x, &w, &m);
             }
             for (l, &k) in b.k.iter().take(b.n).enumerate() {
                 for &c in &self.eq_channels {
@@ -123,34 +124,6 @@ impl Engine {
         }
         out
     }
-}
-
-/// The derivative of `model` in each lane: by `batch` (of `model`), or lane
-/// by lane without one.
-fn derivative(
-    model: &Model,
-    batch: Option<&Batch<LANES>>,
-    t: Lanes<LANES>,
-    x: &[Lanes<LANES>; NX],
-    w: &[Lanes<LANES>; 4],
-    m: &[Lanes<LANES>; 3],
-) -> [Lanes<LANES>; NX] {
-    if let Some(batch) = batch {
-        return batch.derivative_lanes(t, x, w, m);
-    }
-    let mut d = [ZERO; NX];
-    for l in 0..LANES {
-        let s: State = std::array::from_fn(|i| x[i].0[l]);
-        let u = Command {
-            w: std::array::from_fn(|i| w[i].0[l]),
-            m: std::array::from_fn(|i| m[i].0[l]),
-        };
-        let dl = model.derivative::<false>(t.0[l], &s, &u);
-        for (i, di) in d.iter_mut().enumerate() {
-            di.0[l] = dl[i];
-        }
-    }
-    d
 }
 
 #[cfg(test)]

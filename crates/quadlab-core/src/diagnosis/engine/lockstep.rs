@@ -58,22 +58,13 @@ impl Engine {
         spans: &[(usize, usize)],
         mut each: impl FnMut(usize, &[(usize, [f64; 12])]),
     ) {
-        let Some(batch) = Batch::<LANES>::new([model; LANES]) else {
-            for (i, &span) in spans.iter().enumerate() {
-                let mut rows = Vec::new();
-                self.simulate_span(model, rotors, span, |k, row| rows.push((k, *row)));
-                each(i, &rows);
-            }
-            return;
-        };
+        let batch = Batch::<LANES>::of(model);
         let mut lanes: [Lane; LANES] = Default::default();
         for (g, group) in spans.chunks(LANES).enumerate() {
             let mut x = [Lanes::splat(0.0); NX];
             for (l, &span) in group.iter().enumerate() {
                 let s = self.start_lane(model, rotors, span, &mut lanes[l]);
-                for (i, xi) in x.iter_mut().enumerate() {
-                    xi.0[l] = s[i];
-                }
+                Lanes::set_lane(&mut x, l, &s);
             }
             for lane in lanes.iter_mut().skip(group.len()) {
                 lane.done = true;
@@ -181,15 +172,13 @@ impl Engine {
                 };
                 let (tl, hl) = (t.0[l], h.0[l]);
                 if meets_kink(model, tl, hl, start[ix::P + 2].0[l], x[ix::P + 2].0[l]) {
-                    let mut s: State = std::array::from_fn(|i| start[i].0[l]);
+                    let mut s: State = Lanes::lane(start, l);
                     let u = Command {
-                        w: std::array::from_fn(|i| w[i].0[l]),
-                        m: std::array::from_fn(|i| m[i].0[l]),
+                        w: Lanes::lane(&w, l),
+                        m: Lanes::lane(&m, l),
                     };
                     rk4::step_kinks::<false>(model, tl, &mut s, &u, hl);
-                    for (i, xi) in x.iter_mut().enumerate() {
-                        xi.0[l] = s[i];
-                    }
+                    Lanes::set_lane(x, l, &s);
                 }
             }
         }
@@ -203,7 +192,7 @@ impl Engine {
             return;
         }
         while let Some(&Op::Row(k)) = lane.ops.get(lane.next) {
-            let s: State = std::array::from_fn(|i| x[i].0[l]);
+            let s: State = Lanes::lane(x, l);
             if s.iter().any(|v| !v.is_finite()) {
                 let bad = [1e6; 12];
                 lane.rows.extend((k..=lane.last).map(|k| (k, bad)));
