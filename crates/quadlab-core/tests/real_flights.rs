@@ -156,8 +156,11 @@ fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
     }
     println!("cut M3, deficit < -0.15: rotor 3 named weak in {cuts_named} of {cuts}");
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // A deficit beyond 1.5 times the spread of healthy rotors is named on
+    // three flights of four at least: a cut propeller loses its drag
+    // torque with its thrust, and the commands' yaw balance shows it.
     assert!(
-        2 * cuts_named > cuts,
+        4 * cuts_named >= 3 * cuts,
         "a weak rotor must keep being found: rotor 3 in {cuts_named} of {cuts}"
     );
 }

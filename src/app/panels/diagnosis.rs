@@ -402,7 +402,7 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
         ui.strong("params");
         ui.end_row();
         for e in &r.effects {
-            let chosen = r.extended_effects.contains(&e.name) && !e.at_bound;
+            let chosen = r.extended_effects.contains(&e.name) && !e.at_bound && !e.within_spread;
             let label = if chosen {
                 egui::RichText::new(&e.label).strong()
             } else {
@@ -418,6 +418,15 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
                             .small(),
                     )
                     .on_hover_text("The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict");
+                }
+                if e.within_spread {
+                    ui.label(
+                        egui::RichText::new("within the spread of healthy rotors")
+                            .weak()
+                            .italics()
+                            .small(),
+                    )
+                    .on_hover_text(format!("Where the log measures no roll or pitch, the hover balance decides the rotor, and it cannot tell a change within the spread of a healthy vehicle's rotors (±{} of their thrust) from a normal flight: it is never the verdict", quadlab_core::diagnosis::candidates::ROTOR_SPREAD));
                 }
             });
             ui.monospace(format!("{:.1} %", 100.0 * e.gain));

@@ -11,7 +11,7 @@ use super::log::Log;
 use crate::effects::{Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
 use crate::json::{num, nums};
 use crate::model::Params;
-pub use balance::{balance_pair, balance_rotor, Balance, Pair};
+pub use balance::{balance_pair, balance_rotor, Balance, Pair, ROTOR_SPREAD};
 use serde_json::{Map, Value};
 
 /// One candidate: an effect or a baseline parameter, which of its numbers
@@ -86,6 +86,14 @@ impl Candidate {
         })
     }
 
+    /// Whether every fitted component of `theta` stays within the spread
+    /// the log cannot tell from the vehicle's own scatter ([`Spec::spread`]).
+    pub fn within_spread(&self, theta: &[f64]) -> bool {
+        self.spec
+            .spread
+            .is_some_and(|s| theta.iter().all(|x| x.abs() < s))
+    }
+
     /// The search's scales, bounds and starts, as the solver takes them.
     pub fn scale(&self) -> &[f64] {
         &self.spec.scale
@@ -105,6 +113,31 @@ fn varies(v: &[[f64; 4]]) -> bool {
     let Some(first) = v.first() else { return false };
     v.iter()
         .any(|w| (0..4).any(|i| (w[i] - first[i]).abs() > 1e-9 * (1.0 + first[i].abs())))
+}
+
+/// Where the hover balance decides the rotor: each `motor_imbalance`
+/// candidate also as a damaged propeller, whose drag torque falls with its
+/// thrust ([`crate::effects::motor_imbalance::TORQUE_KEY`]; the log's yaw
+/// balance tells the two apart), and every one of them with the spread of
+/// a healthy vehicle's rotors ([`ROTOR_SPREAD`]): the balance resolves a
+/// rotor's change only beyond it.
+fn with_torque_and_spread(out: &mut Vec<Candidate>) {
+    let torque: Vec<Candidate> = out
+        .iter()
+        .filter(|c| c.name == MotorImbalance::NAME)
+        .map(|c| {
+            let mut t = c.clone();
+            t.spec.template[4] = 1.0;
+            let q = t.spec.qualifier.take().unwrap_or_default();
+            let whose = if pair_of(c).is_some() { "their" } else { "its" };
+            t.spec.qualifier = Some(format!("{q}, with {whose} torque"));
+            t
+        })
+        .collect();
+    out.extend(torque);
+    for c in out.iter_mut().filter(|c| c.name == MotorImbalance::NAME) {
+        c.spec.spread = Some(ROTOR_SPREAD);
+    }
 }
 
 /// The two rotors of a `motor_imbalance` candidate of a pair of rotors.
@@ -258,6 +291,7 @@ pub fn candidates(
                 skipped.push((format!("{} (F_z)", c.label()), why));
             }
         }
+        with_torque_and_spread(&mut out);
     }
     (out, skipped)
 }

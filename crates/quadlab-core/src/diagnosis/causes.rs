@@ -122,6 +122,7 @@ impl Param {
             starts: vec![free.iter().map(|&j| v[j]).collect()],
             free,
             tie: None,
+            spread: None,
         })
     }
 }

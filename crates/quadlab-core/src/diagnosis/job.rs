@@ -53,10 +53,11 @@ impl Default for Options {
 const UNEXPLAINED_NOISE: f64 = 3.0;
 
 /// Whether a candidate names a cause: it beats the noise on held-out data,
-/// even without its best window, and its value is not at a bound of what is
-/// plausible for the vehicle.
+/// even without its best window, its value is not at a bound of what is
+/// plausible for the vehicle, and its change is beyond the vehicle's own
+/// scatter where that is known ([`crate::effects::Spec::spread`]).
 fn significant(o: &Options, r: &CandidateResult) -> bool {
-    r.robust_score > o.significance && r.gain > o.min_gain && !r.at_bound
+    r.robust_score > o.significance && r.gain > o.min_gain && !r.at_bound && !r.within_spread
 }
 
 /// Whether a candidate's fit left physics: a held-out error that is not a
@@ -248,6 +249,7 @@ impl Job {
                     sig(b)
                         .cmp(&sig(a))
                         .then(a.at_bound.cmp(&b.at_bound))
+                        .then(a.within_spread.cmp(&b.within_spread))
                         .then(a.heldout_error.total_cmp(&b.heldout_error))
                 });
                 if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {
@@ -258,7 +260,14 @@ impl Job {
                 self.stage = Stage::Next;
             }
             Stage::Next => {
-                let round = std::mem::take(&mut self.round);
+                let mut round = std::mem::take(&mut self.round);
+                // Folds can agree on a change that every window together
+                // puts within the spread of the vehicle's own scatter.
+                if let Some(r) = round.first_mut() {
+                    if self.significant(r) && self.within_spread_on_all_windows(r) {
+                        r.within_spread = true;
+                    }
+                }
                 if self.chosen.is_empty() {
                     self.first_round = round.clone();
                 }

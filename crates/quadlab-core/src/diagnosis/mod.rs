@@ -17,7 +17,10 @@
 //!    the training windows of each fold) and scored again.
 //! 5. A candidate names the cause only if it beats the noise: a held-out
 //!    gain above `min_gain` and a likelihood-ratio score above
-//!    `significance` even without the one window it improves most. Then the
+//!    `significance` even without the one window it improves most, with a
+//!    value inside its plausible range and, where the log measures no roll
+//!    or pitch, a rotor's change beyond the spread of a healthy vehicle's
+//!    rotors ([`candidates::ROTOR_SPREAD`]). Then the
 //!    other candidates are tried on top of it, for logs with more than one
 //!    effect. The extended model's parameters are finally fitted to every
 //!    window.

@@ -24,6 +24,9 @@ pub struct CandidateResult {
     /// Whether the fitted value ended at a bound of its plausible range
     /// (then it is never the verdict).
     pub at_bound: bool,
+    /// Whether the fitted change is within the spread of a healthy
+    /// vehicle's own parts (then it is never the verdict).
+    pub within_spread: bool,
     /// Paired t-statistic of the per-window log error ratios.
     pub consistency: f64,
     pub heldout_error: f64,
@@ -155,6 +158,9 @@ fn fmt_scalar(f: f64) -> String {
 pub(super) fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) -> String {
     let what = match causes::Param::of(&c.name) {
         Some(p) => p.cause(),
+        None if c.params.get("torque") == Some(&Value::Bool(true)) => {
+            crate::effects::motor_imbalance::TORQUE_CAUSE
+        }
         None => crate::effects::info(&c.name).map_or("A cause", |i| i.cause),
     };
     let gave = match ev {
@@ -192,6 +198,9 @@ impl Report {
                 );
                 m.insert("heldout_error".into(), num(e.heldout_error));
                 m.insert("at_bound".into(), Value::Bool(e.at_bound));
+                if e.within_spread {
+                    m.insert("within_spread".into(), Value::Bool(true));
+                }
                 if let Some((ch, corr)) = &e.evidence {
                     m.insert(
                         "evidence".into(),
@@ -297,6 +306,8 @@ impl Report {
                 fmt_params(&e.params),
                 if e.at_bound {
                     "  (at a bound of its plausible range)"
+                } else if e.within_spread {
+                    "  (within the spread of healthy rotors)"
                 } else {
                     ""
                 }

@@ -237,6 +237,10 @@ pub struct Spec {
     /// c times component i (after the free ones are set), for a direction
     /// known from elsewhere whose size the fit finds.
     pub tie: Option<(usize, usize, f64)>,
+    /// The size of change the log cannot tell from the vehicle's own
+    /// scatter (where one is known): a fit whose free components all stay
+    /// within ±spread is reported `within_spread` and never named the cause.
+    pub spread: Option<f64>,
 }
 
 impl Spec {
@@ -272,6 +276,7 @@ impl Spec {
             upper: vec![upper; k],
             starts: vec![vec![start; k]],
             tie: None,
+            spread: None,
         }
     }
 
@@ -300,6 +305,7 @@ impl Spec {
             upper: vec![upper],
             starts: starts.iter().map(|&s| vec![s]).collect(),
             tie: None,
+            spread: None,
         }
     }
 }

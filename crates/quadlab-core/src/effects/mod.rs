@@ -472,9 +472,10 @@ mod tests {
             assert_eq!(Value::Object(e.get_json(i.name).unwrap()), typical);
             let flat = e.get_vec(i.name).unwrap();
             // The keys' components first, in their order; after them only
-            // what the file holds elsewhere (motor_imbalance's second rotor).
+            // what the file holds elsewhere (motor_imbalance's second rotor
+            // and its torque flag).
             let len: usize = i.keys.iter().map(|k| k.shape.count()).sum();
-            let extra = if i.name == MotorImbalance::NAME { 2 } else { 0 };
+            let extra = if i.name == MotorImbalance::NAME { 3 } else { 0 };
             assert_eq!(flat.len(), len + extra, "{}", i.name);
             let mut back = Effects::default();
             back.set_vec(i.name, &flat);

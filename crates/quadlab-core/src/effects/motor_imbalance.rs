@@ -11,6 +11,15 @@
 //! effect's own keys stay the contract's, with the rotor of the larger
 //! change. A diagnosis report names both in the effect's params (`motor`,
 //! `delta`, `motor_2`, `delta_2`).
+//!
+//! quadlab's second extension: `"motor_imbalance_torque": true` at the top
+//! level ([`TORQUE_KEY`]) makes the changed rotors' drag torque change with
+//! their thrust, b·(1 + delta), as a damaged propeller's does (thrust and
+//! torque both fall with its disc), and as a rotor does that turns slower
+//! than its logged command says: with ω_true² = (1 + δ)·ω_logged², both
+//! k·ω² and b·ω² scale by 1 + δ. A program that knows only the contract
+//! reads the thrust change and ignores the torque's. A report names it in
+//! the effect's params (`"torque": true`).
 
 use super::effect::*;
 use crate::error::Result;
@@ -29,6 +38,9 @@ pub struct MotorImbalance {
     pub motor_2: usize,
     /// `delta_2`: relative change of the second rotor's k.
     pub delta_2: f64,
+    /// Whether the changed rotors' drag torque b changes with their k
+    /// ([`TORQUE_KEY`]).
+    pub torque: bool,
 }
 
 impl MotorImbalance {
@@ -41,6 +53,17 @@ impl MotorImbalance {
         f
     }
 
+    /// Per-rotor drag-torque factors: the thrust factors with
+    /// [`TORQUE_KEY`], else 1 (the contract's thrust-only change).
+    #[inline(always)]
+    pub fn torque_factors(&self) -> [f64; 4] {
+        if self.torque {
+            self.factors()
+        } else {
+            [1.0; 4]
+        }
+    }
+
     /// One rotor changed by `delta` (the contract's v2 effect).
     pub fn one(motor: usize, delta: f64) -> MotorImbalance {
         MotorImbalance {
@@ -48,6 +71,18 @@ impl MotorImbalance {
             delta,
             motor_2: motor % 4 + 1,
             delta_2: 0.0,
+            torque: false,
+        }
+    }
+
+    /// The parameters file's [`TORQUE_KEY`]: a boolean.
+    pub fn read_torque(&mut self, o: &Obj, v: &Value) -> Result<()> {
+        match v {
+            Value::Bool(b) => {
+                self.torque = *b;
+                Ok(())
+            }
+            other => Err(o.err(TORQUE_KEY, format!("must be true or false, found {other}"))),
         }
     }
 
@@ -103,6 +138,13 @@ pub const NEIGHBOURS: [(usize, usize); 4] = [(1, 2), (2, 3), (3, 4), (1, 4)];
 
 /// The top-level key of a parameters file that holds the second rotor.
 pub const SECOND_KEY: &str = "motor_imbalance_2";
+
+/// What the torque form of the effect means, in a report's explanation.
+pub const TORQUE_CAUSE: &str = "A rotor gives a different thrust from the others, and a drag torque changed with it, as a cut or damaged propeller does (motor imbalance with its torque)";
+
+/// The top-level key of a parameters file that makes the changed rotors'
+/// drag torque change with their thrust.
+pub const TORQUE_KEY: &str = "motor_imbalance_torque";
 
 /// `{"motor": m, "delta": d}`.
 fn rotor_json((motor, delta): (usize, f64)) -> Map<String, Value> {
@@ -164,14 +206,20 @@ impl Effect for MotorImbalance {
             m.insert("motor_2".into(), Value::from(motor as u64));
             m.insert("delta_2".into(), num(delta));
         }
+        if self.torque {
+            m.insert("torque".into(), Value::Bool(true));
+        }
         m
     }
+    /// The keys, then the second rotor and the torque flag (1 or 0), which
+    /// the file holds at the top level.
     fn to_vec(&self) -> Vec<f64> {
         vec![
             self.motor as f64,
             self.delta,
             self.motor_2 as f64,
             self.delta_2,
+            f64::from(u8::from(self.torque)),
         ]
     }
     fn from_vec(v: &[f64]) -> Self {
@@ -181,6 +229,7 @@ impl Effect for MotorImbalance {
             m.motor_2 = rotor(m2);
             m.delta_2 = d2;
         }
+        m.torque = v.get(4).is_some_and(|&t| t != 0.0);
         m
     }
     fn check(&self, _v: &Vehicle) -> Option<(&'static str, String)> {
@@ -209,14 +258,14 @@ impl Effect for MotorImbalance {
             Spec {
                 qualifier: Some(format!("rotor {motor}")),
                 template: m.to_vec(),
-                ..Spec::axes(4, &[1], 0.05, -0.5, 0.5, 0.0)
+                ..Spec::axes(5, &[1], 0.05, -0.5, 0.5, 0.0)
             }
         });
         let two = NEIGHBOURS.iter().map(|&(a, b)| Spec {
             qualifier: Some(format!("rotors {a} and {b}")),
-            template: vec![a as f64, 0.0, b as f64, 0.0],
+            template: vec![a as f64, 0.0, b as f64, 0.0, 0.0],
             starts: vec![vec![-0.05, -0.05]],
-            ..Spec::axes(4, &[1, 3], 0.05, -0.5, 0.0, 0.0)
+            ..Spec::axes(5, &[1, 3], 0.05, -0.5, 0.0, 0.0)
         });
         Ok(one.chain(two).collect())
     }
@@ -288,6 +337,71 @@ mod tests {
         );
         let m = p.effects.motor_imbalance.clone().unwrap();
         assert_eq!(MotorImbalance::from_vec(&m.to_vec()), m);
+    }
+
+    #[test]
+    fn a_damaged_propellers_torque_flag_sits_at_the_top_level_and_reads_back() {
+        let mut v = json!({"mass": 1.0, "arm": 0.2, "k": 1e-5, "b": 1e-7,
+            "inertia": [0.01, 0.01, 0.02],
+            "effects": {"motor_imbalance": {"motor": 3, "delta": -0.2}}});
+        v[TORQUE_KEY] = json!(true);
+        let p = Params::from_value(&v, "p.json").unwrap();
+        let m = p.effects.motor_imbalance.clone().unwrap();
+        assert!(m.torque);
+        assert_eq!(m.torque_factors(), m.factors());
+        // The file keeps the contract's keys in the effect; the flag is a
+        // top-level key, which other programs ignore.
+        let back = p.to_value();
+        assert_eq!(
+            back["effects"]["motor_imbalance"],
+            json!({"motor": 3, "delta": -0.2})
+        );
+        assert_eq!(back[TORQUE_KEY], json!(true));
+        assert_eq!(Params::from_value(&back, "again").unwrap(), p);
+        // A report names it; the flat vector keeps it.
+        assert_eq!(
+            Value::Object(m.write()),
+            json!({"motor": 3, "delta": -0.2, "torque": true})
+        );
+        assert_eq!(MotorImbalance::from_vec(&m.to_vec()), m);
+        // Without the flag the torque is the contract's, unchanged.
+        let plain = params(json!({"motor": 3, "delta": -0.2}), None).unwrap();
+        let plain = plain.effects.motor_imbalance.unwrap();
+        assert_eq!(plain.torque_factors(), [1.0; 4]);
+        assert!(Params::from_value(&plain_file(), "p.json")
+            .unwrap()
+            .to_value()
+            .get(TORQUE_KEY)
+            .is_none());
+    }
+
+    fn plain_file() -> Value {
+        json!({"mass": 1.0, "arm": 0.2, "k": 1e-5, "b": 1e-7,
+            "inertia": [0.01, 0.01, 0.02],
+            "effects": {"motor_imbalance": {"motor": 3, "delta": -0.2}}})
+    }
+
+    #[test]
+    fn a_torque_flag_needs_the_effect_and_a_boolean_and_stays_out_of_the_effect() {
+        let mut v = plain_file();
+        v[TORQUE_KEY] = json!("yes");
+        let e = Params::from_value(&v, "p.json").unwrap_err().to_string();
+        assert!(e.contains(TORQUE_KEY) && e.contains("true or false"), "{e}");
+        let mut v = plain_file();
+        v["effects"] = json!({});
+        v[TORQUE_KEY] = json!(true);
+        let e = Params::from_value(&v, "p.json").unwrap_err().to_string();
+        assert!(
+            e.contains(TORQUE_KEY) && e.contains("effects.motor_imbalance"),
+            "{e}"
+        );
+        let mut v = plain_file();
+        v["effects"]["motor_imbalance"]["torque"] = json!(true);
+        let e = Params::from_value(&v, "p.json").unwrap_err().to_string();
+        assert!(
+            e.contains("effects.motor_imbalance") && e.contains("unknown key"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -19,7 +19,7 @@ use super::frames::{
     thrust_axis_of_quat,
 };
 use super::params::Params;
-use super::rotor::{positions, thrust_coefficients, SPIN};
+use super::rotor::{positions, thrust_coefficients, torque_coefficients, SPIN};
 use crate::effects::{Ctx, MotorLag, Packs};
 use crate::lanes::{Lanes, Real, M3, V3};
 use crate::num::MinMax;
@@ -134,6 +134,7 @@ impl Coeffs<f64> {
         let rate_mask = DVec3::from_array(rig.free_rates().map(|f| if f { 1.0 } else { 0.0 }));
         let r = positions(params.layout, params.arm);
         let ki = thrust_coefficients(params);
+        let bi = torque_coefficients(params);
         let fx = Packs::new(e, &params.vehicle(), rig);
         Coeffs {
             mass: params.mass,
@@ -141,14 +142,8 @@ impl Coeffs<f64> {
             g: params.g,
             inertia: inertia.into(),
             inv_inertia_masked: (inertia.recip() * rate_mask).into(),
-            rotor_map: [0, 1, 2, 3].map(|i| {
-                [
-                    ki[i],
-                    ki[i] * r[i][1],
-                    -ki[i] * r[i][0],
-                    -SPIN[i] * params.b,
-                ]
-            }),
+            rotor_map: [0, 1, 2, 3]
+                .map(|i| [ki[i], ki[i] * r[i][1], -ki[i] * r[i][0], -SPIN[i] * bi[i]]),
             rotor_xy: r,
             translates: rig.translates(),
             full_rotation: fx.needs_rotation(),

@@ -12,8 +12,10 @@
 //! - `"motor_imbalance_2": {"motor", "delta"}`: a second rotor of
 //!   `motor_imbalance` (two damaged propellers; the effect's own keys are
 //!   the contract's, which makes any other key of an effect an error).
+//! - `"motor_imbalance_torque": true`: the rotors of `motor_imbalance` change
+//!   their drag torque with their thrust (a damaged propeller).
 
-use crate::effects::motor_imbalance::SECOND_KEY;
+use crate::effects::motor_imbalance::{SECOND_KEY, TORQUE_KEY};
 use crate::effects::{Effects, Vehicle};
 use crate::error::Result;
 use crate::json::{num, nums, parse_text, Obj};
@@ -80,9 +82,9 @@ pub struct Params {
     pub extra: Map<String, Value>,
 }
 
-const KNOWN: [&str; 13] = [
+const KNOWN: [&str; 14] = [
     "name", "g", "mass", "arm", "k", "b", "inertia", "layout", "effects", "pwm", "R_H", "w_max",
-    SECOND_KEY,
+    SECOND_KEY, TORQUE_KEY,
 ];
 
 impl Params {
@@ -128,6 +130,12 @@ impl Params {
                 ));
             };
             m.read_second(&Obj::new(v, source, SECOND_KEY)?)?;
+        }
+        if let Some(v) = o.map.get(TORQUE_KEY) {
+            let Some(m) = effects.motor_imbalance.as_mut() else {
+                return Err(o.err(TORQUE_KEY, "needs effects.motor_imbalance"));
+            };
+            m.read_torque(&o, v)?;
         }
         let pwm = match o.map.get("pwm") {
             None => None,
@@ -202,11 +210,12 @@ impl Params {
         m.insert("inertia".into(), nums(&self.inertia));
         m.insert("layout".into(), Value::String(self.layout.name().into()));
         let mut effects = self.effects.write();
-        // The second rotor of motor_imbalance: at the top level, out of the
-        // effect (whose keys are the contract's).
+        // The second rotor of motor_imbalance and its torque flag: at the
+        // top level, out of the effect (whose keys are the contract's).
         if let Some(Value::Object(e)) = effects.get_mut("motor_imbalance") {
             e.remove("motor_2");
             e.remove("delta_2");
+            e.remove("torque");
         }
         m.insert("effects".into(), Value::Object(effects));
         if let Some(second) = self
@@ -216,6 +225,14 @@ impl Params {
             .and_then(|i| i.second_json())
         {
             m.insert(SECOND_KEY.into(), Value::Object(second));
+        }
+        if self
+            .effects
+            .motor_imbalance
+            .as_ref()
+            .is_some_and(|i| i.torque)
+        {
+            m.insert(TORQUE_KEY.into(), Value::Bool(true));
         }
         if let Some(p) = &self.pwm {
             let mut pm = Map::new();

@@ -45,16 +45,29 @@ pub fn thrust_coefficients(p: &Params) -> [f64; 4] {
     [p.k * f[0], p.k * f[1], p.k * f[2], p.k * f[3]]
 }
 
+/// Per-rotor drag-torque coefficients b_i: b, times the thrust change of
+/// `motor_imbalance` where its rotors' torque changes with it
+/// ([`crate::effects::motor_imbalance::TORQUE_KEY`]).
+pub fn torque_coefficients(p: &Params) -> [f64; 4] {
+    let f = p
+        .effects
+        .motor_imbalance
+        .as_ref()
+        .map_or([1.0; 4], |m| m.torque_factors());
+    [p.b * f[0], p.b * f[1], p.b * f[2], p.b * f[3]]
+}
+
 /// The 4×4 map M with (T, τx, τy, τz) = M·(ω1², …, ω4²), rows in that order.
 pub fn map_matrix(p: &Params) -> [[f64; 4]; 4] {
     let r = positions(p.layout, p.arm);
     let k = thrust_coefficients(p);
+    let b = torque_coefficients(p);
     let mut m = [[0.0; 4]; 4];
     for i in 0..4 {
         m[0][i] = k[i];
         m[1][i] = r[i][1] * k[i];
         m[2][i] = -r[i][0] * k[i];
-        m[3][i] = -SPIN[i] * p.b;
+        m[3][i] = -SPIN[i] * b[i];
     }
     m
 }
@@ -74,6 +87,74 @@ mod tests {
     use super::*;
     #[cfg(target_arch = "wasm32")]
     use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    /// A vehicle whose rotor 3 gives 1 + δ of its thrust, in the torque form
+    /// (a damaged propeller) or the contract's thrust-only form.
+    fn damaged(layout: crate::model::Layout, delta: f64, torque: bool) -> Params {
+        let mut p = Params::preset("luukkonen-450-nodrag").unwrap();
+        p.layout = layout;
+        let mut m = crate::effects::MotorImbalance::one(3, delta);
+        m.torque = torque;
+        p.effects.motor_imbalance = Some(m);
+        p
+    }
+
+    #[test]
+    fn a_rotor_turning_slower_than_logged_is_the_torque_form_of_an_imbalance() {
+        use crate::model::{Command, Layout, Model};
+        use crate::rigs::Rig;
+        // ω_true² = (1 + δ)·ω_logged²: thrust k·ω² and torque b·ω² both
+        // scale by 1 + δ, in the wrench and in the dynamics alike.
+        let delta = -0.2;
+        let p = damaged(Layout::X, delta, true);
+        let mut nominal = p.clone();
+        nominal.effects.motor_imbalance = None;
+        let logged = [410.0, 395.0, 450.0, 402.0];
+        let mut true_w = logged;
+        true_w[2] *= (1.0 + delta).sqrt();
+        let (a, b) = (wrench(&p, logged), wrench(&nominal, true_w));
+        for i in 0..4 {
+            assert!((a[i] - b[i]).abs() <= 1e-12 * a[0].abs(), "{a:?} {b:?}");
+        }
+        let mut s = [0.0; crate::model::dynamics::NX];
+        s[crate::model::dynamics::ix::ATT] = 1.0;
+        let u = |w| Command { w, m: [0.0; 3] };
+        let (va, na) = Model::new(&p, Rig::Free).accelerations(0.0, &s, &u(logged));
+        let (vb, nb) = Model::new(&nominal, Rig::Free).accelerations(0.0, &s, &u(true_w));
+        assert!((va - vb).length() < 1e-12 && (na - nb).length() < 1e-9 * nb.length());
+    }
+
+    /// The squared rotor speeds that hold `p` in hover: M·ω² = (m·g, 0, 0, 0).
+    fn hover_squares(p: &Params) -> [f64; 4] {
+        let m = nalgebra::Matrix4::from_fn(|r, c| map_matrix(p)[r][c]);
+        let s = m.try_inverse().unwrap() * nalgebra::Vector4::new(p.mass * p.g, 0.0, 0.0, 0.0);
+        [s[0], s[1], s[2], s[3]]
+    }
+
+    #[test]
+    fn in_hover_a_damaged_propeller_leaves_the_other_three_rotors_alike_and_a_thrust_only_change_does_not(
+    ) {
+        use crate::model::Layout;
+        // The yaw balance tells the two forms apart in a log's commands:
+        // with the torque falling with the thrust, the other three rotors
+        // turn alike and rotor 3 faster by 1/(1 + δ); with thrust only, the
+        // yaw balance raises its two neighbours above the rotor opposite
+        // (ω₂² = ω₄² = ω₁²·(2 + δ)/(2·(1 + δ))).
+        let delta = -0.2;
+        for layout in [Layout::Plus, Layout::X] {
+            let s = hover_squares(&damaged(layout, delta, true));
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs();
+            assert!(close(s[0], s[1]) && close(s[0], s[3]), "{s:?}");
+            assert!(close(s[2], s[0] / (1.0 + delta)), "{s:?}");
+            let s = hover_squares(&damaged(layout, delta, false));
+            assert!(close(s[1], s[3]), "{s:?}");
+            assert!(
+                close(s[1], s[0] * (2.0 + delta) / (2.0 * (1.0 + delta))),
+                "{s:?}"
+            );
+            assert!(close(s[2], s[0] / (1.0 + delta)), "{s:?}");
+        }
+    }
 
     #[test]
     fn plus_layout_matches_the_contract_formulas() {

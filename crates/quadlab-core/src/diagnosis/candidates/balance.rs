@@ -11,6 +11,17 @@ use crate::effects::{ComOffset, Effect, MotorImbalance, Spec, Wind};
 use crate::model::rotor::{positions, thrust_coefficients};
 use crate::model::Params;
 
+/// The change of one rotor's thrust that the hover balance can tell from a
+/// healthy vehicle's: beyond two standard deviations of the scatter of
+/// its rotors between normal flights. The four rotors of a vehicle differ
+/// (motors, propellers, the command-to-speed map of each), and the
+/// balance's means resolve them to a fraction of a percent, so what it
+/// cannot resolve is that scatter: 0.04–0.06 (one standard deviation) per
+/// rotor over the normal flights of two Crazyflie 2.1 (CrazyPAD, the
+/// vehicles' rotor gains calibrated on them), whose rotors are as alike as
+/// a small quadcopter's get.
+pub const ROTOR_SPREAD: f64 = 0.1;
+
 /// The rotor whose thrust change best restores the hover balance, when the
 /// log measures no roll or pitch in free flight (else None: the predictions
 /// of the measured angles tell the rotors apart).

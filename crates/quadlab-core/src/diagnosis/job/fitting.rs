@@ -220,6 +220,10 @@ impl Job {
             robust_score,
             consistency,
             at_bound: cand.at_bound(&mean),
+            // Beyond the spread in every fold, not on average only.
+            within_spread: std::iter::once(&mean)
+                .chain(&thetas)
+                .any(|t| cand.within_spread(t)),
             heldout_error: e1,
             per_window: after,
             evidence: None,
@@ -315,6 +319,28 @@ impl Job {
             &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 20),
         )
         .theta
+    }
+
+    /// The chosen causes, each fitted to every window on top of those before
+    /// it ([`Job::fit_all`]), and the model they make.
+    pub(super) fn all_window_fits(&self) -> (Params, Vec<Vec<f64>>) {
+        let mut extended = self.base.clone();
+        let mut thetas = Vec::new();
+        for c in &self.chosen {
+            let theta = self.fit_all(c, &extended);
+            extended = c.cand.apply(&extended, &theta);
+            thetas.push(theta);
+        }
+        (extended, thetas)
+    }
+
+    /// Whether a cause with a spread ([`crate::effects::Spec::spread`])
+    /// stays within it when fitted to every window, on top of the causes
+    /// chosen before it: the fit that the report gives.
+    pub(super) fn within_spread_on_all_windows(&self, r: &CandidateResult) -> bool {
+        r.cand.spec.spread.is_some()
+            && r.cand
+                .within_spread(&self.fit_all(r, &self.all_window_fits().0))
     }
 
     /// Which equation-error channel shows the effect's signature most, and how

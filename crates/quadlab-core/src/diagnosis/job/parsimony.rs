@@ -147,6 +147,7 @@ mod tests {
             score: 100.0,
             robust_score: 100.0,
             at_bound: false,
+            within_spread: false,
             consistency: 1.0,
             heldout_error: per_window.iter().sum(),
             per_window: per_window.to_vec(),

@@ -3,10 +3,11 @@
 //! channel, the worst windows, the residual plot and the explanation.
 
 use super::{Job, UNEXPLAINED_NOISE};
+use crate::diagnosis::candidates::ROTOR_SPREAD;
 use crate::diagnosis::log::{CHANNELS, UNITS};
 use crate::diagnosis::report::{
-    cause_sentence, unexplained_sentence, CandidateResult, ChannelError, Report, ResidualSeries,
-    WorstWindow,
+    cause_sentence, fmt_params, unexplained_sentence, CandidateResult, ChannelError, Report,
+    ResidualSeries, WorstWindow,
 };
 use crate::diagnosis::residual;
 use crate::model::Params;
@@ -27,14 +28,14 @@ impl Job {
             1.0 - ext_e / base_e
         };
         // The extended model: the chosen effects fitted to every window.
-        let mut extended = self.base.clone();
+        let (mut extended, thetas) = self.all_window_fits();
         let mut effects: Vec<CandidateResult> = Vec::new();
-        for c in &self.chosen {
+        for (c, theta) in self.chosen.iter().zip(thetas) {
             let mut c = c.clone();
-            c.theta = self.fit_all(&c, &extended);
+            c.theta = theta;
             c.params = c.cand.params_json(&c.theta);
             c.at_bound = c.cand.at_bound(&c.theta);
-            extended = c.cand.apply(&extended, &c.theta);
+            c.within_spread = c.cand.within_spread(&c.theta);
             c.evidence = self.evidence(&c);
             effects.push(c);
         }
@@ -180,6 +181,15 @@ impl Job {
         });
         let Some(first) = effects.first().filter(|_| !self.chosen.is_empty()) else {
             let best = effects.first();
+            if let Some(b) = best.filter(|b| b.within_spread) {
+                return format!(
+                    "{where_}The best candidate, {}, changes the held-out error by {:.1} %, but its fitted change ({}) stays within the spread of a healthy vehicle's rotors (±{}): where the log measures no roll or pitch the hover balance decides the rotor, and it cannot tell such a change from a normal flight. The log shows no defect beyond the vehicle's own scatter.",
+                    b.label,
+                    100.0 * b.gain,
+                    fmt_params(&b.params),
+                    ROTOR_SPREAD
+                );
+            }
             return format!(
                 "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %), so the model explains the log to within its noise.",
                 best.map_or("-".to_string(), |b| b.label.clone()),

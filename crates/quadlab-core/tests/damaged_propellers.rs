@@ -1,0 +1,90 @@
+//! A damaged propeller in a log that measures no roll or pitch (issue 13
+//! item 7), as the CrazyPAD Crazyflies log their flights: position,
+//! velocity and yaw of an onboard estimate, and the commanded rotor speeds.
+//!
+//! There the hover balance decides the rotor, and the log's yaw decides
+//! the form: a damaged propeller loses drag torque with its thrust
+//! (`motor_imbalance` with `motor_imbalance_torque`), so the controller
+//! turns the other three rotors alike; a thrust-only change (the
+//! contract's `motor_imbalance`) raises the two neighbours instead. Each
+//! is named in its own form, with its rotor and deficit; a change within
+//! the spread of a healthy vehicle's rotors (`ROTOR_SPREAD`) is none.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use quadlab_core::diagnosis::candidates::ROTOR_SPREAD;
+use quadlab_core::diagnosis::log::Log;
+use quadlab_core::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
+use quadlab_core::diagnosis::{self, Options, Report};
+use quadlab_core::effects::MotorImbalance;
+use quadlab_core::Params;
+
+const E9: &str = include_str!("../../../tests/data/flight/crazypad-masalimov2024/params_E9.json");
+
+fn e9() -> Params {
+    Params::from_json_str(E9, "params_E9.json").unwrap()
+}
+
+/// The vehicle with rotor 3 at 1 + `delta` of its thrust.
+fn damaged(nominal: &Params, delta: f64, torque: bool) -> Params {
+    let mut p = nominal.clone();
+    let mut m = MotorImbalance::one(3, delta);
+    m.torque = torque;
+    p.effects.motor_imbalance = Some(m);
+    p
+}
+
+/// 20 s at 100 Hz flown by quadlab's controller: x, y, z, vx, vy, vz and
+/// yaw with an estimate's noise, the commands; no roll or pitch.
+fn diagnose_flight(plant: &Params, nominal: &Params, seed: u64) -> Report {
+    let mut o = SynthOptions::new(100.0, 20.0, Noise::TYPICAL, seed);
+    o.channels = vec!["x", "y", "z", "vx", "vy", "vz", "yaw"];
+    let text = controlled_flight_log(plant, nominal, &o).unwrap();
+    let log = Log::read(&text, "cf_no_tilt.csv", None).unwrap();
+    diagnosis::diagnose(&log, nominal, Options::default()).unwrap()
+}
+
+/// The named rotor, its δ and whether its torque changes.
+fn named_rotor(r: &Report) -> (u64, f64, bool) {
+    assert_eq!(r.verdict, "motor_imbalance", "{}", r.explanation);
+    let p = &r.effects[0].params;
+    (
+        p["motor"].as_u64().unwrap(),
+        p["delta"].as_f64().unwrap(),
+        p.get("torque").and_then(|t| t.as_bool()).unwrap_or(false),
+    )
+}
+
+#[test]
+fn a_damaged_propeller_is_named_with_its_rotor_its_deficit_and_its_torque() {
+    let nominal = e9();
+    for seed in [1, 2] {
+        let r = diagnose_flight(&damaged(&nominal, -0.2, true), &nominal, seed);
+        let (motor, delta, torque) = named_rotor(&r);
+        assert_eq!((motor, torque), (3, true), "{}", r.explanation);
+        assert!((delta + 0.2).abs() < 0.03, "δ {delta}: {}", r.explanation);
+    }
+}
+
+#[test]
+fn a_thrust_only_weak_rotor_is_named_in_the_contracts_form() {
+    let nominal = e9();
+    let r = diagnose_flight(&damaged(&nominal, -0.2, false), &nominal, 3);
+    let (motor, delta, torque) = named_rotor(&r);
+    assert_eq!((motor, torque), (3, false), "{}", r.explanation);
+    assert!((delta + 0.2).abs() < 0.03, "δ {delta}: {}", r.explanation);
+}
+
+#[test]
+fn a_rotor_within_the_spread_of_healthy_rotors_is_no_defect() {
+    let nominal = e9();
+    let r = diagnose_flight(&damaged(&nominal, -0.5 * ROTOR_SPREAD, true), &nominal, 4);
+    assert_eq!(r.verdict, "none", "{}", r.explanation);
+    for e in r.effects.iter().filter(|e| e.name == "motor_imbalance") {
+        assert!(
+            e.within_spread || e.gain <= 0.02,
+            "a rotor {} off is reported as beyond the spread: {e:?}",
+            0.5 * ROTOR_SPREAD
+        );
+    }
+}
