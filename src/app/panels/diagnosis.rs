@@ -393,6 +393,12 @@ fn horizon_ui(ui: &mut egui::Ui, r: &Report) {
     .on_hover_text("Normalised RMS prediction error of the baseline model and of holding the measured state, per horizon: the chosen one is the longest at which the model beats holding the state");
 }
 
+/// A small note under a candidate's label, with its reason on hover.
+fn flag(ui: &mut egui::Ui, text: &str, why: String) {
+    ui.label(egui::RichText::new(text).weak().italics().small())
+        .on_hover_text(why);
+}
+
 /// The candidates with their gain, score, values and plausibility.
 fn causes_ui(ui: &mut egui::Ui, r: &Report) {
     egui::Grid::new("causes").striped(true).show(ui, |ui| {
@@ -411,22 +417,10 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
             ui.vertical(|ui| {
                 ui.label(label);
                 if e.at_bound {
-                    ui.label(
-                        egui::RichText::new("at a bound of its plausible range")
-                            .weak()
-                            .italics()
-                            .small(),
-                    )
-                    .on_hover_text("The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict");
+                    flag(ui, "at a bound of its plausible range", "The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict".into());
                 }
                 if e.within_spread {
-                    ui.label(
-                        egui::RichText::new("within the spread of healthy rotors")
-                            .weak()
-                            .italics()
-                            .small(),
-                    )
-                    .on_hover_text(format!("Where the log measures no roll or pitch, the hover balance decides the rotor, and it cannot tell a change within the spread of a healthy vehicle's rotors (±{} of their thrust) from a normal flight: it is never the verdict", quadlab_core::diagnosis::candidates::ROTOR_SPREAD));
+                    flag(ui, "within the spread of healthy rotors", format!("Where the log measures no roll or pitch, the hover balance decides the rotor, and it cannot tell a change within the spread of a healthy vehicle's rotors (±{} of their thrust) from a normal flight: it is never the verdict", quadlab_core::diagnosis::candidates::ROTOR_SPREAD));
                 }
             });
             ui.monospace(format!("{:.1} %", 100.0 * e.gain));

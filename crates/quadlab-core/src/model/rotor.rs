@@ -9,6 +9,7 @@
 //! τz = b(−ω1² + ω2² − ω3² + ω4²).
 
 use super::params::{Layout, Params};
+use crate::effects::MotorImbalance;
 
 /// Spin signs s_i: +1 counter-clockwise (along +z_b).
 pub const SPIN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
@@ -37,24 +38,20 @@ pub fn positions(layout: Layout, arm: f64) -> [[f64; 2]; 4] {
 
 /// Per-rotor thrust coefficients k_i (k, with `motor_imbalance` applied).
 pub fn thrust_coefficients(p: &Params) -> [f64; 4] {
-    let f = p
-        .effects
-        .motor_imbalance
-        .as_ref()
-        .map_or([1.0; 4], |m| m.factors());
-    [p.k * f[0], p.k * f[1], p.k * f[2], p.k * f[3]]
+    imbalance(p, MotorImbalance::factors).map(|f| p.k * f)
 }
 
 /// Per-rotor drag-torque coefficients b_i: b, times the thrust change of
 /// `motor_imbalance` where its rotors' torque changes with it
 /// ([`crate::effects::motor_imbalance::TORQUE_KEY`]).
 pub fn torque_coefficients(p: &Params) -> [f64; 4] {
-    let f = p
-        .effects
-        .motor_imbalance
-        .as_ref()
-        .map_or([1.0; 4], |m| m.torque_factors());
-    [p.b * f[0], p.b * f[1], p.b * f[2], p.b * f[3]]
+    imbalance(p, MotorImbalance::torque_factors).map(|f| p.b * f)
+}
+
+/// Per-rotor factors of `motor_imbalance` (`which` of its two kinds), 1
+/// without it.
+fn imbalance(p: &Params, which: fn(&MotorImbalance) -> [f64; 4]) -> [f64; 4] {
+    p.effects.motor_imbalance.as_ref().map_or([1.0; 4], which)
 }
 
 /// The 4×4 map M with (T, τx, τy, τz) = M·(ω1², …, ω4²), rows in that order.
