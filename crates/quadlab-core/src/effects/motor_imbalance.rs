@@ -189,7 +189,7 @@ impl Effect for MotorImbalance {
     ];
     const APPLIES: Applies = Applies::Both;
     const SUMMARY: &'static str =
-        "One rotor (or two) gives more (or less) thrust.\nk_motor = k·(1 + δ), k_motor₂ = k·(1 + δ₂)  (yaw torque unchanged)";
+        "One rotor (or two) gives more (or less) thrust.\nk_motor = k·(1 + δ), k_motor₂ = k·(1 + δ₂)  (yaw torque unchanged; b·(1 + δ) too with motor_imbalance_torque)";
     const CAUSE: &'static str =
         "A rotor gives a different thrust from the others (motor imbalance)";
     fn read(o: &Obj) -> Result<Self> {
@@ -341,9 +341,7 @@ mod tests {
 
     #[test]
     fn a_damaged_propellers_torque_flag_sits_at_the_top_level_and_reads_back() {
-        let mut v = json!({"mass": 1.0, "arm": 0.2, "k": 1e-5, "b": 1e-7,
-            "inertia": [0.01, 0.01, 0.02],
-            "effects": {"motor_imbalance": {"motor": 3, "delta": -0.2}}});
+        let mut v = plain_file();
         v[TORQUE_KEY] = json!(true);
         let p = Params::from_value(&v, "p.json").unwrap();
         let m = p.effects.motor_imbalance.clone().unwrap();
