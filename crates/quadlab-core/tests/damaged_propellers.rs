@@ -44,35 +44,32 @@ fn diagnose_flight(plant: &Params, nominal: &Params, seed: u64) -> Report {
     diagnosis::diagnose(&log, nominal, Options::default()).unwrap()
 }
 
-/// The named rotor, its δ and whether its torque changes.
-fn named_rotor(r: &Report) -> (u64, f64, bool) {
+/// Rotor 3 at δ −0.2 in `torque`'s form, flown with `seed`, must be named
+/// as that rotor, in that form, with δ within 0.03.
+fn rotor_3_is_named(torque: bool, seed: u64) {
+    let nominal = e9();
+    let r = diagnose_flight(&damaged(&nominal, -0.2, torque), &nominal, seed);
     assert_eq!(r.verdict, "motor_imbalance", "{}", r.explanation);
     let p = &r.effects[0].params;
-    (
+    let named = (
         p["motor"].as_u64().unwrap(),
-        p["delta"].as_f64().unwrap(),
         p.get("torque").and_then(|t| t.as_bool()).unwrap_or(false),
-    )
+    );
+    assert_eq!(named, (3, torque), "{}", r.explanation);
+    let delta = p["delta"].as_f64().unwrap();
+    assert!((delta + 0.2).abs() < 0.03, "δ {delta}: {}", r.explanation);
 }
 
 #[test]
 fn a_damaged_propeller_is_named_with_its_rotor_its_deficit_and_its_torque() {
-    let nominal = e9();
     for seed in [1, 2] {
-        let r = diagnose_flight(&damaged(&nominal, -0.2, true), &nominal, seed);
-        let (motor, delta, torque) = named_rotor(&r);
-        assert_eq!((motor, torque), (3, true), "{}", r.explanation);
-        assert!((delta + 0.2).abs() < 0.03, "δ {delta}: {}", r.explanation);
+        rotor_3_is_named(true, seed);
     }
 }
 
 #[test]
 fn a_thrust_only_weak_rotor_is_named_in_the_contracts_form() {
-    let nominal = e9();
-    let r = diagnose_flight(&damaged(&nominal, -0.2, false), &nominal, 3);
-    let (motor, delta, torque) = named_rotor(&r);
-    assert_eq!((motor, torque), (3, false), "{}", r.explanation);
-    assert!((delta + 0.2).abs() < 0.03, "δ {delta}: {}", r.explanation);
+    rotor_3_is_named(false, 3);
 }
 
 #[test]
