@@ -21,6 +21,14 @@ done
 
 say() { echo "setup: $*"; }
 
+# A build from a clean clone (native and wasm32, debug and release) takes
+# about 7 GB in target/: say so up front, rather than "No space left on
+# device" in the middle of a compile.
+free_kb=$(df -Pk "${CARGO_TARGET_DIR:-.}" 2>/dev/null | awk 'NR == 2 {print $4}')
+if [ -n "${free_kb:-}" ] && [ "$free_kb" -lt $((8 * 1024 * 1024)) ]; then
+  say "warning: $((free_kb / 1024 / 1024)) GB free where the build goes; a clean build takes about 7 GB" >&2
+fi
+
 # Debian's packages: apt-get as root, or through sudo; otherwise one line
 # that names what to install by hand.
 apt_install() {

@@ -8,7 +8,9 @@
 //! turns the other three rotors alike; a thrust-only change (the
 //! contract's `motor_imbalance`) raises the two neighbours instead. Each
 //! is named in its own form, with its rotor and deficit; a change within
-//! the spread of a healthy vehicle's rotors (`ROTOR_SPREAD`) is none.
+//! the spread of a healthy vehicle's rotors (`ROTOR_SPREAD`) is none. Two
+//! damaged propellers opposite each other are named as the pair: their
+//! lost drag torque turns the vehicle in yaw, which a wrong k does not.
 
 #![cfg(not(target_arch = "wasm32"))]
 
@@ -30,6 +32,16 @@ fn damaged(nominal: &Params, delta: f64, torque: bool) -> Params {
     let mut p = nominal.clone();
     let mut m = MotorImbalance::one(3, delta);
     m.torque = torque;
+    p.effects.motor_imbalance = Some(m);
+    p
+}
+
+/// The vehicle with rotors 1 and 3, opposite each other, damaged
+/// propellers at 1 + `delta` of their thrust and drag torque.
+fn opposite_pair(nominal: &Params, delta: f64) -> Params {
+    let mut p = nominal.clone();
+    let mut m = MotorImbalance::one(1, delta);
+    (m.motor_2, m.delta_2, m.torque) = (3, delta, true);
     p.effects.motor_imbalance = Some(m);
     p
 }
@@ -83,5 +95,21 @@ fn a_rotor_within_the_spread_of_healthy_rotors_is_no_defect() {
             "a rotor {} off is reported as beyond the spread: {e:?}",
             0.5 * ROTOR_SPREAD
         );
+    }
+}
+
+#[test]
+fn two_opposite_damaged_propellers_are_named_as_the_pair() {
+    let nominal = e9();
+    let r = diagnose_flight(&opposite_pair(&nominal, -0.2), &nominal, 5);
+    assert_eq!(r.verdict, "motor_imbalance", "{}", r.explanation);
+    let p = &r.effects[0].params;
+    let mut rotors = [p["motor"].as_u64(), p["motor_2"].as_u64()];
+    rotors.sort();
+    assert_eq!(rotors, [Some(1), Some(3)], "{}", r.explanation);
+    assert_eq!(p["torque"].as_bool(), Some(true), "{}", r.explanation);
+    for key in ["delta", "delta_2"] {
+        let d = p[key].as_f64().unwrap();
+        assert!((d + 0.2).abs() < 0.03, "{key} {d}: {}", r.explanation);
     }
 }

@@ -8,10 +8,11 @@ mod balance;
 use super::causes::{Param, PARAMS};
 use super::estimate::Series;
 use super::log::Log;
+use crate::effects::motor_imbalance::OPPOSITES;
 use crate::effects::{Effect, Effects, MotorImbalance, Sight, Spec, CATALOG};
 use crate::json::{num, nums};
 use crate::model::Params;
-pub use balance::{balance_pair, balance_rotor, Balance, Pair, ROTOR_SPREAD};
+pub use balance::{balance_opposite, balance_pair, balance_rotor, Balance, Pair, ROTOR_SPREAD};
 use serde_json::{Map, Value};
 
 /// One candidate: an effect or a baseline parameter, which of its numbers
@@ -124,7 +125,7 @@ fn varies(v: &[[f64; 4]]) -> bool {
 fn with_torque_and_spread(out: &mut Vec<Candidate>) {
     let torque: Vec<Candidate> = out
         .iter()
-        .filter(|c| c.name == MotorImbalance::NAME)
+        .filter(|c| c.name == MotorImbalance::NAME && c.spec.template[4] == 0.0)
         .map(|c| {
             let mut t = c.clone();
             t.spec.template[4] = 1.0;
@@ -150,6 +151,24 @@ pub fn pair_of(c: &Candidate) -> Option<(usize, usize)> {
 /// Why no pair of rotors is searched where the hover balance does not
 /// decide the rotors.
 const NO_PAIR: &str = "two weak rotors are searched where the hover balance decides the rotors (a free flight with its commands and no roll or pitch); with the angles measured, two weak rotors side by side tilt and lower the thrust as a centre-of-mass offset with a thrust change does, and a pair would take the place of those causes";
+
+/// Why a pair of rotors (`opposite` or side by side) is not searched:
+/// the hover balance points to the pair `found` of that kind, or to none,
+/// or does not decide the rotors (`decides`).
+fn why_no_pair(opposite: bool, found: Option<Pair>, decides: Option<Balance>) -> String {
+    match (found, decides) {
+        (Some(Pair { rotors: (a, b), .. }), _) => {
+            format!("the hover balance points to rotors {a} and {b}")
+        }
+        (None, Some(_)) if opposite => {
+            "no two opposite rotors, both weaker with their drag torque, restore the hover balance and its yaw moment".into()
+        }
+        (None, Some(_)) => {
+            "no two neighbouring rotors, both weaker, restore the hover balance".into()
+        }
+        (None, None) => NO_PAIR.into(),
+    }
+}
 
 /// The largest relative fall of a measured voltage over the whole log
 /// that its new readings allow (`fresh`: not interpolated, not stale
@@ -257,25 +276,25 @@ pub fn candidates(
     }
     let decides = balance_rotor(log, base);
     let pair = decides.and_then(|_| balance_pair(log, base));
+    let opposite = decides.and_then(|_| balance_opposite(log, base));
+    let balanced = |rotors| {
+        [pair, opposite]
+            .into_iter()
+            .flatten()
+            .find(|p| p.rotors == rotors)
+    };
     out.retain(|c| match pair_of(c) {
-        Some(p) if Some(p) != pair.map(|q| q.rotors) => {
-            let why = match (pair, decides) {
-                (Some(Pair { rotors: (a, b), .. }), _) => {
-                    format!("the hover balance points to rotors {a} and {b}")
-                }
-                (None, Some(_)) => {
-                    "no two neighbouring rotors, both weaker, restore the hover balance".into()
-                }
-                (None, None) => NO_PAIR.into(),
-            };
-            skipped.push((c.label(), why));
+        Some(p) if balanced(p).is_none() => {
+            let opp = OPPOSITES.contains(&p);
+            let found = if opp { opposite } else { pair };
+            skipped.push((c.label(), why_no_pair(opp, found, decides)));
             false
         }
         _ => true,
     });
     if let Some(b) = decides {
-        if let Some(p) = pair {
-            for c in out.iter_mut().filter(|c| pair_of(c).is_some()) {
+        for c in out.iter_mut() {
+            if let Some(p) = pair_of(c).and_then(balanced) {
                 p.along_balance(&mut c.spec);
             }
         }
@@ -353,6 +372,57 @@ mod tests {
             param: None,
             spec: Spec::uniform(3, 0.01, -1.0, 1.0, 0.0),
         }
+    }
+
+    /// Commands raised by 1/√(1 + δ) on the rotors of `deltas`: what the
+    /// controller of a vehicle whose propellers there give 1 + δ of their
+    /// thrust and drag torque commands in hover.
+    fn raised(deltas: [f64; 4]) -> [f64; 4] {
+        deltas.map(|d| (1.0 + d).powf(-0.5))
+    }
+
+    #[test]
+    fn the_hover_balance_points_to_two_opposite_damaged_propellers_by_their_yaw() {
+        let mut base = presets::get("luukkonen-450").unwrap();
+        for layout in [Layout::Plus, Layout::X] {
+            base.layout = layout;
+            for (a, b) in OPPOSITES {
+                let mut deltas = [0.0; 4];
+                (deltas[a - 1], deltas[b - 1]) = (-0.15, -0.2);
+                let log = hover_log(&base, raised(deltas));
+                let pair = balance_opposite(&log, &base).unwrap();
+                assert_eq!(pair.rotors, (a, b), "{layout:?}");
+                let (d, e) = pair.deltas;
+                assert!(
+                    (d + 0.15).abs() < 1e-9 && (e + 0.2).abs() < 1e-9,
+                    "{pair:?}"
+                );
+                let (cands, skipped) = candidates(&log, &Series::estimate(&log), &base);
+                let label = format!("motor_imbalance (rotors {a} and {b}, with their torque)");
+                let c = cands.iter().find(|c| c.label() == label).unwrap();
+                assert_eq!(c.spec.tie.map(|(_, _, r)| r > 0.0), Some(true), "{c:?}");
+                // The other opposite pair is not searched, and why.
+                let (u, v) = OPPOSITES.into_iter().find(|&q| q != (a, b)).unwrap();
+                let other = format!("motor_imbalance (rotors {u} and {v}, with their torque)");
+                let why = skipped.iter().find(|(n, _)| *n == other).unwrap();
+                assert_eq!(
+                    why.1,
+                    format!("the hover balance points to rotors {a} and {b}")
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_wrong_k_or_one_rotor_in_the_healthy_spread_is_no_pair_of_opposite_rotors() {
+        let base = presets::get("luukkonen-450").unwrap();
+        let all = hover_log(&base, raised([-0.2; 4]));
+        assert_eq!(balance_opposite(&all, &base), None);
+        let within = [-0.2, 0.0, -0.5 * ROTOR_SPREAD, 0.0];
+        assert_eq!(
+            balance_opposite(&hover_log(&base, raised(within)), &base),
+            None
+        );
     }
 
     #[test]

@@ -13,6 +13,7 @@ use super::engine::{Engine, Errors};
 use super::log::Log;
 use super::report::{CandidateResult, Report};
 use super::windows;
+use crate::effects::motor_imbalance::OPPOSITES;
 use crate::error::Result;
 use crate::model::Params;
 use std::sync::Arc;
@@ -226,17 +227,23 @@ impl Job {
             Stage::Refine => {
                 self.round
                     .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
-                // One motor_imbalance entry of one rotor, the best, and
-                // one of two rotors, so that the simpler one can be named
-                // when the pair predicts no better (parsimony).
-                let mut seen_imb = [false; 2];
+                // One motor_imbalance entry of one rotor, the best, one of
+                // two rotors side by side and one of two opposite, so that
+                // the simpler one can be named when a pair predicts no
+                // better (parsimony), and a pair within the spread of
+                // healthy rotors does not hide one beyond it.
+                let mut seen_imb = [false; 3];
                 self.round.retain(|r| {
                     if r.name == "motor_imbalance" {
-                        let two = usize::from(pair_of(&r.cand).is_some());
-                        if seen_imb[two] {
+                        let kind = match pair_of(&r.cand) {
+                            None => 0,
+                            Some(p) if OPPOSITES.contains(&p) => 2,
+                            Some(_) => 1,
+                        };
+                        if seen_imb[kind] {
                             return false;
                         }
-                        seen_imb[two] = true;
+                        seen_imb[kind] = true;
                     }
                     true
                 });

@@ -136,6 +136,9 @@ impl MotorImbalance {
 /// plus 45° in the x layout: FORMATS §1).
 pub const NEIGHBOURS: [(usize, usize); 4] = [(1, 2), (2, 3), (3, 4), (1, 4)];
 
+/// The pairs of opposite rotors, each pair spinning the same way.
+pub const OPPOSITES: [(usize, usize); 2] = [(1, 3), (2, 4)];
+
 /// The top-level key of a parameters file that holds the second rotor.
 pub const SECOND_KEY: &str = "motor_imbalance_2";
 
@@ -241,14 +244,18 @@ impl Effect for MotorImbalance {
     /// One candidate per rotor and one per pair of neighbouring rotors;
     /// |δ| ≤ 0.5: a rotor that lost half its thrust, or gained half, is a
     /// different vehicle. A pair is two damaged propellers, so both its δ
-    /// are ≤ 0 (a fit that ends at 0 is one rotor, and at a bound). Two
-    /// opposite rotors are no candidate: their thrust changes move the
-    /// hover's total thrust and its moment about their diagonal only, as a
-    /// wrong k with one weak rotor does, and a thrust-only imbalance
-    /// changes no yaw moment that could tell them apart; a pair of them
-    /// would stand in for a wrong k. The diagnosis keeps the pair the hover
-    /// balance points to, on a log without roll or pitch
-    /// ([`crate::diagnosis::candidates::balance_pair`]).
+    /// are ≤ 0 (a fit that ends at 0 is one rotor, and at a bound).
+    ///
+    /// Two opposite rotors are a candidate in the torque form only. Their
+    /// thrust changes move the hover's total thrust and its moment about
+    /// their diagonal only, as a wrong k with one weak rotor does, so a
+    /// thrust-only pair of them would stand in for a wrong k. Two damaged
+    /// propellers that spin the same way also lose drag torque the same
+    /// way, τz = −s·b·δ·ω² each (FORMATS §1): a yaw moment that neither a
+    /// wrong k nor one rotor leaves. The diagnosis keeps the pair the
+    /// hover balance points to, on a log without roll or pitch
+    /// ([`crate::diagnosis::candidates::balance_pair`],
+    /// [`crate::diagnosis::candidates::balance_opposite`]).
     fn search(_v: &Vehicle, s: &Sight) -> Search {
         if !s.rotors_on {
             return Err("the rotors are off".into());
@@ -267,7 +274,13 @@ impl Effect for MotorImbalance {
             starts: vec![vec![-0.05, -0.05]],
             ..Spec::axes(5, &[1, 3], 0.05, -0.5, 0.0, 0.0)
         });
-        Ok(one.chain(two).collect())
+        let opposite = OPPOSITES.iter().map(|&(a, b)| Spec {
+            qualifier: Some(format!("rotors {a} and {b}, with their torque")),
+            template: vec![a as f64, 0.0, b as f64, 0.0, 1.0],
+            starts: vec![vec![-0.05, -0.05]],
+            ..Spec::axes(5, &[1, 3], 0.05, -0.5, 0.0, 0.0)
+        });
+        Ok(one.chain(two).chain(opposite).collect())
     }
     /// No term of its own: the rotor's k is changed in the rotor map
     /// ([`crate::model::rotor::thrust_coefficients`]).

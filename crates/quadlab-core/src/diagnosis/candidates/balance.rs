@@ -6,9 +6,9 @@
 
 use super::{pair_of, Candidate, Param};
 use crate::diagnosis::log::Log;
-use crate::effects::motor_imbalance::NEIGHBOURS;
+use crate::effects::motor_imbalance::{NEIGHBOURS, OPPOSITES};
 use crate::effects::{ComOffset, Effect, MotorImbalance, Spec, Wind};
-use crate::model::rotor::{positions, thrust_coefficients};
+use crate::model::rotor::{positions, thrust_coefficients, torque_coefficients, SPIN};
 use crate::model::Params;
 
 /// The change of one rotor's thrust that the hover balance can tell from a
@@ -61,7 +61,7 @@ pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
 
 /// The pair of rotors whose thrust changes best restore the hover balance
 /// (two damaged propellers): of the four pairs side by side
-/// ([`NEIGHBOURS`]: two opposite rotors would stand in for a wrong k), the
+/// ([`NEIGHBOURS`]; two opposite rotors: [`balance_opposite`]), the
 /// one whose two δ, both negative, fitted by least squares to the
 /// balance's three equations (total thrust, mean roll and pitch moments;
 /// [`balance_rotor`]), leave the least residual. The pair is the one
@@ -79,6 +79,43 @@ pub fn balance_pair(log: &Log, base: &Params) -> Option<Pair> {
             // and another cause (the vehicle's weight, its k), whose
             // balance the pair would mimic with the wrong rotor.
             (d < 0.0 && e < 0.0).then_some((
+                Pair {
+                    rotors: (a, b),
+                    deltas: (d, e),
+                },
+                res,
+            ))
+        })
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(pair, _)| pair)
+}
+
+/// The pair of opposite rotors whose damaged propellers best restore the
+/// hover balance with its yaw moment: of [`OPPOSITES`], the one whose two
+/// δ, fitted by least squares to the balance's four equations (those of
+/// [`balance_pair`] and the mean yaw moment, which vanishes too:
+/// Σ_i −s_i·b_i·⟨ω_i²⟩ = 0, FORMATS §1), leave the least residual.
+///
+/// A damaged propeller loses thrust and drag torque together,
+/// δ·f̄_i·(1, y_i/L, −x_i/L) and −δ·s_i·b_i·⟨ω_i²⟩/L. Two opposite ones
+/// change the total thrust and the moment about their diagonal as one
+/// rotor with a wrong k does: what sets them apart is the yaw moment,
+/// which a wrong k leaves as it is. So the pair is kept only where it
+/// restores the four equations better than a wrong k, and where both its
+/// δ are changes beyond the spread of healthy rotors ([`ROTOR_SPREAD`]),
+/// whose own scatter moves the yaw balance as much. Where the log
+/// measures no roll or pitch, as [`balance_pair`].
+pub fn balance_opposite(log: &Log, base: &Params) -> Option<Pair> {
+    let h = HoverBalance::of(log, base)?;
+    let (bal, dir) = h.with_yaw();
+    let [t, x, y] = h.all;
+    let wrong_k = residual_along(&bal, &[t, x, y, 0.0]);
+    OPPOSITES
+        .iter()
+        .filter_map(|&(a, b)| {
+            let (res, d, e) = fit_along_two(&bal, &dir[a - 1], &dir[b - 1])?;
+            let resolved = d < -ROTOR_SPREAD && e < -ROTOR_SPREAD;
+            (resolved && res < wrong_k).then_some((
                 Pair {
                     rotors: (a, b),
                     deltas: (d, e),
@@ -119,11 +156,13 @@ impl Pair {
 
 /// A log's hover balance in free flight with its commands: what is left
 /// over, b̄ = (Σ f̄_i − m·g, τ̄x/L, τ̄y/L), each rotor's direction
-/// f̄_i·(1, y_i/L, −x_i/L), and their sum (a wrong k's direction).
+/// f̄_i·(1, y_i/L, −x_i/L), and their sum (a wrong k's direction); and
+/// each rotor's mean yaw moment over L, −s_i·b_i·⟨ω_i²⟩/L.
 struct HoverBalance {
     bal: [f64; 3],
     dir: [[f64; 3]; 4],
     all: [f64; 3],
+    yaw: [f64; 4],
 }
 
 impl HoverBalance {
@@ -134,13 +173,16 @@ impl HoverBalance {
         let r = positions(base.layout, base.arm);
         let k = thrust_coefficients(base);
         let n = log.w.len() as f64;
-        let mut f = [0.0; 4];
+        let (mut f, mut w2) = ([0.0; 4], [0.0; 4]);
         for w in &log.w {
             for i in 0..4 {
                 f[i] += k[i] * w[i] * w[i] / n;
+                w2[i] += w[i] * w[i] / n;
             }
         }
+        let b = torque_coefficients(base);
         let l = base.arm;
+        let yaw = std::array::from_fn(|i| -SPIN[i] * b[i] * w2[i] / l);
         let dir: [[f64; 3]; 4] =
             std::array::from_fn(|i| [f[i], f[i] * r[i][1] / l, -f[i] * r[i][0] / l]);
         let mut bal = [-base.mass * base.g, 0.0, 0.0];
@@ -151,14 +193,30 @@ impl HoverBalance {
                 all[c] += d[c];
             }
         }
-        Some(HoverBalance { bal, dir, all })
+        Some(HoverBalance { bal, dir, all, yaw })
+    }
+
+    /// The balance with its mean yaw moment, and each rotor's direction
+    /// as a damaged propeller's, whose drag torque changes with its thrust.
+    fn with_yaw(&self) -> ([f64; 4], [[f64; 4]; 4]) {
+        let [t, x, y] = self.bal;
+        let bal = [t, x, y, self.yaw.iter().sum()];
+        let dir = std::array::from_fn(|i| {
+            let [t, x, y] = self.dir[i];
+            [t, x, y, self.yaw[i]]
+        });
+        (bal, dir)
     }
 }
 
 /// The squared residual of `bal + d·a + e·b` with the scalars d, e fitted
 /// (the 2×2 normal equations), and d and e; None for a singular pair.
-fn fit_along_two(bal: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> Option<(f64, f64, f64)> {
-    let dot = |x: &[f64; 3], y: &[f64; 3]| (0..3).map(|c| x[c] * y[c]).sum::<f64>();
+fn fit_along_two<const N: usize>(
+    bal: &[f64; N],
+    a: &[f64; N],
+    b: &[f64; N],
+) -> Option<(f64, f64, f64)> {
+    let dot = |x: &[f64; N], y: &[f64; N]| (0..N).map(|c| x[c] * y[c]).sum::<f64>();
     let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
     let det = aa * bb - ab * ab;
     if !(det > 1e-12 * aa * bb) {
@@ -167,16 +225,16 @@ fn fit_along_two(bal: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> Option<(f64, f64
     let (ra, rb) = (-dot(a, bal), -dot(b, bal));
     let d = (bb * ra - ab * rb) / det;
     let e = (aa * rb - ab * ra) / det;
-    let res = (0..3).map(|c| (bal[c] + d * a[c] + e * b[c]).powi(2)).sum();
+    let res = (0..N).map(|c| (bal[c] + d * a[c] + e * b[c]).powi(2)).sum();
     Some((res, d, e))
 }
 
 /// The squared residual of `bal + d·a` with the scalar d fitted.
-fn residual_along(bal: &[f64; 3], a: &[f64; 3]) -> f64 {
+fn residual_along<const N: usize>(bal: &[f64; N], a: &[f64; N]) -> f64 {
     let aa: f64 = a.iter().map(|x| x * x).sum();
-    let ab: f64 = (0..3).map(|c| a[c] * bal[c]).sum();
+    let ab: f64 = (0..N).map(|c| a[c] * bal[c]).sum();
     let d = if aa > 0.0 { -ab / aa } else { 0.0 };
-    (0..3).map(|c| (bal[c] + d * a[c]).powi(2)).sum()
+    (0..N).map(|c| (bal[c] + d * a[c]).powi(2)).sum()
 }
 
 /// What the hover balance says ([`balance_rotor`]).
