@@ -11,6 +11,26 @@ use quadlab_core::model::Command;
 use quadlab_core::{Params, Rig};
 use serde_json::json;
 
+/// The share of a diagnosis's wall time its slices of work get; the page
+/// (drawing its frames, answering events) has the rest.
+const WORK_SHARE: f64 = 0.8;
+
+/// The bounds of a slice of work (ms): at least 10, what a 60 Hz frame
+/// leaves beside the page's own drawing; at most 250, so that the page
+/// still answers four times a second.
+const SLICE_MS: (f64, f64) = (10.0, 250.0);
+
+/// How long the next slice of work may take, after the page spent
+/// `outside_ms` on its own since the last slice ended: what gives the work
+/// [`WORK_SHARE`] of the wall time, within [`SLICE_MS`]. A fixed slice of
+/// a few milliseconds would leave a page whose frames are slow to draw (a
+/// software renderer takes 100 ms for one) idle ten times as long as it
+/// works.
+pub fn slice_ms(outside_ms: f64) -> f64 {
+    let share = outside_ms.max(0.0) * WORK_SHARE / (1.0 - WORK_SHARE);
+    share.clamp(SLICE_MS.0, SLICE_MS.1)
+}
+
 /// A diagnosis in progress: the job (which owns the log it reads) until
 /// its report is ready, then the report.
 pub struct DiagRun {
@@ -23,6 +43,8 @@ pub struct DiagRun {
     /// The stages' time together (ms): the diagnosis's own work, without
     /// the frames the page drew between its slices.
     pub busy_ms: f64,
+    /// When the last slice ended (ms), for [`DiagRun::step_paced`].
+    last_end_ms: Option<f64>,
 }
 
 impl DiagRun {
@@ -43,6 +65,7 @@ impl DiagRun {
             steps: 0,
             longest_ms: 0.0,
             busy_ms: 0.0,
+            last_end_ms: None,
         })
     }
 
@@ -79,6 +102,18 @@ impl DiagRun {
                 return false;
             }
         }
+    }
+
+    /// Run one slice of stages, as long as [`slice_ms`] gives for the time
+    /// the page took since the last slice ended (the first: the shortest);
+    /// true once the report is ready.
+    pub fn step_paced(&mut self, now_ms: &dyn Fn() -> f64) -> bool {
+        let budget = self
+            .last_end_ms
+            .map_or(SLICE_MS.0, |end| slice_ms(now_ms() - end));
+        let done = self.step_for(budget, now_ms);
+        self.last_end_ms = Some(now_ms());
+        done
     }
 
     /// Fraction done and what is being done.
@@ -152,6 +187,51 @@ pub fn example_log(nominal: &Params, rig: Rig) -> Result<(String, String), Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_slice_gives_the_work_four_fifths_of_the_wall_time_within_its_bounds() {
+        // Frames of 2 ms leave the shortest slice; of 25 ms, 100 ms of
+        // work (4/5 of 125); of 100 ms (a software renderer's), the longest.
+        assert_eq!(slice_ms(0.0), 10.0);
+        assert_eq!(slice_ms(2.0), 10.0);
+        assert!((slice_ms(25.0) - 100.0).abs() < 1e-9);
+        assert_eq!(slice_ms(100.0), 250.0);
+        assert_eq!(slice_ms(-5.0), 10.0);
+    }
+
+    /// The slices and steps of a paced diagnosis of the free rig's example
+    /// log on a clock that each read moves on by 1 ms (a step reads it
+    /// three times), with `frame_ms` more between slices (the page drawing).
+    fn paced(frame_ms: f64) -> (usize, usize) {
+        use std::cell::Cell;
+        let p = Params::default();
+        let (name, text) = example_log(&p, Rig::Free).unwrap();
+        let clock = Cell::new(0.0);
+        let now = || {
+            clock.set(clock.get() + 1.0);
+            clock.get()
+        };
+        let mut run = DiagRun::new(&text, &name, &p, None).unwrap();
+        let mut slices = 1;
+        while !run.step_paced(&now) {
+            clock.set(clock.get() + frame_ms);
+            slices += 1;
+        }
+        (slices, run.steps)
+    }
+
+    #[test]
+    fn a_paced_run_works_longer_slices_when_the_page_is_slow_to_draw() {
+        // Frames of 1 ms: slices of 10 ms, about three steps each.
+        let (slices, steps) = paced(0.0);
+        assert!(steps >= 8, "{steps} steps");
+        assert!(slices >= steps / 4, "{steps} steps in {slices} slices");
+        // Frames of 100 ms: after the first slice of 10 ms, slices of
+        // 250 ms, about 83 steps each.
+        let (slow, steps) = paced(100.0);
+        assert_eq!(slow, 1 + (steps - 3).div_ceil(83), "{steps} steps");
+        assert!(slow < slices);
+    }
 
     #[test]
     fn a_bad_log_is_a_message() {

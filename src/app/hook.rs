@@ -108,7 +108,7 @@ async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<Strin
     // piece of work too, before the first slice.
     let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
     let prepared = now() - t0;
-    while !run.step_for(10.0, &now) {
+    while !run.step_paced(&now) {
         yield_now().await;
     }
     if let Ok(mut l) = lab.try_borrow_mut() {

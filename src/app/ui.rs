@@ -480,9 +480,9 @@ impl eframe::App for App {
         lab.frame(dt);
         let t1 = now();
         lab.time(0, t1 - t0);
-        // A diagnosis and a Monte Carlo run a few milliseconds a frame: the
+        // A diagnosis and a Monte Carlo run a slice of each frame: the
         // page stays live.
-        let diagnosing = self.diag_panel.tick(10.0, &mut lab);
+        let diagnosing = self.diag_panel.tick(&mut lab);
         let flying_mc = lab.mc.is_some();
         lab.mc_step(12.0, &now);
         if let Some(cpu) = frame.info().cpu_usage {

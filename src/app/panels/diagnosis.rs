@@ -89,14 +89,15 @@ impl DiagPanel {
         }
     }
 
-    /// Work on the diagnosis for at most `budget_ms` (called every frame);
-    /// a finished one becomes the lab's. Returns whether it is still
-    /// running.
-    pub fn tick(&mut self, budget_ms: f64, lab: &mut Lab) -> bool {
+    /// Work on the diagnosis for a slice of the frame (called every frame;
+    /// the slice grows when the page is slow to draw,
+    /// [`crate::app::diag_job::slice_ms`]); a finished one becomes the
+    /// lab's. Returns whether it is still running.
+    pub fn tick(&mut self, lab: &mut Lab) -> bool {
         let Some(run) = &mut self.run else {
             return false;
         };
-        if !run.step_for(budget_ms, &now_ms) {
+        if !run.step_paced(&now_ms) {
             return true;
         }
         match run.report() {
@@ -438,7 +439,7 @@ mod tests {
 
     fn diagnose(panel: &mut DiagPanel, lab: &mut Lab) {
         let mut n = 0;
-        while panel.tick(1e9, lab) {
+        while panel.tick(lab) {
             n += 1;
             assert!(n < 10_000);
         }
