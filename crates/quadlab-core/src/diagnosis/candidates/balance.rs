@@ -70,15 +70,27 @@ pub fn balance_rotor(log: &Log, base: &Params) -> Option<Balance> {
 /// against one rotor and the other causes).
 pub fn balance_pair(log: &Log, base: &Params) -> Option<Pair> {
     let h = HoverBalance::of(log, base)?;
-    NEIGHBOURS
+    // Two damaged propellers: both weaker. A pair that restores the
+    // balance only with one rotor stronger is one weak rotor and another
+    // cause (the vehicle's weight, its k), whose balance the pair would
+    // mimic with the wrong rotor.
+    best_pair(&NEIGHBOURS, &h.bal, &h.dir, |d, e, _| d < 0.0 && e < 0.0)
+}
+
+/// Of `pairs`, the one whose two δ, fitted by least squares to `bal`
+/// along the rotors' directions `dir`, leave the least residual, among
+/// those `keep(δ_a, δ_b, residual)` accepts.
+fn best_pair<const N: usize>(
+    pairs: &[(usize, usize)],
+    bal: &[f64; N],
+    dir: &[[f64; N]; 4],
+    keep: impl Fn(f64, f64, f64) -> bool,
+) -> Option<Pair> {
+    pairs
         .iter()
         .filter_map(|&(a, b)| {
-            let (res, d, e) = fit_along_two(&h.bal, &h.dir[a - 1], &h.dir[b - 1])?;
-            // Two damaged propellers: both weaker. A pair that restores
-            // the balance only with one rotor stronger is one weak rotor
-            // and another cause (the vehicle's weight, its k), whose
-            // balance the pair would mimic with the wrong rotor.
-            (d < 0.0 && e < 0.0).then_some((
+            let (res, d, e) = fit_along_two(bal, &dir[a - 1], &dir[b - 1])?;
+            keep(d, e, res).then_some((
                 Pair {
                     rotors: (a, b),
                     deltas: (d, e),
@@ -110,21 +122,9 @@ pub fn balance_opposite(log: &Log, base: &Params) -> Option<Pair> {
     let (bal, dir) = h.with_yaw();
     let [t, x, y] = h.all;
     let wrong_k = residual_along(&bal, &[t, x, y, 0.0]);
-    OPPOSITES
-        .iter()
-        .filter_map(|&(a, b)| {
-            let (res, d, e) = fit_along_two(&bal, &dir[a - 1], &dir[b - 1])?;
-            let resolved = d < -ROTOR_SPREAD && e < -ROTOR_SPREAD;
-            (resolved && res < wrong_k).then_some((
-                Pair {
-                    rotors: (a, b),
-                    deltas: (d, e),
-                },
-                res,
-            ))
-        })
-        .min_by(|x, y| x.1.total_cmp(&y.1))
-        .map(|(pair, _)| pair)
+    best_pair(&OPPOSITES, &bal, &dir, |d, e, res| {
+        d < -ROTOR_SPREAD && e < -ROTOR_SPREAD && res < wrong_k
+    })
 }
 
 /// Two rotors the hover balance points to, and the thrust changes δ that
