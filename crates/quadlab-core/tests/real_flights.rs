@@ -241,19 +241,18 @@ fn a_thrust_coefficient_off_in_the_file_is_named_as_a_parameter_with_the_flights
     }
 }
 
-/// Two adjacent damaged rotors, emulated on the normal flights: the
-/// logged commands of rotors 1 and 4 (CrazyPAD's M1 and M2) raised by
-/// 1/√(1+δ), δ = −0.2, so that each of them gives (1+δ) of the thrust its
-/// command implies, as a propeller cut short does. Their mean moment
-/// points between them and the total thrust falls by what two such
-/// rotors make up; without roll or pitch in the log the hover balance is
-/// the evidence. No rotor other than 1 or 4, and no stronger rotor, is
-/// ever named (as `motor`, or as the second rotor `motor_2` of a pair); no
+/// Two damaged rotors `a` and `b`, emulated on the normal flights: their
+/// logged commands raised by 1/√(1+δ), δ = −0.2, so that each of them
+/// gives (1+δ) of the thrust and the drag torque its command implies, as
+/// a propeller cut short does. Without roll or pitch in the log the hover
+/// balance is the evidence: the mean moment of two rotors side by side
+/// points between them, and two opposite ones leave a yaw moment that a
+/// wrong k does not; the total thrust falls by what two such rotors make
+/// up. No rotor other than `a` or `b`, and no stronger rotor, is ever
+/// named (as `motor`, or as the second rotor `motor_2` of a pair); no
 /// wind carries the thrust deficit; and a damaged rotor is named on most
-/// flights (a uniform k leaves the moment unexplained), both of them (a
-/// pair, `motor_2`) on most too.
-#[test]
-fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
+/// flights, both of them (a pair, `motor_2`) on most too.
+fn two_emulated_damaged_rotors_are_named(a: usize, b: usize) {
     let truth: Value = serde_json::from_str(&read("truth.json")).unwrap();
     let e8 = Params::from_json_str(&read("params_E8.json"), "params_E8.json").unwrap();
     let e9 = Params::from_json_str(&read("params_E9.json"), "params_E9.json").unwrap();
@@ -268,8 +267,8 @@ fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
         let params = if info["vehicle"] == "E8" { &e8 } else { &e9 };
         let mut log = Log::read_for(&read(file), file, None, Some(params)).unwrap();
         for w in &mut log.w {
-            w[0] *= raise;
-            w[3] *= raise;
+            w[a - 1] *= raise;
+            w[b - 1] *= raise;
         }
         let r = diagnose(&log, params, Options::default()).unwrap();
         flights += 1;
@@ -279,10 +278,10 @@ fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
         let rotor = rotor_of("motor", "delta");
         let second = rotor_of("motor_2", "delta_2");
         println!(
-            "{file} with rotors 1 and 4 at δ = {delta}: {} {rotor:?} {second:?}",
+            "{file} with rotors {a} and {b} at δ = {delta}: {} {rotor:?} {second:?}",
             r.verdict
         );
-        let weak = |x: Option<(u64, f64)>| matches!(x, Some((1 | 4, d)) if d < 0.0);
+        let weak = |x: Option<(u64, f64)>| matches!(x, Some((m, d)) if (m == a as u64 || m == b as u64) && d < 0.0);
         match r.verdict.as_str() {
             "motor_imbalance" if weak(rotor) && (second.is_none() || weak(second)) => {
                 named += 1;
@@ -303,4 +302,17 @@ fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
         2 * both > flights,
         "both damaged rotors named on {both} of {flights}"
     );
+}
+
+/// Rotors 1 and 4 (CrazyPAD's M1 and M2), side by side.
+#[test]
+fn two_weak_rotors_emulated_on_real_flights_are_named_as_them_not_as_wind() {
+    two_emulated_damaged_rotors_are_named(1, 4);
+}
+
+/// Rotors 1 and 3 (CrazyPAD's M1 and M3, as the dataset's taped pair),
+/// opposite each other.
+#[test]
+fn two_opposite_damaged_rotors_emulated_on_real_flights_are_named_as_them() {
+    two_emulated_damaged_rotors_are_named(1, 3);
 }
