@@ -1,7 +1,8 @@
-//! A diagnosis run in the page: quadlab-core's [`Job`] stepped a little each
-//! frame (or between turns of the browser's event loop for the hook), so the
-//! page never freezes; and the example logs, one per rig, made on demand by
-//! the core's synthetic logger.
+//! A diagnosis run in the page: quadlab-core's [`Job`] stepped a slice at a
+//! time between frames (or between turns of the browser's event loop for
+//! the hook), each slice paced by how long the page took on its own
+//! ([`slice_ms`]), so the page never freezes; and the example logs, one
+//! per rig, made on demand by the core's synthetic logger.
 
 use quadlab_core::control::{Controller, ControllerConfig, Setpoint};
 use quadlab_core::diagnosis::log::Log;
