@@ -1,9 +1,10 @@
 //! A diagnosis run in the page: quadlab-core's [`Job`] stepped a slice at a
 //! time between frames (or between turns of the browser's event loop for
 //! the hook), each slice paced by how long the page took on its own
-//! ([`slice_ms`]), so the page never freezes; and the example logs, one
+//! ([`Pacer`]), so the page never freezes; and the example logs, one
 //! per rig, made on demand by the core's synthetic logger.
 
+use super::pace::Pacer;
 use quadlab_core::control::{Controller, ControllerConfig, Setpoint};
 use quadlab_core::diagnosis::log::Log;
 use quadlab_core::diagnosis::synth::{self, Noise, SynthOptions};
@@ -11,26 +12,6 @@ use quadlab_core::diagnosis::{Job, Options, Report};
 use quadlab_core::model::Command;
 use quadlab_core::{Params, Rig};
 use serde_json::json;
-
-/// The share of a diagnosis's wall time its slices of work get; the page
-/// (drawing its frames, answering events) has the rest.
-const WORK_SHARE: f64 = 0.8;
-
-/// The bounds of a slice of work (ms): at least 10, what a 60 Hz frame
-/// leaves beside the page's own drawing; at most 250, so that the page
-/// still answers four times a second.
-const SLICE_MS: (f64, f64) = (10.0, 250.0);
-
-/// How long the next slice of work may take, after the page spent
-/// `outside_ms` on its own since the last slice ended: what gives the work
-/// [`WORK_SHARE`] of the wall time, within [`SLICE_MS`]. A fixed slice of
-/// a few milliseconds would leave a page whose frames are slow to draw (a
-/// software renderer takes 100 ms for one) idle ten times as long as it
-/// works.
-pub fn slice_ms(outside_ms: f64) -> f64 {
-    let share = outside_ms.max(0.0) * WORK_SHARE / (1.0 - WORK_SHARE);
-    share.clamp(SLICE_MS.0, SLICE_MS.1)
-}
 
 /// A diagnosis in progress: the job (which owns the log it reads) until
 /// its report is ready, then the report.
@@ -44,8 +25,8 @@ pub struct DiagRun {
     /// The stages' time together (ms): the diagnosis's own work, without
     /// the frames the page drew between its slices.
     pub busy_ms: f64,
-    /// When the last slice ended (ms), for [`DiagRun::step_paced`].
-    last_end_ms: Option<f64>,
+    /// How long the next slice may take ([`DiagRun::step_paced`]).
+    pace: Pacer,
 }
 
 impl DiagRun {
@@ -66,7 +47,7 @@ impl DiagRun {
             steps: 0,
             longest_ms: 0.0,
             busy_ms: 0.0,
-            last_end_ms: None,
+            pace: Pacer::default(),
         })
     }
 
@@ -105,15 +86,11 @@ impl DiagRun {
         }
     }
 
-    /// Run one slice of stages, as long as [`slice_ms`] gives for the time
-    /// the page took since the last slice ended (the first: the shortest);
-    /// true once the report is ready.
+    /// Run one slice of stages, as long as the page's pace allows
+    /// ([`Pacer`]); true once the report is ready.
     pub fn step_paced(&mut self, now_ms: &dyn Fn() -> f64) -> bool {
-        let budget = self
-            .last_end_ms
-            .map_or(SLICE_MS.0, |end| slice_ms(now_ms() - end));
-        let done = self.step_for(budget, now_ms);
-        self.last_end_ms = Some(now_ms());
+        let done = self.step_for(self.pace.budget(now_ms()), now_ms);
+        self.pace.ended(now_ms());
         done
     }
 
@@ -188,17 +165,6 @@ pub fn example_log(nominal: &Params, rig: Rig) -> Result<(String, String), Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_slice_gives_the_work_four_fifths_of_the_wall_time_within_its_bounds() {
-        // Frames of 2 ms leave the shortest slice; of 25 ms, 100 ms of
-        // work (4/5 of 125); of 100 ms (a software renderer's), the longest.
-        assert_eq!(slice_ms(0.0), 10.0);
-        assert_eq!(slice_ms(2.0), 10.0);
-        assert!((slice_ms(25.0) - 100.0).abs() < 1e-9);
-        assert_eq!(slice_ms(100.0), 250.0);
-        assert_eq!(slice_ms(-5.0), 10.0);
-    }
 
     /// The slices and steps of a paced diagnosis of the free rig's example
     /// log on a clock that each read moves on by 1 ms (a step reads it

@@ -4,6 +4,7 @@
 
 use super::flight::Flight;
 use super::mc::{McJob, McResult};
+use super::pace::Pacer;
 pub use super::setup::Setup;
 use quadlab_core::control::ControllerConfig;
 use quadlab_core::{Params, Rig};
@@ -77,6 +78,8 @@ pub struct Lab {
     pub diag_stats: Option<(usize, f64, f64, f64)>,
     /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
     pub mc: Option<McJob>,
+    /// How long the Monte Carlo's next slice may take.
+    mc_pace: Pacer,
     /// The bands of the last Monte Carlo (dropped when the model, the rig
     /// or the scenario change).
     pub mc_result: Option<McResult>,
@@ -129,6 +132,7 @@ impl Lab {
             #[cfg(any(test, target_arch = "wasm32"))]
             diag_stats: None,
             mc: None,
+            mc_pace: Pacer::default(),
             mc_result: None,
             fit: None,
             diagnosis: None,
@@ -331,6 +335,7 @@ impl Lab {
             1,
         )?;
         self.mc = Some(job);
+        self.mc_pace = Pacer::default();
         self.mc_result = None;
         self.restart();
         Ok(())
@@ -347,6 +352,16 @@ impl Lab {
     #[cfg(test)]
     fn ghosts_len(&self) -> usize {
         self.ghosts().len()
+    }
+
+    /// Fly the Monte Carlo for a slice as long as the page's pace allows
+    /// ([`Pacer`]).
+    pub fn mc_step_paced(&mut self, now: &dyn Fn() -> f64) {
+        if self.mc.is_none() {
+            return;
+        }
+        self.mc_step(self.mc_pace.budget(now()), now);
+        self.mc_pace.ended(now());
     }
 
     /// Fly the Monte Carlo for about `budget_ms`; its end or its error is
@@ -598,6 +613,50 @@ mod tests {
         let mut lab = Lab::default();
         assert!(lab.set_scenario("moon").is_err());
         assert_eq!(lab.setup.scenario.name, "hover");
+    }
+
+    #[test]
+    fn a_paced_monte_carlo_flies_more_runs_a_slice_when_the_page_is_slow_to_draw() {
+        let lanes = quadlab_core::integrator::batch::LANES;
+        let runs = 6 * lanes;
+        // A clock that each read (one per group of runs) moves on by 5 ms,
+        // and by 100 ms between slices (a frame drawn in software): the
+        // slices a Monte Carlo of six groups takes, paced or in fixed
+        // slices of 10 ms.
+        let slices = |paced: bool| {
+            let mut lab = Lab::default();
+            lab.set_scenario("step-z").unwrap();
+            let k = lab.setup.params.k;
+            let u = quadlab_core::montecarlo::Uncertainty::new(
+                "thrust-speed",
+                &["k"],
+                &[k],
+                vec![vec![(0.02 * k).powi(2)]],
+            )
+            .unwrap();
+            lab.start_monte_carlo(&u, runs).unwrap();
+            let clock = std::cell::Cell::new(0.0);
+            let now = || {
+                clock.set(clock.get() + 5.0);
+                clock.get()
+            };
+            let mut n = 0;
+            while lab.mc.is_some() && n < 100 {
+                if paced {
+                    lab.mc_step_paced(&now);
+                } else {
+                    lab.mc_step(10.0, &now);
+                }
+                clock.set(clock.get() + 100.0);
+                n += 1;
+            }
+            assert!(lab.mc_result.is_some());
+            n
+        };
+        // Fixed slices of 10 ms: two groups each. Paced: the first slice
+        // of 10 ms, then one of 250 ms for the other four groups.
+        assert_eq!(slices(false), 3);
+        assert_eq!(slices(true), 2);
     }
 
     #[test]

@@ -28,6 +28,7 @@ pub mod exports;
 pub mod flight;
 pub mod lab;
 pub mod mc;
+pub mod pace;
 pub mod ring;
 pub mod scene;
 pub mod setup;

@@ -484,7 +484,7 @@ impl eframe::App for App {
         // page stays live.
         let diagnosing = self.diag_panel.tick(&mut lab);
         let flying_mc = lab.mc.is_some();
-        lab.mc_step(12.0, &now);
+        lab.mc_step_paced(&now);
         if let Some(cpu) = frame.info().cpu_usage {
             lab.cpu_ms += 0.05 * (cpu as f64 * 1000.0 - lab.cpu_ms);
         }
