@@ -615,6 +615,23 @@ mod tests {
         assert_eq!(lab.setup.scenario.name, "hover");
     }
 
+    /// A lab flying the step-z scenario that has started a Monte Carlo of
+    /// `runs` runs with k ± 2 %.
+    fn monte_carlo_of(runs: usize) -> Lab {
+        let mut lab = Lab::default();
+        lab.set_scenario("step-z").unwrap();
+        let k = lab.setup.params.k;
+        let u = quadlab_core::montecarlo::Uncertainty::new(
+            "thrust-speed",
+            &["k"],
+            &[k],
+            vec![vec![(0.02 * k).powi(2)]],
+        )
+        .unwrap();
+        lab.start_monte_carlo(&u, runs).unwrap();
+        lab
+    }
+
     #[test]
     fn a_paced_monte_carlo_flies_more_runs_a_slice_when_the_page_is_slow_to_draw() {
         let lanes = quadlab_core::integrator::batch::LANES;
@@ -624,17 +641,7 @@ mod tests {
         // slices a Monte Carlo of six groups takes, paced or in fixed
         // slices of 10 ms.
         let slices = |paced: bool| {
-            let mut lab = Lab::default();
-            lab.set_scenario("step-z").unwrap();
-            let k = lab.setup.params.k;
-            let u = quadlab_core::montecarlo::Uncertainty::new(
-                "thrust-speed",
-                &["k"],
-                &[k],
-                vec![vec![(0.02 * k).powi(2)]],
-            )
-            .unwrap();
-            lab.start_monte_carlo(&u, runs).unwrap();
+            let mut lab = monte_carlo_of(runs);
             let clock = std::cell::Cell::new(0.0);
             let now = || {
                 clock.set(clock.get() + 5.0);
@@ -661,17 +668,7 @@ mod tests {
 
     #[test]
     fn monte_carlo_runs_in_slices_and_is_dropped_with_the_model() {
-        let mut lab = Lab::default();
-        lab.set_scenario("step-z").unwrap();
-        let k = lab.setup.params.k;
-        let u = quadlab_core::montecarlo::Uncertainty::new(
-            "thrust-speed",
-            &["k"],
-            &[k],
-            vec![vec![(0.02 * k).powi(2)]],
-        )
-        .unwrap();
-        lab.start_monte_carlo(&u, 6).unwrap();
+        let mut lab = monte_carlo_of(6);
         let mut slices = 0;
         while lab.mc.is_some() && slices < 100 {
             lab.mc_step(0.0, &|| 0.0);
