@@ -615,19 +615,23 @@ mod tests {
         assert_eq!(lab.setup.scenario.name, "hover");
     }
 
-    /// A lab flying the step-z scenario that has started a Monte Carlo of
-    /// `runs` runs with k ± 2 %.
-    fn monte_carlo_of(runs: usize) -> Lab {
-        let mut lab = Lab::default();
-        lab.set_scenario("step-z").unwrap();
-        let k = lab.setup.params.k;
-        let u = quadlab_core::montecarlo::Uncertainty::new(
+    /// k ± 2 %, as a thrust-speed fit gives it.
+    fn k_within_2_percent(k: f64) -> quadlab_core::montecarlo::Uncertainty {
+        quadlab_core::montecarlo::Uncertainty::new(
             "thrust-speed",
             &["k"],
             &[k],
             vec![vec![(0.02 * k).powi(2)]],
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// A lab flying the step-z scenario that has started a Monte Carlo of
+    /// `runs` runs with k ± 2 %.
+    fn monte_carlo_of(runs: usize) -> Lab {
+        let mut lab = Lab::default();
+        lab.set_scenario("step-z").unwrap();
+        let u = k_within_2_percent(lab.setup.params.k);
         lab.start_monte_carlo(&u, runs).unwrap();
         lab
     }
@@ -688,6 +692,7 @@ mod tests {
         assert!(lab.mc_result.is_none());
         // Not on a bench rig.
         lab.set_rig(Rig::Gimbal);
+        let u = k_within_2_percent(lab.setup.params.k);
         assert!(lab.start_monte_carlo(&u, 6).unwrap_err().contains("free"));
     }
 
