@@ -148,6 +148,23 @@ pub fn pair_of(c: &Candidate) -> Option<(usize, usize)> {
         .then(|| (s.template[0] as usize, s.template[2] as usize))
 }
 
+/// The rotors a `motor_imbalance` candidate changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RotorSet {
+    One,
+    SideBySide,
+    Opposite,
+}
+
+/// Which rotors `c` changes, for a `motor_imbalance` candidate.
+pub fn rotor_set(c: &Candidate) -> Option<RotorSet> {
+    (c.name == MotorImbalance::NAME).then(|| match pair_of(c) {
+        None => RotorSet::One,
+        Some(p) if OPPOSITES.contains(&p) => RotorSet::Opposite,
+        Some(_) => RotorSet::SideBySide,
+    })
+}
+
 /// Why no pair of rotors is searched where the hover balance does not
 /// decide the rotors.
 const NO_PAIR: &str = "two weak rotors are searched where the hover balance decides the rotors (a free flight with its commands and no roll or pitch); with the angles measured, two weak rotors side by side tilt and lower the thrust as a centre-of-mass offset with a thrust change does, and a pair would take the place of those causes";
@@ -285,7 +302,7 @@ pub fn candidates(
     };
     out.retain(|c| match pair_of(c) {
         Some(p) if balanced(p).is_none() => {
-            let opp = OPPOSITES.contains(&p);
+            let opp = rotor_set(c) == Some(RotorSet::Opposite);
             let found = if opp { opposite } else { pair };
             skipped.push((c.label(), why_no_pair(opp, found, decides)));
             false
@@ -344,6 +361,28 @@ mod tests {
         }
     }
 
+    /// The hover log of rotors `a` and `b` at 1 + δ of their thrust and
+    /// drag torque (`deltas`), their commands [`raised`]; `find` must point
+    /// to them with those δ.
+    fn points_to(
+        find: fn(&Log, &Params) -> Option<Pair>,
+        base: &Params,
+        (a, b): (usize, usize),
+        deltas: (f64, f64),
+    ) -> Log {
+        let mut d = [0.0; 4];
+        (d[a - 1], d[b - 1]) = deltas;
+        let log = hover_log(base, raised(d));
+        let pair = find(&log, base).unwrap();
+        assert_eq!(pair.rotors, (a, b), "{:?}", base.layout);
+        let (da, db) = pair.deltas;
+        assert!(
+            (da - deltas.0).abs() < 1e-9 && (db - deltas.1).abs() < 1e-9,
+            "{pair:?}"
+        );
+        log
+    }
+
     #[test]
     fn the_hover_balance_points_to_two_weak_rotors_side_by_side() {
         let mut base = presets::get("luukkonen-450").unwrap();
@@ -352,16 +391,7 @@ mod tests {
             for (a, b) in NEIGHBOURS {
                 // Rotors a and b give 0.85 and 0.9 of the thrust their
                 // commands imply: the commands rise by 1/√0.85 and 1/√0.9.
-                let mut raise = [1.0; 4];
-                raise[a - 1] = 0.85f64.powf(-0.5);
-                raise[b - 1] = 0.9f64.powf(-0.5);
-                let pair = balance_pair(&hover_log(&base, raise), &base).unwrap();
-                assert_eq!(pair.rotors, (a, b), "{layout:?}");
-                let (d, e) = pair.deltas;
-                assert!(
-                    (d + 0.15).abs() < 1e-9 && (e + 0.1).abs() < 1e-9,
-                    "{pair:?}"
-                );
+                points_to(balance_pair, &base, (a, b), (-0.15, -0.1));
             }
         }
     }
@@ -387,16 +417,7 @@ mod tests {
         for layout in [Layout::Plus, Layout::X] {
             base.layout = layout;
             for (a, b) in OPPOSITES {
-                let mut deltas = [0.0; 4];
-                (deltas[a - 1], deltas[b - 1]) = (-0.15, -0.2);
-                let log = hover_log(&base, raised(deltas));
-                let pair = balance_opposite(&log, &base).unwrap();
-                assert_eq!(pair.rotors, (a, b), "{layout:?}");
-                let (d, e) = pair.deltas;
-                assert!(
-                    (d + 0.15).abs() < 1e-9 && (e + 0.2).abs() < 1e-9,
-                    "{pair:?}"
-                );
+                let log = points_to(balance_opposite, &base, (a, b), (-0.15, -0.2));
                 let (cands, skipped) = candidates(&log, &Series::estimate(&log), &base);
                 let label = format!("motor_imbalance (rotors {a} and {b}, with their torque)");
                 let c = cands.iter().find(|c| c.label() == label).unwrap();

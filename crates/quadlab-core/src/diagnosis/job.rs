@@ -8,12 +8,11 @@ mod fitting;
 mod parsimony;
 mod summary;
 
-use super::candidates::{self, pair_of, Candidate};
+use super::candidates::{self, Candidate};
 use super::engine::{Engine, Errors};
 use super::log::Log;
 use super::report::{CandidateResult, Report};
 use super::windows;
-use crate::effects::motor_imbalance::OPPOSITES;
 use crate::error::Result;
 use crate::model::Params;
 use std::sync::Arc;
@@ -232,20 +231,14 @@ impl Job {
                 // the simpler one can be named when a pair predicts no
                 // better (parsimony), and a pair within the spread of
                 // healthy rotors does not hide one beyond it.
-                let mut seen_imb = [false; 3];
-                self.round.retain(|r| {
-                    if r.name == "motor_imbalance" {
-                        let kind = match pair_of(&r.cand) {
-                            None => 0,
-                            Some(p) if OPPOSITES.contains(&p) => 2,
-                            Some(_) => 1,
-                        };
-                        if seen_imb[kind] {
-                            return false;
-                        }
-                        seen_imb[kind] = true;
+                let mut seen = Vec::new();
+                self.round.retain(|r| match candidates::rotor_set(&r.cand) {
+                    Some(set) if seen.contains(&set) => false,
+                    Some(set) => {
+                        seen.push(set);
+                        true
                     }
-                    true
+                    None => true,
                 });
                 self.refine_best(self.opts.refine.min(self.round.len()));
                 let opts = self.opts.clone();
