@@ -16,7 +16,7 @@
 //! single-vehicle step does there.
 
 use super::rk4;
-use crate::lanes::{Lanes, Real};
+use crate::lanes::{Lanes, Real, V3};
 use crate::model::dynamics::{ix, AttitudeForm, Coeffs, Command, Model, State, NX};
 
 /// Vehicles per batch: four f64 fill one AVX register (two SSE2 or simd128
@@ -64,21 +64,21 @@ impl<const L: usize> Work<L> for Step<'_, L> {
     }
 }
 
-/// The state derivative of every lane, as [`Model::derivative`] gives it
-/// (quaternion form).
-struct Derivative<'a, const L: usize> {
+/// The linear (`ANGULAR` false) or angular acceleration of every lane, as
+/// [`Model::derivative`] gives it (quaternion form).
+struct Acceleration<'a, const L: usize, const ANGULAR: bool> {
     t: Lanes<L>,
     x: &'a [Lanes<L>; NX],
     w: &'a [Lanes<L>; 4],
     m: &'a [Lanes<L>; 3],
 }
 
-impl<const L: usize> Work<L> for Derivative<'_, L> {
-    type Out = [Lanes<L>; NX];
+impl<const L: usize, const ANGULAR: bool> Work<L> for Acceleration<'_, L, ANGULAR> {
+    type Out = V3<Lanes<L>>;
     #[inline(always)]
     fn run(self, c: &Coeffs<Lanes<L>>) -> Self::Out {
         let pre = c.rotor_terms_of_command(self.w);
-        c.derivative_with::<false>(self.t, self.x, self.w, self.m, pre)
+        c.acceleration::<ANGULAR>(self.t, self.x, self.w, self.m, pre)
     }
 }
 
@@ -168,18 +168,19 @@ impl<const L: usize> Batch<L> {
         self.run(Step { t, x, w, m, h });
     }
 
-    /// The state derivative of every lane at its own time `t`, state `x`,
-    /// rotor speeds `w` and external moments `m`: lane i is, bit for bit,
-    /// [`Model::derivative`] of that vehicle (quaternion form).
+    /// The linear acceleration v̇ (`ANGULAR` false) or the angular one ν̇
+    /// of every lane at its own time `t`, state `x`, rotor speeds `w` and
+    /// external moments `m`: lane i is, bit for bit, that part of
+    /// [`Model::derivative`] of the vehicle (quaternion form).
     #[inline]
-    pub fn derivative_lanes(
+    pub fn acceleration_lanes<const ANGULAR: bool>(
         &self,
         t: Lanes<L>,
         x: &[Lanes<L>; NX],
         w: &[Lanes<L>; 4],
         m: &[Lanes<L>; 3],
-    ) -> [Lanes<L>; NX] {
-        self.run(Derivative { t, x, w, m })
+    ) -> V3<Lanes<L>> {
+        self.run(Acceleration::<L, ANGULAR> { t, x, w, m })
     }
 
     /// Run `work` on the lanes. On an x86-64 processor with AVX2 it runs as
@@ -359,7 +360,7 @@ mod tests {
     }
 
     #[test]
-    fn each_lanes_derivative_at_its_own_time_is_the_vehicles_alone_bit_for_bit() {
+    fn each_lanes_accelerations_at_its_own_time_are_the_vehicles_alone_bit_for_bit() {
         let (ps, models) = fleet_models();
         let batch = Batch::new(std::array::from_fn(|i| &models[i])).unwrap();
         let u: [Command; LANES] = std::array::from_fn(|i| Command {
@@ -372,15 +373,19 @@ mod tests {
         let x = std::array::from_fn(|i| Lanes::gather(|l| s[l][i]));
         let w = std::array::from_fn(|i| Lanes::gather(|l| u[l].w[i]));
         let m = std::array::from_fn(|i| Lanes::gather(|l| u[l].m[i]));
-        let d = batch.derivative_lanes(Lanes(t), &x, &w, &m);
+        let lin = batch.acceleration_lanes::<false>(Lanes(t), &x, &w, &m);
+        let ang = batch.acceleration_lanes::<true>(Lanes(t), &x, &w, &m);
         for l in 0..LANES {
             let alone = models[l].derivative::<false>(t[l], &s[l], &u[l]);
-            for i in 0..NX {
-                assert_eq!(
-                    d[i].0[l].to_bits(),
-                    alone[i].to_bits(),
-                    "lane {l}, state {i}"
-                );
+            for (at, a) in [(ix::V, lin), (ix::NU, ang)] {
+                for (i, v) in [a.x, a.y, a.z].iter().enumerate() {
+                    assert_eq!(
+                        v.0[l].to_bits(),
+                        alone[at + i].to_bits(),
+                        "lane {l}, state {}",
+                        at + i
+                    );
+                }
             }
         }
     }

@@ -41,6 +41,11 @@ pub mod ix {
 /// A state vector.
 pub type State = [f64; NX];
 
+// The order [`Coeffs::derivative_with`] writes the derivative in.
+const _: () = assert!(
+    ix::P == 0 && ix::V == 3 && ix::ATT == 6 && ix::NU == 10 && ix::ROTOR == 13 && NX == 17
+);
+
 /// The largest h·λ on an oscillation of the dynamics ([`Model::split`]).
 pub const MAX_H_OMEGA: f64 = 0.1;
 /// The largest h/tau on a decay of the dynamics ([`Model::split`]).
@@ -286,24 +291,19 @@ impl<T: Real> Coeffs<T> {
         }
     }
 
-    /// The state derivative at `t` (s since the start) under commanded
-    /// rotor speeds `w` and external moments `m`, with the rotor terms of
-    /// the command already computed (`pre`, from
-    /// [`Coeffs::rotor_terms_of_command`]; None with `motor_lag`, when they
-    /// follow the rotor states).
-    ///
-    /// The quaternion form costs no trigonometry and no allocation; the whole
-    /// rotation matrix is formed only for the effects that need it
-    /// (`quadratic_drag`, `pendulum_offset`), the thrust axis otherwise.
+    /// What the forces and moments at one stage are made of — the
+    /// attitude's thrust axis, the rotor terms, the effects' factors and
+    /// context — handed to `body`: the part [`Coeffs::derivative_with`] and
+    /// [`Coeffs::acceleration`] share.
     #[inline(always)]
-    pub fn derivative_with<const EULER: bool>(
+    fn at_stage<const EULER: bool, R>(
         &self,
         t: T,
         s: &[T; NX],
         w: &[T; 4],
-        m: &[T; 3],
         pre: Option<RotorTerms<T>>,
-    ) -> [T; NX] {
+        body: impl FnOnce(&Stage<'_, T>) -> R,
+    ) -> R {
         let (z_axis, r) = if EULER {
             let r = rotation_of_euler(s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2]);
             (r.z_axis, Some(r))
@@ -324,49 +324,136 @@ impl<T: Real> Coeffs<T> {
         let f = self.fx.factors(t, s[ix::P + 2]);
         let thrust = rt.thrust * f.thrust;
         let x = self.ctx(t, s, r.as_ref(), &wa, thrust, rt.omega_sum);
-        let zero = T::splat(0.0);
-        let mut d = [zero; NX];
-        if self.translates {
-            let fm = thrust * self.inv_mass;
-            let base = V3::new(z_axis.x * fm, z_axis.y * fm, z_axis.z * fm - self.g);
-            let acc = self.fx.force(&x, base);
-            d[ix::P] = s[ix::V];
-            d[ix::P + 1] = s[ix::V + 1];
-            d[ix::P + 2] = s[ix::V + 2];
-            d[ix::V] = acc.x;
-            d[ix::V + 1] = acc.y;
-            d[ix::V + 2] = acc.z;
-        }
-        let nu = x.nu;
+        body(&Stage { x, z_axis, rt, f })
+    }
+
+    /// v̇ = (0, 0, −g) + R·(0, 0, T)/m + F_effects/m at a stage.
+    #[inline(always)]
+    fn linear_acceleration(&self, st: &Stage<'_, T>) -> V3<T> {
+        let (z, fm) = (st.z_axis, st.x.thrust * self.inv_mass);
+        let base = V3::new(z.x * fm, z.y * fm, z.z * fm - self.g);
+        self.fx.force(&st.x, base)
+    }
+
+    /// ν̇ = I⁻¹·(τ + τ_ext − ν × (I·ν) + τ_effects) at a stage, under
+    /// external moments `m`.
+    #[inline(always)]
+    fn angular_acceleration(&self, st: &Stage<'_, T>, m: &[T; 3]) -> V3<T> {
+        let (rt, f, nu) = (&st.rt, &st.f, st.x.nu);
         let tau_rotor = V3::new(rt.tau.x * f.thrust, rt.tau.y * f.thrust, rt.tau.z * f.yaw);
         let base = tau_rotor + V3::new(m[0], m[1], m[2]) - nu.cross(self.inertia * nu);
-        let tau = self.fx.torque(&x, base);
-        let nu_dot = tau * self.inv_inertia_masked;
-        d[ix::NU] = nu_dot.x;
-        d[ix::NU + 1] = nu_dot.y;
-        d[ix::NU + 2] = nu_dot.z;
-        if EULER {
-            let e = euler_rates_of(s[ix::ATT], s[ix::ATT + 1], nu);
-            d[ix::ATT] = e.x;
-            d[ix::ATT + 1] = e.y;
-            d[ix::ATT + 2] = e.z;
-        } else {
-            // q̇ = ½ q ⊗ (0, ν)
-            let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
-            let half = T::splat(0.5);
-            let (p, q, rr) = (half * nu.x, half * nu.y, half * nu.z);
-            d[ix::ATT] = -x * p - y * q - z * rr;
-            d[ix::ATT + 1] = w * p + y * rr - z * q;
-            d[ix::ATT + 2] = w * q + z * p - x * rr;
-            d[ix::ATT + 3] = w * rr + x * q - y * p;
-        }
-        if let Some(inv_tau_m) = self.inv_tau_m() {
-            for i in 0..4 {
-                d[ix::ROTOR + i] = MotorLag::rate_of(inv_tau_m, w[i], s[ix::ROTOR + i]);
-            }
-        }
-        d
+        self.fx.torque(&st.x, base) * self.inv_inertia_masked
     }
+
+    /// The state derivative at `t` (s since the start) under commanded
+    /// rotor speeds `w` and external moments `m`, with the rotor terms of
+    /// the command already computed (`pre`, from
+    /// [`Coeffs::rotor_terms_of_command`]; None with `motor_lag`, when they
+    /// follow the rotor states).
+    ///
+    /// The quaternion form costs no trigonometry and no allocation; the whole
+    /// rotation matrix is formed only for the effects that need it
+    /// (`quadratic_drag`, `pendulum_offset`), the thrust axis otherwise.
+    #[inline(always)]
+    pub fn derivative_with<const EULER: bool>(
+        &self,
+        t: T,
+        s: &[T; NX],
+        w: &[T; 4],
+        m: &[T; 3],
+        pre: Option<RotorTerms<T>>,
+    ) -> [T; NX] {
+        self.at_stage::<EULER, _>(
+            t,
+            s,
+            w,
+            pre,
+            #[inline(always)]
+            |st| {
+                let zero = T::splat(0.0);
+                let (p, v) = if self.translates {
+                    let acc = self.linear_acceleration(st);
+                    (
+                        [s[ix::V], s[ix::V + 1], s[ix::V + 2]],
+                        [acc.x, acc.y, acc.z],
+                    )
+                } else {
+                    ([zero; 3], [zero; 3])
+                };
+                let nu = st.x.nu;
+                let nu_dot = self.angular_acceleration(st, m);
+                let att = if EULER {
+                    let e = euler_rates_of(s[ix::ATT], s[ix::ATT + 1], nu);
+                    [e.x, e.y, e.z, zero]
+                } else {
+                    // q̇ = ½ q ⊗ (0, ν)
+                    let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
+                    let half = T::splat(0.5);
+                    let (p, q, rr) = (half * nu.x, half * nu.y, half * nu.z);
+                    [
+                        -x * p - y * q - z * rr,
+                        w * p + y * rr - z * q,
+                        w * q + z * p - x * rr,
+                        w * rr + x * q - y * p,
+                    ]
+                };
+                let rotors = match self.inv_tau_m() {
+                    Some(inv_tau_m) => std::array::from_fn(|i| {
+                        MotorLag::rate_of(inv_tau_m, w[i], s[ix::ROTOR + i])
+                    }),
+                    None => [zero; 4],
+                };
+                // Written whole in the order of `ix` (checked at its
+                // definition), not zeroed and filled: this is the innermost work.
+                [
+                    p[0], p[1], p[2], v[0], v[1], v[2], att[0], att[1], att[2], att[3], nu_dot.x,
+                    nu_dot.y, nu_dot.z, rotors[0], rotors[1], rotors[2], rotors[3],
+                ]
+            },
+        )
+    }
+
+    /// The linear acceleration v̇ (`ANGULAR` false; 0 on a rig that holds
+    /// the position) or the angular one ν̇ of [`Coeffs::derivative_with`]
+    /// in the quaternion form, alone and bit for bit the same: what the
+    /// equation error compares, without the rest of the derivative.
+    #[inline(always)]
+    pub fn acceleration<const ANGULAR: bool>(
+        &self,
+        t: T,
+        s: &[T; NX],
+        w: &[T; 4],
+        m: &[T; 3],
+        pre: Option<RotorTerms<T>>,
+    ) -> V3<T> {
+        self.at_stage::<false, _>(
+            t,
+            s,
+            w,
+            pre,
+            #[inline(always)]
+            |st| {
+                if ANGULAR {
+                    self.angular_acceleration(st, m)
+                } else if self.translates {
+                    self.linear_acceleration(st)
+                } else {
+                    let zero = T::splat(0.0);
+                    V3::new(zero, zero, zero)
+                }
+            },
+        )
+    }
+}
+
+/// One stage's makings ([`Coeffs::at_stage`]): the effects' context (the
+/// thrust in it with its factor), the thrust axis, the rotor terms before
+/// the factors, and the factors.
+struct Stage<'c, T> {
+    x: Ctx<'c, T>,
+    z_axis: V3<T>,
+    rt: RotorTerms<T>,
+    f: crate::effects::Factors<T>,
 }
 
 /// A vehicle model ready to integrate.

@@ -1,6 +1,7 @@
-//! The equation error four samples at a time: the model's derivative at
-//! four samples in the lanes of one batch evaluation
-//! ([`Batch::derivative_lanes`]), each lane, bit for bit, what
+//! The equation error four samples at a time: the model's linear and
+//! angular accelerations at four samples in the lanes of one batch
+//! evaluation each ([`Batch::acceleration_lanes`], without the rest of the
+//! derivative), each lane, bit for bit, what
 //! [`Model::derivative`](crate::Model::derivative) gives at that sample
 //! alone (tested).
 //!
@@ -13,7 +14,7 @@
 use super::{delay_of, Engine};
 use crate::effects::input_delay::Cursor;
 use crate::integrator::batch::{Batch, LANES};
-use crate::lanes::Lanes;
+use crate::lanes::{Lanes, V3};
 use crate::model::dynamics::{ix, Command, NX};
 use crate::Params;
 
@@ -94,7 +95,7 @@ impl Engine {
         let batch = Batch::<LANES>::of(&model);
         let mut out = Vec::with_capacity(self.eq_samples[set].len() * self.eq_channels.len());
         let mut cursor = Cursor::default();
-        let mut d = [[ZERO; NX]; 2];
+        let mut d = [V3::new(ZERO, ZERO, ZERO); 2];
         for b in &self.eq_batches[set] {
             // The rows whose commands act at the samples.
             let acting = (delay > 0.0).then(|| b.k.map(|k| cursor.acting(t, delay, t[k])));
@@ -109,14 +110,19 @@ impl Engine {
                     Some(j) => inputs_at(&self.eq_commands[g], j),
                     None => (b.w[g], b.m[g]),
                 };
-                d[g] = batch.derivative_lanes(b.t, &x, &w, &m);
+                d[g] = if g == 0 {
+                    batch.acceleration_lanes::<false>(b.t, &x, &w, &m)
+                } else {
+                    batch.acceleration_lanes::<true>(b.t, &x, &w, &m)
+                };
             }
+            let d = d.map(|v| [v.x, v.y, v.z]);
             for (l, &k) in b.k.iter().take(b.n).enumerate() {
                 for &c in &self.eq_channels {
                     let (meas, pred) = if c < 3 {
-                        (self.series.acc[k][c], d[0][ix::V + c].0[l])
+                        (self.series.acc[k][c], d[0][c].0[l])
                     } else {
-                        (self.series.alpha[k][c - 3], d[1][ix::NU + c - 3].0[l])
+                        (self.series.alpha[k][c - 3], d[1][c - 3].0[l])
                     };
                     out.push(meas - pred);
                 }
