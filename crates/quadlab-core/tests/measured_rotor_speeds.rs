@@ -102,6 +102,67 @@ fn a_crazyflie_with_measured_rotor_speeds_shows_its_drag_and_not_its_lag_at_ever
     }
 }
 
+/// `text` without its command columns `w1..w4`.
+fn without_commands(text: &str) -> String {
+    let mut keep: Vec<bool> = Vec::new();
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.starts_with('#') {
+            out.push_str(line);
+        } else {
+            let cells: Vec<&str> = line.split(',').collect();
+            if keep.is_empty() {
+                keep = cells
+                    .iter()
+                    .map(|c| !["w1", "w2", "w3", "w4"].contains(c))
+                    .collect();
+            }
+            let kept: Vec<&str> = cells
+                .iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(c, _)| *c)
+                .collect();
+            out.push_str(&kept.join(","));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_log_with_measured_rotor_speeds_and_no_commands_is_diagnosed_as_with_them() {
+    let nominal = e9();
+    let mut plant = nominal.clone();
+    let k_d = DRAG / (4.0 * hover_speed(&nominal));
+    plant.effects.rotor_drag = Some(RotorDrag { k_d, k_z: 0.0 });
+    plant.effects.motor_lag = Some(MotorLag { tau_m: 0.05 });
+    let text = measured_speed_log(&plant, &nominal);
+    let bare = without_commands(&text);
+    assert!(!bare.contains(",w1,") && bare.contains(",wm1,"));
+    let both = Log::read(&text, "cf_wm.csv", None).unwrap();
+    let alone = Log::read(&bare, "cf_wm_only.csv", None).unwrap();
+    // The speeds stand for the commands; the model is driven by them in both.
+    assert_eq!(alone.w, *alone.wm.as_ref().unwrap());
+    assert_eq!(alone.wm, both.wm);
+    let a = diagnosis::diagnose(&both, &nominal, Options::default()).unwrap();
+    let b = diagnosis::diagnose(&alone, &nominal, Options::default()).unwrap();
+    assert_eq!(a.verdict, b.verdict);
+    assert_eq!(
+        a.gain.to_bits(),
+        b.gain.to_bits(),
+        "{} against {}",
+        a.gain,
+        b.gain
+    );
+    let drag = named_drag(&b, &nominal);
+    assert!(
+        (drag / DRAG - 1.0).abs() < 0.15,
+        "drag {drag:.4} kg/s: {}",
+        b.explanation
+    );
+}
+
 /// The fitted value of the cause `name` in a report (its one number).
 fn fitted(r: &diagnosis::Report, name: &str) -> f64 {
     let e = r

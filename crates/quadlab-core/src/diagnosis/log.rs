@@ -10,7 +10,9 @@
 //!   speeds through the parameters' `pwm` map, as `simulate` does
 //!   ([`crate::io::inputs::pwm_speeds`]); without that map it is an error.
 //! - Measured rotor speeds `wm1..wm4` (rad/s) and the battery voltage `vbat`
-//!   (V) are kept as [`Log::wm`] and [`Log::vbat`].
+//!   (V) are kept as [`Log::wm`] and [`Log::vbat`]. A log may give measured
+//!   rotor speeds without commands: they are then its inputs (as they are
+//!   anyway where a log has both) and stand for the commands.
 //! - A measured column may leave cells empty: a channel sampled more coarsely
 //!   than the inputs, or a dropped packet. An empty cell there means "not
 //!   measured at this row"; an empty cell in `t` or in an input column is
@@ -51,7 +53,8 @@ pub struct Log {
     pub source: String,
     pub rig: Rig,
     pub t: Vec<f64>,
-    /// Rotor speed commands (zeros when the log has none).
+    /// Rotor speed commands (zeros when the log has none; the measured
+    /// speeds [`Log::wm`] when it has those alone).
     pub w: Vec<[f64; 4]>,
     /// External body moments (zeros when the log has none).
     pub m: Vec<[f64; 3]>,
@@ -241,13 +244,14 @@ impl Log {
         let n = t.len();
         let has_cmd = (1..=4).any(|i| table.has(&format!("w{i}")));
         let from_pwm = !has_cmd && (1..=4).any(|i| table.has(&format!("pwm{i}")));
-        let has_w = has_cmd || from_pwm;
+        let mut has_w = has_cmd || from_pwm;
         let has_m = ["mx", "my", "mz"].iter().any(|c| table.has(c));
-        if !has_w && !has_m {
+        let has_wm = (1..=4).any(|i| table.has(&format!("wm{i}")));
+        if !has_w && !has_m && !has_wm {
             return Err(Error::in_file(
                 &source,
                 format!(
-                    "no inputs: a log needs rotor commands w1..w4 (or pwm1..pwm4) and/or external moments mx, my, mz (found: {})",
+                    "no inputs: a log needs rotor commands w1..w4 (or pwm1..pwm4), measured rotor speeds wm1..wm4, and/or external moments mx, my, mz (found: {})",
                     table.header_list()
                 ),
             ));
@@ -371,6 +375,16 @@ impl Log {
         } else {
             (None, None)
         };
+        // Measured rotor speeds without commands (a vehicle that logs what
+        // its rotors did, not what they were told): they are the inputs, as
+        // they would be next to commands (`Engine::command`), and stand for
+        // the commands where those are read (the hover balance).
+        if !has_w {
+            if let Some(wm) = &wm {
+                w.clone_from(wm);
+                has_w = true;
+            }
+        }
         let (vbat, vbat_fresh) = match take("vbat") {
             Some((v, f)) => (Some(v), Some(f)),
             None => (None, None),
@@ -691,6 +705,14 @@ mod tests {
         assert!(fresh[3] && !fresh[4]);
         assert!((vbat[4] - (4.2 - 0.04)).abs() < 1e-12);
         assert!(log.extra.is_empty(), "vbat and wm are not extra columns");
+        // Measured speeds alone are the inputs.
+        let text = rows("t,z,wm1,wm2,wm3,wm4", 30, |i| {
+            format!("{},0,{},2,3,4", i as f64 * 0.01, 100 + i)
+        });
+        let log = Log::read(&text, "l.csv", None).unwrap();
+        assert!(log.has_w && !log.from_pwm);
+        assert_eq!(log.w[5], [105.0, 2.0, 3.0, 4.0]);
+        assert_eq!(log.wm.as_ref().unwrap()[5], log.w[5]);
         let text = rows("t,w1,w2,w3,w4,z,wm1,wm2", 30, |i| {
             format!("{},1,1,1,1,0,{i},{i}", i as f64 * 0.01)
         });
