@@ -162,6 +162,30 @@ impl Job {
         (t, out)
     }
 
+    /// How a report without a cause ends, by what the baseline's error
+    /// `base_e` (in noise units) is: within the noise; beyond it and worse
+    /// than holding the state (`unexplained`, whose sentence follows); or
+    /// beyond it where the model predicts better than holding the state
+    /// (no candidate helps beyond chance) or not (what the log cannot
+    /// resolve: an attitude it does not measure, the state each window
+    /// starts from).
+    fn none_reason(&self, base_e: f64) -> String {
+        if base_e < UNEXPLAINED_NOISE {
+            return ", so the model explains the log to within its noise.".into();
+        }
+        let ch = &self.eng.choice;
+        let at = ch.tried.iter().find(|t| t.horizon == ch.chosen);
+        let Some(t) = at.filter(|_| !self.unexplained(base_e)) else {
+            return ".".into();
+        };
+        let (h, m, hold) = (t.horizon, t.model, t.hold);
+        if m < hold {
+            format!(". The baseline's error is {base_e:.1} times the noise, and at {h} s the model predicts the log better than holding its measured state does ({m:.2} against {hold:.2} noise units), and no candidate removes a part of its error that these {} held-out windows tell from chance.", self.eng.windows.len())
+        } else {
+            format!(". The baseline's error is {base_e:.1} times the noise, but at {h} s holding the measured state predicts the log as well as the model does or better ({hold:.2} against {m:.2} noise units): the rest is what the log cannot resolve (an attitude it does not measure, the state each window starts from), not a cause it shows.")
+        }
+    }
+
     fn explain(&self, effects: &[CandidateResult], base_e: f64, ext_e: f64) -> String {
         let eng = &self.eng;
         let worst = eng
@@ -191,13 +215,14 @@ impl Job {
                 );
             }
             return format!(
-                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %), so the model explains the log to within its noise.",
+                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %){}",
                 best.map_or("-".to_string(), |b| b.label.clone()),
                 100.0 * best.map_or(0.0, |b| b.gain),
                 best.map_or(0.0, |b| b.score),
                 best.map_or(0.0, |b| b.robust_score),
                 self.opts.significance,
-                100.0 * self.opts.min_gain
+                100.0 * self.opts.min_gain,
+                self.none_reason(base_e)
             );
         };
         let mut s = where_;
