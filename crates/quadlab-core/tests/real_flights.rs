@@ -91,6 +91,14 @@ fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
                 wrong.push(format!("{file}: the verdict {} is at a bound", r.verdict));
             }
         }
+        // Where the error is beyond the noise, the report does not say the
+        // model explains the log to within it.
+        if r.baseline_error >= 3.0 && r.explanation.contains("within its noise") {
+            wrong.push(format!(
+                "{file}: error {:.1} times the noise, yet: {}",
+                r.baseline_error, r.explanation
+            ));
+        }
         let p = verdict_params(&r);
         let rotor = p.and_then(|p| Some((p.get("motor")?.as_u64()?, p.get("delta")?.as_f64()?)));
         match family {
