@@ -447,6 +447,28 @@ mod tests {
     }
 
     #[test]
+    fn the_hover_balance_reads_the_measured_rotor_speeds_where_the_log_has_them() {
+        let base = presets::get("luukkonen-450").unwrap();
+        let w = (base.mass * base.g / (4.0 * base.k)).sqrt();
+        // Equal commands; rotor 2 measured faster, as a weak rotor 2 spins
+        // to hold the hover (its propeller gives 0.85 of its thrust).
+        let up = raised([0.0, -0.15, 0.0, 0.0]);
+        let mut text = String::from("t,x,y,z,yaw,w1,w2,w3,w4,wm1,wm2,wm3,wm4\n");
+        for i in 0..100 {
+            let wm: Vec<String> = up.iter().map(|r| format!("{}", w * r)).collect();
+            text.push_str(&format!(
+                "{},0,0,1,0,{w},{w},{w},{w},{}\n",
+                i as f64 * 0.01,
+                wm.join(",")
+            ));
+        }
+        let log = Log::read(&text, "hover.csv", None).unwrap();
+        let b = balance_rotor(&log, &base).unwrap();
+        assert_eq!(b.rotor, 2, "{b:?}");
+        assert!(b.rotor_residual < 1e-12 * b.offset_residual, "{b:?}");
+    }
+
+    #[test]
     fn commands_that_lift_more_than_the_weight_evenly_are_a_wrong_mass_or_k_not_a_rotor() {
         let base = presets::get("luukkonen-450").unwrap();
         let b = balance_rotor(&hover_log(&base, [1.05; 4]), &base).unwrap();

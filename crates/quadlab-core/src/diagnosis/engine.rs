@@ -618,7 +618,7 @@ impl Engine {
     /// rotors did), else the commands.
     fn command(&self, j: usize) -> Command {
         Command {
-            w: self.log.wm.as_ref().map_or(self.log.w[j], |wm| wm[j]),
+            w: self.log.rotor_speeds()[j],
             m: self.log.m[j],
         }
     }

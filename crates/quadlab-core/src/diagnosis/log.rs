@@ -205,6 +205,12 @@ fn unwrap_angles(v: &mut [f64]) {
 }
 
 impl Log {
+    /// The rotor speeds that acted at each row: the measured ones where the
+    /// log has them (what the rotors did), else the commands.
+    pub fn rotor_speeds(&self) -> &[[f64; 4]] {
+        self.wm.as_deref().unwrap_or(&self.w)
+    }
+
     /// Read a log's text; `rig` overrides the file's `# rig:`. A log with
     /// `pwm1..pwm4` commands needs the parameters: see [`Log::read_for`].
     pub fn read(text: &str, source: &str, rig: Option<Rig>) -> Result<Log> {

@@ -154,7 +154,8 @@ impl Pair {
     }
 }
 
-/// A log's hover balance in free flight with its commands: what is left
+/// A log's hover balance in free flight with its rotor speeds (measured
+/// where the log has them, else its commands): what is left
 /// over, b̄ = (Σ f̄_i − m·g, τ̄x/L, τ̄y/L), each rotor's direction
 /// f̄_i·(1, y_i/L, −x_i/L), and their sum (a wrong k's direction); and
 /// each rotor's mean yaw moment over L, −s_i·b_i·⟨ω_i²⟩/L.
@@ -172,9 +173,10 @@ impl HoverBalance {
         }
         let r = positions(base.layout, base.arm);
         let k = thrust_coefficients(base);
-        let n = log.w.len() as f64;
+        let speeds = log.rotor_speeds();
+        let n = speeds.len() as f64;
         let (mut f, mut w2) = ([0.0; 4], [0.0; 4]);
-        for w in &log.w {
+        for w in speeds {
             for i in 0..4 {
                 f[i] += k[i] * w[i] * w[i] / n;
                 w2[i] += w[i] * w[i] / n;
