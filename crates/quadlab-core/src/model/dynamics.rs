@@ -380,29 +380,9 @@ impl<T: Real> Coeffs<T> {
                 } else {
                     ([zero; 3], [zero; 3])
                 };
-                let nu = st.x.nu;
                 let nu_dot = self.angular_acceleration(st, m);
-                let att = if EULER {
-                    let e = euler_rates_of(s[ix::ATT], s[ix::ATT + 1], nu);
-                    [e.x, e.y, e.z, zero]
-                } else {
-                    // q̇ = ½ q ⊗ (0, ν)
-                    let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
-                    let half = T::splat(0.5);
-                    let (p, q, rr) = (half * nu.x, half * nu.y, half * nu.z);
-                    [
-                        -x * p - y * q - z * rr,
-                        w * p + y * rr - z * q,
-                        w * q + z * p - x * rr,
-                        w * rr + x * q - y * p,
-                    ]
-                };
-                let rotors = match self.inv_tau_m() {
-                    Some(inv_tau_m) => std::array::from_fn(|i| {
-                        MotorLag::rate_of(inv_tau_m, w[i], s[ix::ROTOR + i])
-                    }),
-                    None => [zero; 4],
-                };
+                let att = attitude_rates::<T, EULER>(s, st.x.nu);
+                let rotors = self.rotor_rates(s, w);
                 // Written whole in the order of `ix` (checked at its
                 // definition), not zeroed and filled: this is the innermost work.
                 [
@@ -411,6 +391,18 @@ impl<T: Real> Coeffs<T> {
                 ]
             },
         )
+    }
+
+    /// ω̇_i = (ω_cmd,i − ω_i)/tau_m with `motor_lag` (0 without: the rotor
+    /// speeds are then the commands, not states).
+    #[inline(always)]
+    fn rotor_rates(&self, s: &[T; NX], w: &[T; 4]) -> [T; 4] {
+        match self.inv_tau_m() {
+            Some(inv_tau_m) => {
+                std::array::from_fn(|i| MotorLag::rate_of(inv_tau_m, w[i], s[ix::ROTOR + i]))
+            }
+            None => [T::splat(0.0); 4],
+        }
     }
 
     /// The linear acceleration v̇ (`ANGULAR` false; 0 on a rig that holds
@@ -444,6 +436,26 @@ impl<T: Real> Coeffs<T> {
             },
         )
     }
+}
+
+/// The attitude's rates at state `s` with body rates `nu`: q̇ = ½ q ⊗ (0, ν)
+/// in the quaternion form, η̇ = W(η)⁻¹·ν (and 0 in the unused fourth slot)
+/// in the Euler form.
+#[inline(always)]
+fn attitude_rates<T: Real, const EULER: bool>(s: &[T; NX], nu: V3<T>) -> [T; 4] {
+    if EULER {
+        let e = euler_rates_of(s[ix::ATT], s[ix::ATT + 1], nu);
+        return [e.x, e.y, e.z, T::splat(0.0)];
+    }
+    let [w, x, y, z] = [s[ix::ATT], s[ix::ATT + 1], s[ix::ATT + 2], s[ix::ATT + 3]];
+    let half = T::splat(0.5);
+    let (p, q, r) = (half * nu.x, half * nu.y, half * nu.z);
+    [
+        -x * p - y * q - z * r,
+        w * p + y * r - z * q,
+        w * q + z * p - x * r,
+        w * r + x * q - y * p,
+    ]
 }
 
 /// One stage's makings ([`Coeffs::at_stage`]): the effects' context (the
