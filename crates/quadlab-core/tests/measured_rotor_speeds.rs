@@ -45,6 +45,16 @@ fn measured_speed_log(plant: &Params, nominal: &Params) -> String {
     controlled_flight_log(plant, nominal, &o).unwrap()
 }
 
+/// The plant: `nominal` with a motor lag of 50 ms and the rotor drag of
+/// [`DRAG`] at hover speed.
+fn lagging_and_dragging(nominal: &Params) -> Params {
+    let mut plant = nominal.clone();
+    let k_d = DRAG / (4.0 * hover_speed(nominal));
+    plant.effects.rotor_drag = Some(RotorDrag { k_d, k_z: 0.0 });
+    plant.effects.motor_lag = Some(MotorLag { tau_m: 0.05 });
+    plant
+}
+
 /// The drag a report names, as a linear drag at hover speed (kg/s).
 fn named_drag(r: &diagnosis::Report, nominal: &Params) -> f64 {
     let top = &r.effects[0];
@@ -64,11 +74,7 @@ fn named_drag(r: &diagnosis::Report, nominal: &Params) -> f64 {
 #[test]
 fn a_crazyflie_with_measured_rotor_speeds_shows_its_drag_and_not_its_lag_at_every_horizon() {
     let nominal = e9();
-    let mut plant = nominal.clone();
-    let k_d = DRAG / (4.0 * hover_speed(&nominal));
-    plant.effects.rotor_drag = Some(RotorDrag { k_d, k_z: 0.0 });
-    plant.effects.motor_lag = Some(MotorLag { tau_m: 0.05 });
-    let text = measured_speed_log(&plant, &nominal);
+    let text = measured_speed_log(&lagging_and_dragging(&nominal), &nominal);
     let log = Log::read(&text, "cf_wm.csv", None).unwrap();
     assert!(
         log.wm.is_some(),
@@ -133,11 +139,7 @@ fn without_commands(text: &str) -> String {
 #[test]
 fn a_log_with_measured_rotor_speeds_and_no_commands_is_diagnosed_as_with_them() {
     let nominal = e9();
-    let mut plant = nominal.clone();
-    let k_d = DRAG / (4.0 * hover_speed(&nominal));
-    plant.effects.rotor_drag = Some(RotorDrag { k_d, k_z: 0.0 });
-    plant.effects.motor_lag = Some(MotorLag { tau_m: 0.05 });
-    let text = measured_speed_log(&plant, &nominal);
+    let text = measured_speed_log(&lagging_and_dragging(&nominal), &nominal);
     let bare = without_commands(&text);
     assert!(!bare.contains(",w1,") && bare.contains(",wm1,"));
     let both = Log::read(&text, "cf_wm.csv", None).unwrap();
