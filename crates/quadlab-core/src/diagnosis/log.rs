@@ -371,6 +371,20 @@ impl Log {
                 ));
             }
             let cols: Vec<(Vec<f64>, Vec<bool>)> = wm_cols.into_iter().flatten().collect();
+            // Speeds are magnitudes (FORMATS §1 gives each rotor's spin):
+            // a logger that signs them by direction would turn the
+            // gyroscopic terms and the yaw balance around in silence.
+            for (i, (v, fresh)) in cols.iter().enumerate() {
+                if let Some(r) = (0..n).find(|&r| fresh[r] && v[r] < 0.0) {
+                    let name = format!("wm{}", i + 1);
+                    return Err(Error::at(
+                        &source,
+                        table.row_lines[r],
+                        table.index(&name).unwrap_or(0) + 1,
+                        format!("column '{name}': negative measured rotor speed {}: speeds are magnitudes, each rotor's direction is its layout's (FORMATS §1)", v[r]),
+                    ));
+                }
+            }
             let v = (0..n)
                 .map(|r| [cols[0].0[r], cols[1].0[r], cols[2].0[r], cols[3].0[r]])
                 .collect();
@@ -711,6 +725,14 @@ mod tests {
         assert!(fresh[3] && !fresh[4]);
         assert!((vbat[4] - (4.2 - 0.04)).abs() < 1e-12);
         assert!(log.extra.is_empty(), "vbat and wm are not extra columns");
+        // A speed signed by its direction is an error at its line and column.
+        let text = rows("t,w1,w2,w3,w4,z,wm1,wm2,wm3,wm4", 30, |i| {
+            let s = if i == 7 { "-200" } else { "200" };
+            format!("{},1,1,1,1,0,100,{s},300,400", i as f64 * 0.01)
+        });
+        let e = Log::read(&text, "l.csv", None).unwrap_err().to_string();
+        assert!(e.contains("column 'wm2'") && e.contains("-200"), "{e}");
+        assert!(e.starts_with("l.csv:9:8"), "{e}");
         // Measured speeds alone are the inputs.
         let text = rows("t,z,wm1,wm2,wm3,wm4", 30, |i| {
             format!("{},0,{},2,3,4", i as f64 * 0.01, 100 + i)
