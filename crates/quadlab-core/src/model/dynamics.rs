@@ -586,10 +586,9 @@ impl Model {
     /// Linear and angular accelerations (inertial v̇, body ν̇) at a state in the
     /// quaternion form: what the diagnosis compares with measured derivatives.
     pub fn accelerations(&self, t: f64, s: &State, u: &Command) -> (DVec3, DVec3) {
-        let d = self.derivative::<false>(t, s, u);
-        (
-            DVec3::new(d[ix::V], d[ix::V + 1], d[ix::V + 2]),
-            DVec3::new(d[ix::NU], d[ix::NU + 1], d[ix::NU + 2]),
-        )
+        let pre = self.c.rotor_terms_of_command(&u.w);
+        let v = self.c.acceleration::<false>(t, s, &u.w, &u.m, pre);
+        let nu = self.c.acceleration::<true>(t, s, &u.w, &u.m, pre);
+        (DVec3::new(v.x, v.y, v.z), DVec3::new(nu.x, nu.y, nu.z))
     }
 }
