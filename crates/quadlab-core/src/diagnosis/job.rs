@@ -6,7 +6,10 @@
 
 mod fitting;
 mod parsimony;
+mod shares;
 mod summary;
+
+pub use shares::{fits_from_wire, fits_to_wire, Fitted, Share};
 
 use super::candidates::{self, Candidate};
 use super::engine::{Engine, Errors};
@@ -106,6 +109,9 @@ pub struct Job {
     /// Per fold, the prediction cost of `current` on the fold's training
     /// windows (what a baseline value's fit is checked against).
     train_cost: Vec<f64>,
+    /// In the refinement: how many of the round's best it refines, once
+    /// they are ranked.
+    refining: Option<usize>,
 }
 
 impl Job {
@@ -155,6 +161,7 @@ impl Job {
             report: None,
             ties: Vec::new(),
             train_cost: Vec::new(),
+            refining: None,
         })
     }
 
@@ -192,6 +199,49 @@ impl Job {
         significant(&self.opts, r)
     }
 
+    /// The round's results by held-out error, one per set of rotors, and
+    /// how many of the best are refined.
+    fn rank_round(&mut self) -> usize {
+        self.round
+            .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
+        // One motor_imbalance entry of one rotor, the best, one of
+        // two rotors side by side and one of two opposite, so that
+        // the simpler one can be named when a pair predicts no
+        // better (parsimony), and a pair within the spread of
+        // healthy rotors does not hide one beyond it.
+        let mut seen = Vec::new();
+        self.round.retain(|r| match candidates::rotor_set(&r.cand) {
+            Some(set) if seen.contains(&set) => false,
+            Some(set) => {
+                seen.push(set);
+                true
+            }
+            None => true,
+        });
+        self.opts.refine.min(self.round.len())
+    }
+
+    /// The refined round, best first: the causes that qualify, then the
+    /// plausible rest, then the fits that ended at a bound; parsimony then
+    /// settles a tie. The round is over.
+    fn order_round(&mut self) {
+        let opts = self.opts.clone();
+        let sig = |r: &CandidateResult| significant(&opts, r);
+        self.round.sort_by(|a, b| {
+            sig(b)
+                .cmp(&sig(a))
+                .then(a.at_bound.cmp(&b.at_bound))
+                .then(a.within_spread.cmp(&b.within_spread))
+                .then(a.heldout_error.total_cmp(&b.heldout_error))
+        });
+        if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {
+            let r = self.round.remove(i);
+            self.round.insert(0, r);
+            self.ties.push(tie);
+        }
+        self.stage = Stage::Next;
+    }
+
     /// Whether no cause explains an error well beyond the noise: the
     /// baseline is at least [`UNEXPLAINED_NOISE`] times the noise, no
     /// candidate is significant, and the model predicts the log worse than
@@ -223,42 +273,13 @@ impl Job {
                     self.stage = Stage::Refine;
                 }
             }
-            Stage::Refine => {
-                self.round
-                    .sort_by(|a, b| a.heldout_error.total_cmp(&b.heldout_error));
-                // One motor_imbalance entry of one rotor, the best, one of
-                // two rotors side by side and one of two opposite, so that
-                // the simpler one can be named when a pair predicts no
-                // better (parsimony), and a pair within the spread of
-                // healthy rotors does not hide one beyond it.
-                let mut seen = Vec::new();
-                self.round.retain(|r| match candidates::rotor_set(&r.cand) {
-                    Some(set) if seen.contains(&set) => false,
-                    Some(set) => {
-                        seen.push(set);
-                        true
-                    }
-                    None => true,
-                });
-                self.refine_best(self.opts.refine.min(self.round.len()));
-                let opts = self.opts.clone();
-                let sig = |r: &CandidateResult| significant(&opts, r);
-                // Best first: the causes that qualify, then the plausible
-                // rest, then the fits that ended at a bound.
-                self.round.sort_by(|a, b| {
-                    sig(b)
-                        .cmp(&sig(a))
-                        .then(a.at_bound.cmp(&b.at_bound))
-                        .then(a.within_spread.cmp(&b.within_spread))
-                        .then(a.heldout_error.total_cmp(&b.heldout_error))
-                });
-                if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {
-                    let r = self.round.remove(i);
-                    self.round.insert(0, r);
-                    self.ties.push(tie);
+            Stage::Refine => match self.refining.take() {
+                None => self.refining = Some(self.rank_round()),
+                Some(k) => {
+                    self.refine_best(k);
+                    self.order_round();
                 }
-                self.stage = Stage::Next;
-            }
+            },
             Stage::Next => {
                 let mut round = std::mem::take(&mut self.round);
                 // Folds can agree on a change that every window together

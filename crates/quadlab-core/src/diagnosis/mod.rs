@@ -49,7 +49,7 @@ mod stats;
 pub mod synth;
 pub mod windows;
 
-pub use job::{Job, Options, Stage};
+pub use job::{fits_from_wire, fits_to_wire, Fitted, Job, Options, Share, Stage};
 pub use report::{fmt_params, CandidateResult, ChannelError, Report, ResidualSeries, WorstWindow};
 
 use crate::error::Result;

@@ -3,6 +3,7 @@
 //! refined by prediction error, scored on the held-out windows, and the
 //! evidence that gave it away.
 
+use super::shares::Fitted;
 use super::{diverged, Job};
 use crate::diagnosis::candidates::{pair_of, Candidate};
 use crate::diagnosis::engine::{Errors, Part};
@@ -189,17 +190,27 @@ impl Job {
     }
 
     /// Fit one candidate on top of the current model by equation error, fold
-    /// by fold, and score it by cross-validation.
-    pub(super) fn try_candidate(&self, cand: &Candidate) -> Option<CandidateResult> {
+    /// by fold, and cross-validate it: the costly part of trying it, which
+    /// any replica of the job can do ([`super::shares`]).
+    pub(super) fn fit(&self, cand: &Candidate) -> Option<Fitted> {
         let mut thetas = Vec::with_capacity(self.eng.folds);
         for f in 0..self.eng.folds {
             thetas.push(self.eq_fit(cand, &self.current[f], Some(f))?);
         }
-        Some(self.score(cand, thetas))
+        let cv = self.cv_errors(Some((cand, &thetas)));
+        Some(Fitted { thetas, cv })
     }
 
+    /// Score `cand` at `thetas` (its values per fold) by cross-validation.
     pub(super) fn score(&self, cand: &Candidate, thetas: Vec<Vec<f64>>) -> CandidateResult {
         let cv = self.cv_errors(Some((cand, &thetas)));
+        self.score_fitted(cand, Fitted { thetas, cv })
+    }
+
+    /// A candidate's result from its fit: its held-out gain over the current
+    /// model and the evidence of its windows.
+    pub(super) fn score_fitted(&self, cand: &Candidate, fitted: Fitted) -> CandidateResult {
+        let Fitted { thetas, cv } = fitted;
         let e0 = self.current_cv.total();
         let e1 = cv.total();
         let gain = if e0 > 0.0 { 1.0 - e1 / e0 } else { 0.0 };
@@ -236,13 +247,18 @@ impl Job {
     /// Refine by prediction error on fold `f`'s training windows, from the
     /// fold's equation-error fit.
     fn refine_fold(&self, r: &CandidateResult, f: usize) -> Vec<f64> {
+        self.refine_fold_from(&r.cand, &r.thetas[f], f)
+    }
+
+    /// Refine `cand` by prediction error on fold `f`'s training windows,
+    /// from `start`.
+    pub(super) fn refine_fold_from(&self, cand: &Candidate, start: &[f64], f: usize) -> Vec<f64> {
         let eng = &self.eng;
-        let cand = &r.cand;
         let base = &self.current[f];
         let budget = eng.windows_for(6000);
         let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
         let settings = Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10);
-        minimize(fun, &r.thetas[f], &settings).theta
+        minimize(fun, start, &settings).theta
     }
 
     /// Refine the first `k` of this round by prediction error, every fold of
@@ -271,12 +287,18 @@ impl Job {
         };
         let batch = self.cands[self.next_cand..n].to_vec();
         // A law searched from a grid of starts costs several times the others.
-        let results =
-            par::map_heaviest_first(&batch, |c| c.starts().len(), |c| self.try_candidate(c));
-        for (c, result) in batch.iter().zip(results) {
-            self.take_result(c, result);
+        let results = par::map_heaviest_first(&batch, |c| c.starts().len(), |c| self.fit(c));
+        for (c, fitted) in batch.iter().zip(results) {
+            self.take_fitted(c, fitted);
         }
         self.next_cand = n;
+    }
+
+    /// Score a candidate's fit and keep it for this round, or drop it with
+    /// the reason.
+    pub(super) fn take_fitted(&mut self, c: &Candidate, fitted: Option<Fitted>) {
+        let result = fitted.map(|f| self.score_fitted(c, f));
+        self.take_result(c, result);
     }
 
     /// Keep a candidate's result for this round, or drop it with the reason.
