@@ -45,6 +45,11 @@ fn main() {
 fn main() {
     use wasm_bindgen::JsCast;
     console_error_panic_hook::set_once();
+    // In the diagnosis's helper worker (web/helper.js) the module only
+    // answers messages (app::helper::helper_message): no window, no page.
+    if web_sys::window().is_none() {
+        return;
+    }
     eframe::WebLogger::init(log::LevelFilter::Warn).ok();
     let web_options = eframe::WebOptions {
         depth_buffer: app::view3d::DEPTH_BITS,
@@ -60,6 +65,7 @@ fn main() {
             .dyn_into::<web_sys::HtmlCanvasElement>()
             .expect("#quadlab_canvas is not a canvas");
         let fragment = window.location().hash().ok();
+        app::helper::warm();
         let lab = std::rc::Rc::new(std::cell::RefCell::new(app::lab::Lab::default()));
         let hook_lab = lab.clone();
         let result = eframe::WebRunner::new()

@@ -296,6 +296,7 @@ mod tests {
             source: name,
             report: run.report().unwrap().clone(),
             took_ms: None,
+            helper: (0, None),
         });
         let d: serde_json::Value = serde_json::from_str(&text(&lab, DIAGNOSIS).unwrap()).unwrap();
         assert_eq!(d["verdict"], "motor_lag");

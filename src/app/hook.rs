@@ -98,22 +98,37 @@ fn export(lab: &Shared, ctx: &egui::Context, name: JsValue) -> Result<JsValue, J
     }
 }
 
-/// `quadlab diagnose --json` on CSV text, a few milliseconds at a time.
-async fn diagnose(lab: Shared, csv: String, params_json: String) -> Result<String, String> {
+/// `quadlab diagnose --json` on CSV text, a few milliseconds at a time
+/// (and a share of it in a helper worker unless `alone`).
+async fn diagnose(
+    lab: Shared,
+    csv: String,
+    params_json: String,
+    alone: bool,
+) -> Result<String, String> {
     let p =
         quadlab_core::Params::from_json_str(&params_json, "params").map_err(|e| e.to_string())?;
     let now = super::panels::diagnosis::now_ms;
     let t0 = now();
     // Reading the log and preparing the job (smoothing, the horizon) is one
     // piece of work too, before the first slice.
-    let mut run = super::diag_job::DiagRun::new(&csv, "log", &p, None)?;
+    let mut run = super::diag_job::DiagRun::build(&csv, "log", &p, None, !alone)?;
     let prepared = now() - t0;
     while !run.step_paced(&now) {
         yield_now().await;
     }
     if let Ok(mut l) = lab.try_borrow_mut() {
         let longest = run.longest_ms.max(prepared);
-        l.diag_stats = Some((run.steps, longest, prepared + run.busy_ms, now() - t0));
+        l.diag_stats = Some(super::lab::DiagStats {
+            stages: run.steps,
+            longest_ms: longest,
+            busy_ms: prepared + run.busy_ms,
+            total_ms: now() - t0,
+            helper_started: run.helper_started(),
+            helper_fitted: run.helper_fitted(),
+            taken_back: run.taken_back,
+            helper_failure: run.helper_failure().map(str::to_string),
+        });
     }
     run.report()
         .map(super::diag_job::report_json)
@@ -178,8 +193,8 @@ pub fn install(lab: Shared, ctx: egui::Context) {
     fit.forget();
 
     let l = lab.clone();
-    let diagnose = Closure::<dyn Fn(JsValue, JsValue) -> js_sys::Promise>::new(
-        move |csv: JsValue, params: JsValue| {
+    let diagnose = Closure::<dyn Fn(JsValue, JsValue, JsValue) -> js_sys::Promise>::new(
+        move |csv: JsValue, params: JsValue, alone: JsValue| {
             let l = l.clone();
             wasm_bindgen_futures::future_to_promise(async move {
                 let csv = csv
@@ -188,7 +203,7 @@ pub fn install(lab: Shared, ctx: egui::Context) {
                 let params = params
                     .as_string()
                     .ok_or_else(|| err("diagnose: expected parameters JSON text"))?;
-                diagnose(l, csv, params)
+                diagnose(l, csv, params, alone.as_bool() == Some(true))
                     .await
                     .map(JsValue::from)
                     .map_err(err)

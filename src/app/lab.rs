@@ -23,6 +23,9 @@ pub struct Diagnosed {
     pub report: quadlab_core::diagnosis::Report,
     /// How long it took in the page (ms).
     pub took_ms: Option<f64>,
+    /// How many candidates a helper worker fitted, and why it failed if
+    /// it did ([`crate::app::helper`]).
+    pub helper: (usize, Option<String>),
 }
 
 /// A message for the user.
@@ -30,6 +33,27 @@ pub struct Diagnosed {
 pub struct Notice {
     pub text: String,
     pub error: bool,
+}
+
+/// A diagnosis run through the hook, as the page's status gives it.
+#[cfg(any(test, target_arch = "wasm32"))]
+#[derive(Clone, Debug)]
+pub struct DiagStats {
+    pub stages: usize,
+    /// The longest stage (ms).
+    pub longest_ms: f64,
+    /// Its work (ms): reading and preparing the log, then the page's stages.
+    pub busy_ms: f64,
+    /// With the frames drawn between its slices and any wait for the helper (ms).
+    pub total_ms: f64,
+    /// Whether a helper worker built its replica of the job.
+    pub helper_started: bool,
+    /// Candidates the helper worker fitted.
+    pub helper_fitted: usize,
+    /// Pieces of its shares the page did itself, the helper behind.
+    pub taken_back: usize,
+    /// Why the helper failed, if it did.
+    pub helper_failure: Option<String>,
 }
 
 /// The working state of the page.
@@ -71,11 +95,9 @@ pub struct Lab {
     /// Smoothed ms per frame spent in: simulation, side panel, plots, 3D
     /// scene (building it; the GPU work is not counted).
     pub timings: [f64; 4],
-    /// The last diagnosis run through the hook: stages, longest stage (ms),
-    /// its work (ms: reading and preparing the log, then the stages), total
-    /// (ms, with the frames drawn between its slices).
+    /// The last diagnosis run through the hook.
     #[cfg(any(test, target_arch = "wasm32"))]
-    pub diag_stats: Option<(usize, f64, f64, f64)>,
+    pub diag_stats: Option<DiagStats>,
     /// A Monte Carlo being flown (a slice per frame: [`Lab::mc_step`]).
     pub mc: Option<McJob>,
     /// How long the Monte Carlo's next slice may take.
@@ -485,7 +507,16 @@ impl Lab {
             "fps": (self.fps * 10.0).round() / 10.0,
             "frame_ms": (self.frame_ms * 100.0).round() / 100.0,
             "cpu_ms": (self.cpu_ms * 100.0).round() / 100.0,
-            "last_diagnosis": self.diag_stats.map(|(n, longest, busy, total)| json!({"stages": n, "longest_stage_ms": longest.round(), "busy_ms": busy.round(), "total_ms": total.round()})),
+            "last_diagnosis": self.diag_stats.as_ref().map(|d| json!({
+                "stages": d.stages,
+                "longest_stage_ms": d.longest_ms.round(),
+                "busy_ms": d.busy_ms.round(),
+                "total_ms": d.total_ms.round(),
+                "helper_started": d.helper_started,
+                "helper_candidates": d.helper_fitted,
+                "taken_back": d.taken_back,
+                "helper_failure": d.helper_failure,
+            })),
             "timings_ms": {
                 "simulation": (self.timings[0] * 100.0).round() / 100.0,
                 "side_panel": (self.timings[1] * 100.0).round() / 100.0,
@@ -665,7 +696,7 @@ mod tests {
             n
         };
         // Fixed slices of 10 ms: two groups each. Paced: the first slice
-        // of 10 ms, then one of 250 ms for the other four groups.
+        // of 10 ms, then one of 400 ms for the other four groups.
         assert_eq!(slices(false), 3);
         assert_eq!(slices(true), 2);
     }

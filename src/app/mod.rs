@@ -26,6 +26,7 @@ pub mod catalog;
 pub mod diag_job;
 pub mod exports;
 pub mod flight;
+pub mod helper;
 pub mod lab;
 pub mod mc;
 pub mod pace;

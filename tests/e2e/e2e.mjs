@@ -354,6 +354,15 @@ try {
     check(d.verdict === 'motor_lag' && d.gain > 0.2, `diagnose() names the hidden motor_lag (verdict ${d.verdict}, gain ${d.gain.toFixed(3)})`);
     const drawn = out.frames.length ? out.frames[out.frames.length - 1] - f0 : 0;
     check(out.frames.length === 0 || drawn > 0, `the page kept drawing during the diagnosis (${drawn} frames in ${took} ms)`);
+    // A helper worker built the same job and did a share of it, unless it
+    // fell so far behind (a page drawn in software takes the second core)
+    // that the page did its share itself; the report is the one the page
+    // makes alone, to the bit.
+    check(ds && ds.helper_started && (ds.helper_candidates > 0 || /fell behind/.test(ds.helper_failure)),
+      `a helper worker started and fitted ${ds && ds.helper_candidates} of the candidates (${ds && ds.taken_back} taken back; failure: ${ds && ds.helper_failure})`);
+    const alone = await page.evaluate((l) => window.quadlab.diagnose(l, window.quadlab.params(), true), log);
+    const ds1 = (await status(page)).last_diagnosis;
+    check(alone === out.r && ds1.helper_candidates === 0, `the page alone makes the same report (${alone === out.r}, ${ds1.helper_candidates} by a helper)`);
     const bad = await page.evaluate(async () => { try { await window.quadlab.diagnose('t\n0\n', window.quadlab.params()); return null; } catch (e) { return e.message; } });
     check(bad && bad.length > 0, `a bad log rejects the Promise (${bad})`);
   }

@@ -106,6 +106,10 @@ impl DiagPanel {
                     source: self.name.clone().unwrap_or_else(|| run.source.clone()),
                     report: r.clone(),
                     took_ms: Some(now_ms() - self.started_ms),
+                    helper: (
+                        run.helper_fitted(),
+                        run.helper_failure().map(str::to_string),
+                    ),
                 });
                 self.channel = 0;
             }
@@ -207,6 +211,15 @@ impl DiagPanel {
                 .map(|t| format!(", {:.1} s", t / 1000.0))
                 .unwrap_or_default()
         ));
+        match &d.helper {
+            (_, Some(why)) => ui.weak(format!(
+                "The helper worker failed ({why}): the page fitted its candidates itself."
+            )),
+            (0, None) => ui.weak("Fitted in the page alone (no helper worker)."),
+            (n, None) => ui.weak(format!(
+                "A helper worker fitted {n} of the candidates on a second core."
+            )),
+        };
         ui.label(&r.explanation);
         if !matches!(r.verdict.as_str(), "none" | "unexplained")
             && ui
