@@ -3,13 +3,13 @@
 //! and options) and does the share of the work that the page hands it
 //! (quadlab-core's `diagnosis::Share`: part of a round of candidates, or of
 //! the refinement of its best), while the page does the rest between its
-//! frames. That work is most of a diagnosis, so two cores do it in little
-//! more than half the time, and the report is the one the page would have
-//! made alone, bit for bit.
+//! frames. That work is three quarters of a diagnosis in one thread, so a
+//! second core takes much of it off the page (BENCHMARKS.md, session 16),
+//! and the report is the one the page would have made alone, bit for bit.
 //!
 //! Messages are JSON text, one answer per message, in order:
 //! - page → helper: `{"init": {"csv", "source", "params", "rig"}}`, then
-//!   `{"share": <Share::to_wire>}` per round;
+//!   `{"share": <Share::to_wire>}` per piece of shared work;
 //! - helper → page: `{"ready": fingerprint}`, `{"fits": <fits_to_wire>}`,
 //!   or `{"error": why}`, after which the page fits the rest itself.
 //!
@@ -111,7 +111,7 @@ enum State {
     Failed(String),
 }
 
-/// What the helper has for the round it was handed.
+/// What the helper has for the share it was handed.
 pub enum Answer {
     Fits(Vec<(String, Option<Fitted>)>),
     Pending,
