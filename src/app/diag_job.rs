@@ -215,11 +215,11 @@ impl DiagRun {
 
 /// Share the job's open work with the helper, if it is ready for some.
 fn share_work(job: &Job, helper: Option<&mut Helper>) -> Option<Split> {
-    let open = job.open_work().filter(|o| o.len() >= 2)?;
     let helper = helper?;
     if !helper.ready() {
         return None;
     }
+    let open = job.open_work().filter(|o| o.len() >= 2)?;
     let (mine, theirs) = helper::split_work(&open);
     helper.send(&job.share(theirs.clone()));
     Some(Split {

@@ -16,8 +16,7 @@
 //! web/helper.js starts the module in the worker and passes each message to
 //! [`helper_message`].
 
-use quadlab_core::diagnosis::log::Log;
-use quadlab_core::diagnosis::{fits_from_wire, fits_to_wire, Fitted, Job, Options, Share};
+use quadlab_core::diagnosis::{fits_from_wire, Fitted, Share};
 use quadlab_core::{Params, Rig};
 use serde_json::{json, Value};
 use std::collections::VecDeque;
@@ -44,59 +43,68 @@ pub fn init_message(csv: &str, source: &str, params: &Params, rig: Option<Rig>) 
     json!({ "init": init }).to_string()
 }
 
-/// The helper's side: the replica it answers with (the page's worker, or
-/// the tests' helper in the same thread; a desktop window has none).
-#[derive(Default)]
-#[cfg_attr(not(any(test, target_arch = "wasm32")), allow(dead_code))]
-pub struct Replica {
-    job: Option<Job>,
-}
+#[cfg(any(test, target_arch = "wasm32"))]
+pub use replica::Replica;
 
-impl Replica {
-    /// The answer to one message.
-    #[cfg_attr(not(any(test, target_arch = "wasm32")), allow(dead_code))]
-    pub fn answer(&mut self, msg: &str) -> String {
-        match self.try_answer(msg) {
-            Ok(v) => v,
-            Err(e) => json!({ "error": e }).to_string(),
+/// The helper's side.
+#[cfg(any(test, target_arch = "wasm32"))]
+mod replica {
+    use quadlab_core::diagnosis::log::Log;
+    use quadlab_core::diagnosis::{fits_to_wire, Job, Options, Share};
+    use quadlab_core::{Params, Rig};
+    use serde_json::{json, Value};
+
+    /// The helper's side: the replica it answers with (the page's worker, or
+    /// the tests' helper in the same thread; a desktop window has none).
+    #[derive(Default)]
+    pub struct Replica {
+        job: Option<Job>,
+    }
+
+    impl Replica {
+        /// The answer to one message.
+        pub fn answer(&mut self, msg: &str) -> String {
+            match self.try_answer(msg) {
+                Ok(v) => v,
+                Err(e) => json!({ "error": e }).to_string(),
+            }
+        }
+
+        fn try_answer(&mut self, msg: &str) -> Result<String, String> {
+            let v: Value = serde_json::from_str(msg).map_err(|e| format!("message: {e}"))?;
+            if let Some(init) = v.get("init") {
+                let job = replica_job(init)?;
+                let fingerprint = job.fingerprint();
+                self.job = Some(job);
+                return Ok(json!({ "ready": fingerprint }).to_string());
+            }
+            let share = v
+                .get("share")
+                .and_then(Value::as_str)
+                .ok_or("message: no init or share")?;
+            let share = Share::from_wire(share)?;
+            let job = self.job.as_mut().ok_or("a share before the init")?;
+            let fits = job.fit_share(&share)?;
+            Ok(json!({ "fits": fits_to_wire(&fits) }).to_string())
         }
     }
 
-    fn try_answer(&mut self, msg: &str) -> Result<String, String> {
-        let v: Value = serde_json::from_str(msg).map_err(|e| format!("message: {e}"))?;
-        if let Some(init) = v.get("init") {
-            let job = replica_job(init)?;
-            let fingerprint = job.fingerprint();
-            self.job = Some(job);
-            return Ok(json!({ "ready": fingerprint }).to_string());
-        }
-        let share = v
-            .get("share")
-            .and_then(Value::as_str)
-            .ok_or("message: no init or share")?;
-        let share = Share::from_wire(share)?;
-        let job = self.job.as_mut().ok_or("a share before the init")?;
-        let fits = job.fit_share(&share)?;
-        Ok(json!({ "fits": fits_to_wire(&fits) }).to_string())
+    /// The job an init message describes, built as the page builds its own.
+    fn replica_job(init: &Value) -> Result<Job, String> {
+        let text = |k: &str| {
+            init.get(k)
+                .and_then(Value::as_str)
+                .ok_or(format!("init: no {k}"))
+        };
+        let params = Params::from_json_str(text("params")?, "params").map_err(|e| e.to_string())?;
+        let rig = match init.get("rig").and_then(Value::as_str) {
+            Some(r) => Some(Rig::parse(r).map_err(|e| e.to_string())?),
+            None => None,
+        };
+        let log = Log::read_for(text("csv")?, text("source")?, rig, Some(&params))
+            .map_err(|e| e.to_string())?;
+        Job::new(log, &params, Options::default()).map_err(|e| e.to_string())
     }
-}
-
-/// The job an init message describes, built as the page builds its own.
-#[cfg_attr(not(any(test, target_arch = "wasm32")), allow(dead_code))]
-fn replica_job(init: &Value) -> Result<Job, String> {
-    let text = |k: &str| {
-        init.get(k)
-            .and_then(Value::as_str)
-            .ok_or(format!("init: no {k}"))
-    };
-    let params = Params::from_json_str(text("params")?, "params").map_err(|e| e.to_string())?;
-    let rig = match init.get("rig").and_then(Value::as_str) {
-        Some(r) => Some(Rig::parse(r).map_err(|e| e.to_string())?),
-        None => None,
-    };
-    let log = Log::read_for(text("csv")?, text("source")?, rig, Some(&params))
-        .map_err(|e| e.to_string())?;
-    Job::new(log, &params, Options::default()).map_err(|e| e.to_string())
 }
 
 /// Where the helper is.
@@ -105,8 +113,8 @@ enum State {
     /// Building its replica.
     Starting,
     Ready,
-    /// Fitting a share of this many candidates.
-    Busy(usize),
+    /// Doing a share.
+    Busy,
     /// It failed (or its job differs): the page does the rest alone.
     Failed(String),
 }
@@ -179,12 +187,12 @@ impl Helper {
             c.send(msg);
         }
         self.labels = share.labels.clone();
-        self.state = State::Busy(share.labels.len());
+        self.state = State::Busy;
     }
 
     /// Its fits of the share it was handed, once they are here.
     pub fn answer(&mut self) -> Answer {
-        if !matches!(self.state, State::Busy(_)) {
+        if self.state != State::Busy {
             return Answer::Failed;
         }
         let Some(msg) = self.receive() else {
@@ -212,7 +220,7 @@ impl Helper {
     /// Set it aside (`why`) while it is still busy with a share: it gets no
     /// more, and it ends with the diagnosis.
     pub fn give_up(&mut self, why: String) {
-        if matches!(self.state, State::Busy(_)) {
+        if self.state == State::Busy {
             self.state = State::Failed(why);
         }
     }

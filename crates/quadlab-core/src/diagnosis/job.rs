@@ -112,6 +112,8 @@ pub struct Job {
     /// In the refinement: how many of the round's best it refines, once
     /// they are ranked.
     refining: Option<usize>,
+    /// What a replica must agree on ([`Job::fingerprint`]).
+    fingerprint: u64,
 }
 
 impl Job {
@@ -141,6 +143,7 @@ impl Job {
         }
         let (cands, skipped) = candidates::candidates(log, &eng.series, base);
         let eq_base = eng.eq_residuals(base, None);
+        let fingerprint = shares::fingerprint_of(&eng, &eq_base);
         let folds = eng.folds;
         Ok(Job {
             opts,
@@ -162,6 +165,7 @@ impl Job {
             ties: Vec::new(),
             train_cost: Vec::new(),
             refining: None,
+            fingerprint,
         })
     }
 

@@ -18,7 +18,7 @@
 //! and not-a-numbers too.
 
 use super::{Candidate, Job, Stage};
-use crate::diagnosis::engine::Errors;
+use crate::diagnosis::engine::{Engine, Errors};
 use serde_json::{json, Value};
 
 /// One candidate's fit, whichever replica made it: its values per fold and
@@ -90,24 +90,9 @@ impl Job {
     }
 
     /// What a replica must agree on: its windows, their folds and the bits
-    /// of the baseline's equation error (FNV-1a; the candidates are found
-    /// by label).
+    /// of the baseline's equation error (computed once, in [`Job::new`]).
     pub fn fingerprint(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |bytes: &[u8]| {
-            for &b in bytes {
-                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-            }
-        };
-        for (&(a, b), &f) in self.eng.windows.iter().zip(&self.eng.fold) {
-            for n in [a, b, f] {
-                eat(&(n as u64).to_le_bytes());
-            }
-        }
-        for v in &self.eq_base {
-            eat(&v.to_bits().to_le_bytes());
-        }
-        h
+        self.fingerprint
     }
 
     /// Do a share, as a replica: the model becomes the baseline with the
@@ -222,6 +207,26 @@ impl Job {
             _ => {}
         }
     }
+}
+
+/// The [`Job::fingerprint`] of an engine and its baseline's equation error
+/// (FNV-1a; the candidates are found by label).
+pub(super) fn fingerprint_of(eng: &Engine, eq_base: &[f64]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for (&(a, b), &f) in eng.windows.iter().zip(&eng.fold) {
+        for n in [a, b, f] {
+            eat(&(n as u64).to_le_bytes());
+        }
+    }
+    for v in eq_base {
+        eat(&v.to_bits().to_le_bytes());
+    }
+    h
 }
 
 /// f64s as their bits.
