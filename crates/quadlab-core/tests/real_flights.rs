@@ -104,6 +104,12 @@ fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
         match family {
             "cut_M3" => {
                 cuts += 1;
+                // One propeller is cut: a second rotor named with it is a
+                // healthy one, whose change stays within the scatter of
+                // healthy rotors (FORMATS §5, `within_spread`).
+                if let Some(m2) = p.and_then(|p| p.get("motor_2")) {
+                    wrong.push(format!("{file} ({condition}): a second rotor {m2} named"));
+                }
                 match (r.verdict.as_str(), rotor) {
                     ("motor_imbalance", Some((3, d))) if d < 0.0 => cuts_named += 1,
                     ("motor_imbalance", other) => {

@@ -87,12 +87,24 @@ impl Candidate {
         })
     }
 
-    /// Whether every fitted component of `theta` stays within the spread
-    /// the log cannot tell from the vehicle's own scatter ([`Spec::spread`]).
+    /// Whether a fitted component of `theta`, or one tied to them, stays
+    /// within the spread the log cannot tell from the vehicle's own scatter
+    /// ([`Spec::spread`]). Any one: a candidate names each of its changes (a
+    /// pair of weak rotors, two), and one within the scatter is not
+    /// resolved, so neither is the pair; its other rotor alone is a
+    /// candidate of its own.
     pub fn within_spread(&self, theta: &[f64]) -> bool {
+        let Some(s) = self.spec.spread else {
+            return false;
+        };
+        let v = self.full_vec(theta);
+        let tied = self.spec.tie.map(|(_, j, _)| j);
         self.spec
-            .spread
-            .is_some_and(|s| theta.iter().all(|x| x.abs() < s))
+            .free
+            .iter()
+            .copied()
+            .chain(tied)
+            .any(|j| v[j].abs() < s)
     }
 
     /// The search's scales, bounds and starts, as the solver takes them.
@@ -431,6 +443,26 @@ mod tests {
                     format!("the hover balance points to rotors {a} and {b}")
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_pair_of_rotors_one_of_them_within_the_healthy_spread_is_within_it() {
+        let base = presets::get("luukkonen-450").unwrap();
+        let (a, b) = NEIGHBOURS[0];
+        for (small, within) in [(-0.5 * ROTOR_SPREAD, true), (-1.5 * ROTOR_SPREAD, false)] {
+            let log = points_to(balance_pair, &base, (a, b), (-0.25, small));
+            let (cands, _) = candidates(&log, &Series::estimate(&log), &base);
+            let pair = cands.iter().find(|c| pair_of(c) == Some((a, b))).unwrap();
+            // Along the balance: rotor a fitted, rotor b tied to it.
+            assert_eq!(pair.spec.free.len(), 1, "{pair:?}");
+            assert_eq!(pair.within_spread(&[-0.25]), within, "δ_b = {small}");
+            // The rotor beyond the spread alone is not within it.
+            let one = cands
+                .iter()
+                .find(|c| c.name == MotorImbalance::NAME && pair_of(c).is_none())
+                .unwrap();
+            assert!(!one.within_spread(&[-0.25]) && one.within_spread(&[small * 0.5]));
         }
     }
 
