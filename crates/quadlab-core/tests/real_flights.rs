@@ -104,9 +104,10 @@ fn real_crazyflie_flights_are_diagnosed_as_their_physics_says() {
         match family {
             "cut_M3" => {
                 cuts += 1;
-                // One propeller is cut: a second rotor named with it is a
-                // healthy one, whose change stays within the scatter of
-                // healthy rotors (FORMATS §5, `within_spread`).
+                // One propeller is cut (these flights' deficits are beyond
+                // 1.5 times the healthy spread): rotor 3 alone is a cause,
+                // and a pair would add a healthy neighbour whose change
+                // stays within the scatter of healthy rotors (FORMATS §5).
                 if let Some(m2) = p.and_then(|p| p.get("motor_2")) {
                     wrong.push(format!("{file} ({condition}): a second rotor {m2} named"));
                 }

@@ -87,13 +87,19 @@ impl Candidate {
         })
     }
 
-    /// Whether a fitted component of `theta`, or one tied to them, stays
-    /// within the spread the log cannot tell from the vehicle's own scatter
-    /// ([`Spec::spread`]). Any one: a candidate names each of its changes (a
-    /// pair of weak rotors, two), and one within the scatter is not
-    /// resolved, so neither is the pair; its other rotor alone is a
-    /// candidate of its own.
+    /// Whether every fitted component of `theta` stays within the spread
+    /// the log cannot tell from the vehicle's own scatter ([`Spec::spread`]).
     pub fn within_spread(&self, theta: &[f64]) -> bool {
+        self.spec
+            .spread
+            .is_some_and(|s| theta.iter().all(|x| x.abs() < s))
+    }
+
+    /// Whether one of the changes the candidate names at `theta` (a fitted
+    /// component, or one tied to them: the second rotor of a pair along the
+    /// hover balance) stays within the spread of [`Spec::spread`]: a change
+    /// the log does not resolve from the vehicle's own scatter.
+    pub fn names_an_unresolved_change(&self, theta: &[f64]) -> bool {
         let Some(s) = self.spec.spread else {
             return false;
         };
@@ -447,22 +453,29 @@ mod tests {
     }
 
     #[test]
-    fn a_pair_of_rotors_one_of_them_within_the_healthy_spread_is_within_it() {
+    fn a_pair_of_rotors_one_of_them_within_the_healthy_spread_names_an_unresolved_change() {
         let base = presets::get("luukkonen-450").unwrap();
         let (a, b) = NEIGHBOURS[0];
-        for (small, within) in [(-0.5 * ROTOR_SPREAD, true), (-1.5 * ROTOR_SPREAD, false)] {
+        for (small, unresolved) in [(-0.5 * ROTOR_SPREAD, true), (-1.5 * ROTOR_SPREAD, false)] {
             let log = points_to(balance_pair, &base, (a, b), (-0.25, small));
             let (cands, _) = candidates(&log, &Series::estimate(&log), &base);
             let pair = cands.iter().find(|c| pair_of(c) == Some((a, b))).unwrap();
             // Along the balance: rotor a fitted, rotor b tied to it.
             assert_eq!(pair.spec.free.len(), 1, "{pair:?}");
-            assert_eq!(pair.within_spread(&[-0.25]), within, "δ_b = {small}");
-            // The rotor beyond the spread alone is not within it.
+            let theta = [-0.25];
+            assert_eq!(
+                pair.names_an_unresolved_change(&theta),
+                unresolved,
+                "δ_b = {small}"
+            );
+            assert!(!pair.within_spread(&theta));
+            // One rotor: its one change.
             let one = cands
                 .iter()
                 .find(|c| c.name == MotorImbalance::NAME && pair_of(c).is_none())
                 .unwrap();
-            assert!(!one.within_spread(&[-0.25]) && one.within_spread(&[small * 0.5]));
+            assert!(!one.names_an_unresolved_change(&theta));
+            assert!(one.names_an_unresolved_change(&[small * 0.5]));
         }
     }
 

@@ -238,6 +238,7 @@ impl Job {
                 .then(a.within_spread.cmp(&b.within_spread))
                 .then(a.heldout_error.total_cmp(&b.heldout_error))
         });
+        parsimony::resolved_rotor_first(&mut self.round, sig);
         if let Some((i, tie)) = parsimony::simplest_tied(&self.round, sig) {
             let r = self.round.remove(i);
             self.round.insert(0, r);

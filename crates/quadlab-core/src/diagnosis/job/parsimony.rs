@@ -18,8 +18,47 @@
 //! explained by a constant vertical "wind" (three components) as by the one
 //! number that is wrong.
 
+use crate::diagnosis::candidates::{pair_of, rotor_set, RotorSet};
 use crate::diagnosis::report::CandidateResult;
 use crate::diagnosis::stats::paired_t;
+
+/// A pair of weak rotors first in `round` that names a change within the
+/// spread of healthy rotors ([`crate::diagnosis::candidates::Candidate::names_an_unresolved_change`],
+/// in its mean or in a fold) gives way to one of its two rotors alone where
+/// that one is a cause: the pair's other change is not resolved from a
+/// healthy rotor, and the one rotor names what the log does resolve (a
+/// single cut propeller, not it and a healthy neighbour). Where no single
+/// rotor is a cause the pair stays, its second change reported as fitted.
+/// True when it moved one.
+pub fn resolved_rotor_first(
+    round: &mut [CandidateResult],
+    significant: impl Fn(&CandidateResult) -> bool,
+) -> bool {
+    let Some(top) = round.first().filter(|r| significant(r)) else {
+        return false;
+    };
+    let Some((a, b)) = pair_of(&top.cand) else {
+        return false;
+    };
+    let unresolved = std::iter::once(&top.theta)
+        .chain(&top.thetas)
+        .any(|t| top.cand.names_an_unresolved_change(t));
+    if !unresolved {
+        return false;
+    }
+    let one_of_them = |r: &CandidateResult| {
+        rotor_set(&r.cand) == Some(RotorSet::One)
+            && [a, b].contains(&(r.cand.spec.template[0] as usize))
+            && significant(r)
+    };
+    match round.iter().position(one_of_them) {
+        Some(i) => {
+            round[..=i].rotate_right(1);
+            true
+        }
+        None => false,
+    }
+}
 
 /// The paired t-statistic below which two candidates' held-out errors do
 /// not differ (two-sided, 5 %).
@@ -235,5 +274,54 @@ mod tests {
         let mut alone = result("mass", 1, &windows(1.0, 0.01, 0));
         alone.robust_score = 3.0;
         assert_eq!(simplest_tied(&[alone], sig), None);
+    }
+
+    /// A `motor_imbalance` of `motor` (δ = −0.25) or, with `second`, of a
+    /// pair along the hover balance, its second rotor tied at that ratio
+    /// of the first's δ; significant or not.
+    fn imbalance(motor: usize, second: Option<(usize, f64)>, significant: bool) -> CandidateResult {
+        let mut r = result("motor_imbalance", 1, &windows(1.0, 0.01, 0));
+        let mut spec = Spec::axes(5, &[1], 0.1, -0.9, 0.0, -0.1);
+        spec.template[0] = motor as f64;
+        if let Some((m, ratio)) = second {
+            spec.template[2] = m as f64;
+            spec.tie = Some((1, 3, ratio));
+        }
+        spec.spread = Some(0.1);
+        r.cand.spec = spec;
+        r.theta = vec![-0.25];
+        r.label = format!("{motor} {second:?}");
+        r.robust_score = if significant { 100.0 } else { 3.0 };
+        r
+    }
+
+    #[test]
+    fn a_pair_with_a_healthy_second_rotor_gives_way_to_its_first_rotor_alone() {
+        let other = result("motor_lag", 1, &windows(1.0, 0.01, 1));
+        // Rotor 2 at 0.2 of rotor 3's δ = −0.25: −0.05, within the spread.
+        let mut round = [
+            imbalance(3, Some((2, 0.2)), true),
+            other.clone(),
+            imbalance(3, None, true),
+        ];
+        assert!(resolved_rotor_first(&mut round, sig));
+        let order: Vec<&str> = round.iter().map(|r| r.label.as_str()).collect();
+        assert_eq!(order, ["3 None", "3 Some((2, 0.2))", "motor_lag"]);
+    }
+
+    #[test]
+    fn a_pair_stays_where_both_rotors_are_resolved_or_no_single_rotor_is_a_cause() {
+        // Rotor 2 at −0.2: beyond the spread; the pair names two changes.
+        let mut both = [imbalance(3, Some((2, 0.8)), true), imbalance(3, None, true)];
+        assert!(!resolved_rotor_first(&mut both, sig));
+        assert_eq!(both[0].label, "3 Some((2, 0.8))");
+        // Rotor 3 alone is not a cause, nor is a rotor outside the pair.
+        let mut none = [
+            imbalance(3, Some((2, 0.2)), true),
+            imbalance(3, None, false),
+            imbalance(1, None, true),
+        ];
+        assert!(!resolved_rotor_first(&mut none, sig));
+        assert_eq!(none[0].label, "3 Some((2, 0.2))");
     }
 }
