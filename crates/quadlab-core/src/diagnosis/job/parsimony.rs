@@ -17,6 +17,10 @@
 //! coefficient 11 % too low in the parameters file is, near hover, as well
 //! explained by a constant vertical "wind" (three components) as by the one
 //! number that is wrong.
+//!
+//! Its kin, [`resolved_rotor_first`]: a pair of weak rotors one of whose
+//! changes the log does not resolve from a healthy rotor gives way to its
+//! other rotor alone, where that one is a cause.
 
 use crate::diagnosis::candidates::{pair_of, rotor_set, RotorSet};
 use crate::diagnosis::report::CandidateResult;
