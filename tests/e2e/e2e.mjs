@@ -6,7 +6,7 @@
 // for anything but the page's own files. scripts/e2e.sh builds, serves and
 // runs this.
 import { chromium } from 'playwright-core';
-import { writeFileSync, readFileSync, mkdtempSync, existsSync } from 'node:fs';
+import { writeFileSync, readFileSync, mkdtempSync, existsSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { tmpdir } from 'node:os';
 import { gzipSync } from 'node:zlib';
@@ -552,6 +552,7 @@ try {
           check(rep.length === lines.length && worst < 1e-3, `the replay has a row per row and follows the first second within ${worst.toExponential(2)} m`);
         }
       }
+      rmSync(dir, { recursive: true, force: true });
     }
     // The fit is the document fit --json gives.
     const fitPwm = JSON.parse(await pd.evaluate(([c]) => window.quadlab.fit(c, 'thrust-pwm'), [real]));

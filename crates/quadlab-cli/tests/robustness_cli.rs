@@ -276,7 +276,6 @@ fn simulate_answers_bad_input_with_the_place() {
         "no/such/dir/x.csv: cannot write",
     );
     fails(&d, &["teleport"], "unknown command 'teleport'");
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -320,7 +319,6 @@ fn simulate_stops_at_a_divergence_naming_time_and_state() {
             .all(|c| c.parse::<f64>().is_ok_and(f64::is_finite)),
         "{x}"
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -364,7 +362,6 @@ fn fly_stops_at_a_divergence_naming_time_and_state() {
         "{f}"
     );
     assert!(f.lines().count() >= 2, "{f}");
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -496,7 +493,6 @@ fn fly_answers_bad_input_with_the_place() {
             want,
         );
     }
-    std::fs::remove_dir_all(&d).ok();
 }
 
 fn log_rows(header: &str, n: usize, row: impl Fn(usize) -> String) -> String {
@@ -635,7 +631,6 @@ fn diagnose_answers_bad_input_with_the_place() {
         &["diagnose", "short.csv"],
         "diagnose: missing required option --params",
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -739,7 +734,6 @@ fn fit_answers_bad_input_with_the_place() {
         &["fit", "b_nonnum.csv"],
         "fit: missing required option --kind",
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -810,5 +804,4 @@ fn inertia_answers_bad_input_with_the_place() {
         fails(&d, &["inertia", file], want);
     }
     fails(&d, &["inertia"], "inertia: missing PARTS.json");
-    std::fs::remove_dir_all(&d).ok();
 }

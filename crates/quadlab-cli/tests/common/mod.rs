@@ -10,9 +10,34 @@ pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_quadlab")
 }
 
+/// A test's own directory, removed when the test ends, but kept when it
+/// fails, so that what the test wrote can be read.
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 /// A fresh, empty directory for one test (named after the test crate, the
-/// process and `name`).
-pub fn dir(name: &str) -> PathBuf {
+/// process and `name`), removed when the test passes.
+pub fn dir(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!(
         "quadlab-{}-{}-{name}",
         env!("CARGO_CRATE_NAME"),
@@ -20,7 +45,7 @@ pub fn dir(name: &str) -> PathBuf {
     ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
 }
 
 /// `quadlab ARGS` run in `cwd`.
