@@ -30,9 +30,12 @@ the truth, RMS over the measured channels' samples, in units of each channel's
 noise sigma, the largest channel) equals it; the printed recipe holds the mag.
 """
 import argparse
+import atexit
 import json
 import os
 import shlex
+import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -374,6 +377,10 @@ def main():
         return 0
     d = a.keep or tempfile.mkdtemp(prefix="quadlab-indep-")
     os.makedirs(d, exist_ok=True)
+    if not a.keep:
+        # Removed however the run ends (interrupted or stopped included).
+        atexit.register(shutil.rmtree, d, ignore_errors=True)
+        signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     labels = ["none"] + gen.EFFECT_NAMES
     conf = {}
     wrong = []
@@ -482,9 +489,6 @@ def main():
         print("  recipe: " + recipe(c))
         print("  then:   quadlab diagnose LOG.csv --params P.json --json")
         print("  explanation: " + str(res.get("explanation", ""))[:400])
-    if not a.keep:
-        import shutil
-        shutil.rmtree(d, ignore_errors=True)
     return 1 if wrong else 0
 
 
