@@ -24,11 +24,17 @@ use crate::model::dynamics::{ix, AttitudeForm, Command, State, NX};
 use crate::model::frames::quat_from_euler;
 use crate::num::MinMax;
 use crate::{Model, Params};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 mod eq_batches;
 mod eq_inputs;
 mod lockstep;
+mod series_cache;
+
+use series_cache::SeriesCache;
+
+/// The bytes of one row of a rotor-speed series (four f64).
+const SERIES_ROW_BYTES: usize = std::mem::size_of::<[f64; 4]>();
 
 /// Which windows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -128,17 +134,17 @@ pub struct Engine {
     pub dt_max: f64,
     /// The smoothed measured state at every sample (rotor speeds left 0).
     states: Vec<State>,
-    /// The last rotor-speed series made, by (lag, delay): most fits leave
+    /// The rotor-speed series last used, by (lag, delay): most fits leave
     /// both alone, and the lag filter over the whole log would otherwise be
     /// redone at every evaluation.
-    rotor_cache: Mutex<Vec<(RotorKey, Rotors)>>,
+    rotor_cache: SeriesCache<RotorKey, Vec<[f64; 4]>>,
     /// The inputs of every row as the equation error sees them: filtered
     /// as the linear (0) and angular (1) accelerations were estimated
     /// (`eq_inputs.rs`).
     eq_commands: [Vec<Command>; 2],
     /// By (lag, delay), the rotor speeds that each of `eq_commands` drives
     /// through the lag (see `Engine::eq_rotors`).
-    eq_rotor_cache: Mutex<Vec<(RotorKey, EqRotors)>>,
+    eq_rotor_cache: SeriesCache<RotorKey, [Vec<[f64; 4]>; 2]>,
 }
 
 /// A rotor-speed series filtered as the linear and the angular
@@ -150,12 +156,6 @@ pub type Rotors = Arc<Vec<[f64; 4]>>;
 /// What a rotor-speed series depends on: the lag's time constant and the
 /// delay (their bits: the same parameters give the same series).
 type RotorKey = (Option<u64>, u64);
-/// How many series the cache keeps: with `motor_lag` chosen, each fold's
-/// model has its own time constant, and a round's candidates ask for all
-/// three at once (two at a time on two cores), so fewer would evict each
-/// other's series and redo the lag filter over the whole log at every
-/// evaluation.
-const ROTOR_CACHE: usize = 12;
 
 /// Remove the least-squares constant (and, with `ramp`, the ramp in `t`)
 /// from `r`.
@@ -325,9 +325,9 @@ impl Engine {
             eq_scale: [1.0; 6],
             dt_max: 0.005,
             states: Vec::new(),
-            rotor_cache: Mutex::new(Vec::new()),
+            rotor_cache: SeriesCache::for_series_of(n * SERIES_ROW_BYTES),
             eq_commands: [Vec::new(), Vec::new()],
-            eq_rotor_cache: Mutex::new(Vec::new()),
+            eq_rotor_cache: SeriesCache::for_series_of(2 * n * SERIES_ROW_BYTES),
         };
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         let cmds: Vec<Command> = (0..n).map(|j| eng.command(j)).collect();
@@ -528,20 +528,11 @@ impl Engine {
     /// enter here and a fit of a delay does not recompute them at each step.
     pub fn rotors(&self, p: &Params) -> Rotors {
         let (tau, delay) = self.lag_of(p);
-        let key = self.rotor_key(p);
-        let mut cache = self.rotor_cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
-            return r.clone();
-        }
-        let r = Arc::new(match &self.log.wm {
-            Some(wm) => wm.clone(),
-            None => lagged_rotors(&self.log.t, &self.log.w, tau, delay),
-        });
-        if cache.len() >= ROTOR_CACHE {
-            cache.remove(0);
-        }
-        cache.push((key, r.clone()));
-        r
+        self.rotor_cache
+            .get_or_make(self.rotor_key(p), || match &self.log.wm {
+                Some(wm) => wm.clone(),
+                None => lagged_rotors(&self.log.t, &self.log.w, tau, delay),
+            })
     }
 
     /// The lag's time constant and the delay that shape the rotor speeds
@@ -568,24 +559,13 @@ impl Engine {
     /// filter's width, and the filter runs once, not at each time constant
     /// a fit tries.
     fn eq_rotors(&self, p: &Params) -> EqRotors {
-        let key = self.rotor_key(p);
-        let mut cache = self
-            .eq_rotor_cache
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
-        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
-            return r.clone();
-        }
         let (tau, delay) = self.lag_of(p);
-        let r: EqRotors = Arc::new([0, 1].map(|g| {
-            let w: Vec<[f64; 4]> = self.eq_commands[g].iter().map(|c| c.w).collect();
-            lagged_rotors(&self.log.t, &w, tau, delay)
-        }));
-        if cache.len() >= ROTOR_CACHE {
-            cache.remove(0);
-        }
-        cache.push((key, r.clone()));
-        r
+        self.eq_rotor_cache.get_or_make(self.rotor_key(p), || {
+            [0, 1].map(|g| {
+                let w: Vec<[f64; 4]> = self.eq_commands[g].iter().map(|c| c.w).collect();
+                lagged_rotors(&self.log.t, &w, tau, delay)
+            })
+        })
     }
 
     /// The model state at sample `k` from the smoothed measurements, with
