@@ -185,7 +185,7 @@ pub fn rotor_set(c: &Candidate) -> Option<RotorSet> {
 
 /// Why no pair of rotors is searched where the hover balance does not
 /// decide the rotors.
-const NO_PAIR: &str = "two weak rotors are searched where the hover balance decides the rotors (a free flight with its commands and no roll or pitch); with the angles measured, two weak rotors side by side tilt and lower the thrust as a centre-of-mass offset with a thrust change does, and a pair would take the place of those causes";
+const NO_PAIR: &str = "two weak rotors are searched where the hover balance decides the rotors (a free flight with its commands and no roll or pitch); with the angles measured, two weak rotors side by side tilt and lower the thrust as a centre-of-mass offset with a thrust change does: two side by side are weighed against those causes once both are chosen, and named in their place where they predict the held-out windows better";
 
 /// Why a pair of rotors (`opposite` or side by side) is not searched:
 /// the hover balance points to the pair `found` of that kind, or to none,
@@ -237,6 +237,32 @@ fn relative_fall(t: &[f64], v: &[f64], fresh: Option<&[bool]>) -> Option<f64> {
     let span = (t[t.len() - 1] - t[0]) / (tb - ta);
     let se = ((va.max(floor) + vb.max(floor)) / n as f64).sqrt();
     (first > 0.0 && tb > ta).then(|| (first - last + 3.0 * se) * span / first)
+}
+
+/// Two weak rotors side by side where the hover balance does not decide
+/// the rotors (the log measures roll and pitch, or is not a free flight
+/// with its commands): left out of the forward search ([`NO_PAIR`]),
+/// whose first round would take a centre-of-mass offset with a thrust
+/// change for them, they are weighed against those causes once both are
+/// chosen (`job/pairs.rs`). Each has both deltas free, the spread of a
+/// healthy vehicle's rotors, and a form with their drag torque.
+pub fn held_pairs(log: &Log, series: &Series, base: &Params) -> Vec<Candidate> {
+    let searched = crate::effects::info(MotorImbalance::NAME)
+        .filter(|_| base.effects.motor_imbalance.is_none())
+        .filter(|_| balance_rotor(log, base).is_none())
+        .and_then(|info| (info.search)(&base.vehicle(), &sight(log, series)).ok());
+    let mut out: Vec<Candidate> = searched
+        .unwrap_or_default()
+        .into_iter()
+        .map(|spec| Candidate {
+            name: MotorImbalance::NAME,
+            param: None,
+            spec,
+        })
+        .filter(|c| rotor_set(c) == Some(RotorSet::SideBySide))
+        .collect();
+    with_torque_and_spread(&mut out);
+    out
 }
 
 /// What `log` lets a diagnosis see.

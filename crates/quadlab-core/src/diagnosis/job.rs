@@ -5,6 +5,7 @@
 //! put together from the job's state, in `summary`.
 
 mod fitting;
+mod pairs;
 mod parsimony;
 mod shares;
 mod summary;
@@ -88,6 +89,9 @@ pub struct Job {
     eng: Engine,
     base: Params,
     cands: Vec<Candidate>,
+    /// Two weak rotors side by side, weighed against the causes that take
+    /// their place once those are chosen (`pairs`).
+    pairs: Vec<Candidate>,
     skipped: Vec<(String, String)>,
     /// Candidates tried and dropped, with the reason.
     dropped: Vec<(String, String)>,
@@ -142,6 +146,7 @@ impl Job {
             ));
         }
         let (cands, skipped) = candidates::candidates(log, &eng.series, base);
+        let pairs = candidates::held_pairs(log, &eng.series, base);
         let eq_base = eng.eq_residuals(base, None);
         let fingerprint = shares::fingerprint_of(&eng, &eq_base);
         let folds = eng.folds;
@@ -151,6 +156,7 @@ impl Job {
             eng,
             base: base.clone(),
             cands,
+            pairs,
             skipped,
             dropped: Vec::new(),
             stage: Stage::Baseline,
@@ -261,6 +267,16 @@ impl Job {
         base_e >= UNEXPLAINED_NOISE && at.is_some_and(|t| t.model > 2.0 * t.hold)
     }
 
+    /// The forward search is over: weigh the held pairs where they are
+    /// due ([`pairs`]), else report.
+    fn end_search(&mut self) {
+        if self.pairs_due() {
+            self.weigh_pairs();
+        } else {
+            self.stage = Stage::Report;
+        }
+    }
+
     /// Run one stage; true when the report is ready.
     pub fn step(&mut self) -> bool {
         match self.stage {
@@ -311,10 +327,10 @@ impl Job {
                             self.stage = Stage::Candidates;
                             self.next_cand = 0;
                         } else {
-                            self.stage = Stage::Report;
+                            self.end_search();
                         }
                     }
-                    _ => self.stage = Stage::Report,
+                    _ => self.end_search(),
                 }
             }
             Stage::Report => {
