@@ -14,12 +14,16 @@
 //! offset with a further cause, the pairs are fitted to the baseline as
 //! any candidate is (equation error, refined by prediction error) and
 //! the best replaces the chosen causes where it is significant and
-//! predicts the held-out windows better than all of them together; the
-//! search then goes on from the pair.
+//! predicts the held-out windows better than all of them together, window
+//! after window (a paired t of at least [`TIE_T`], as parsimony tells
+//! causes apart; where the log cannot tell them apart the chosen causes
+//! stand); the search then goes on from the pair.
 
+use super::parsimony::TIE_T;
 use super::{diverged, Job, Stage};
 use crate::diagnosis::candidates::{self, Candidate};
 use crate::diagnosis::report::CandidateResult;
+use crate::diagnosis::stats::paired_t;
 use crate::effects::{ComOffset, Effect, MotorImbalance};
 use crate::par;
 
@@ -40,6 +44,7 @@ impl Job {
         let labels: Vec<String> = pairs.iter().map(Candidate::label).collect();
         self.skipped.retain(|(n, _)| !labels.contains(n));
         let chosen_error = self.current_cv.total();
+        let chosen_windows = self.current_cv.by_window();
         let names = self.chosen_names();
         let saved = (
             std::mem::take(&mut self.current),
@@ -50,9 +55,13 @@ impl Job {
         self.current_cv = self.baseline_cv.clone();
         self.train_cost = self.train_costs();
         let best = self.best_pair(&pairs);
+        // Better window after window, as parsimony tells causes apart: where
+        // the log cannot tell them apart, the chosen causes stand.
+        let better = |b: &CandidateResult| paired_t(&chosen_windows, &b.per_window) >= TIE_T;
         match best {
-            Some(b) if self.significant(&b) && b.heldout_error < chosen_error => {
-                self.replace_chosen(b, &names, chosen_error);
+            Some(b) if self.significant(&b) && b.heldout_error < chosen_error && better(&b) => {
+                let t = paired_t(&chosen_windows, &b.per_window);
+                self.replace_chosen(b, &names, (chosen_error, t));
             }
             other => {
                 (self.current, self.current_cv, self.train_cost) = saved;
@@ -60,10 +69,11 @@ impl Job {
                     self.dropped.push((
                         b.label.clone(),
                         format!(
-                            "weighed against {names} together: it predicts the held-out windows worse (error {:.3} against {:.3}){}",
+                            "weighed against {names} together: it does not predict the held-out windows better window after window (error {:.3} against {:.3}, a paired t of {:.2} where {TIE_T} is needed){}",
                             b.heldout_error,
                             chosen_error,
-                            if self.significant(&b) { "" } else { ", or is not significant alone" }
+                            paired_t(&chosen_windows, &b.per_window),
+                            if self.significant(&b) { "" } else { ", and it is not significant alone" }
                         ),
                     ));
                 }
@@ -99,9 +109,10 @@ impl Job {
     }
 
     /// Put pair `b` (fitted on the baseline) in place of the chosen causes,
-    /// whose names and held-out error are `names` and `chosen_error`, and
-    /// go on searching from it.
-    fn replace_chosen(&mut self, b: CandidateResult, names: &str, chosen_error: f64) {
+    /// whose names are `names`, and whose held-out error and paired t
+    /// against `b` are `chosen`, and go on searching from it.
+    fn replace_chosen(&mut self, b: CandidateResult, names: &str, chosen: (f64, f64)) {
+        let (chosen_error, t) = chosen;
         for f in 0..self.eng.folds {
             self.current[f] = b.cand.apply(&self.base, &b.thetas[f]);
         }
@@ -111,7 +122,7 @@ impl Job {
             self.dropped.push((
                 c.label.clone(),
                 format!(
-                    "{} predicts the held-out windows better alone than {names} together (error {:.3} against {:.3}) and takes their place",
+                    "{} predicts the held-out windows better alone than {names} together (error {:.3} against {:.3}, a paired t of {t:.2}) and takes their place",
                     b.label, b.heldout_error, chosen_error
                 ),
             ));
