@@ -11,7 +11,7 @@ use wasm_bindgen_test::wasm_bindgen_test as test;
 use quadlab_core::diagnosis::log::Log;
 use quadlab_core::diagnosis::synth::{controlled_flight_log, Noise, SynthOptions};
 use quadlab_core::diagnosis::{fits_from_wire, fits_to_wire, Fitted, Job, Options, Share};
-use quadlab_core::effects::{LinearDrag, MotorLag};
+use quadlab_core::effects::{LinearDrag, MotorImbalance, MotorLag};
 use quadlab_core::Params;
 
 /// A 20 s, 200 Hz flight of a vehicle with a motor lag and a strong drag
@@ -89,6 +89,25 @@ fn a_diagnosis_with_its_work_shared_with_a_replica_reports_what_it_reports_alone
         by_helper >= 9 + 9 + 8 + 3,
         "the helper did only {by_helper} pieces"
     );
+    assert_eq!(shared, alone.to_json().to_string());
+}
+
+#[test]
+fn a_pair_of_weak_rotors_chosen_in_place_of_other_causes_is_shared_with_a_replica_too() {
+    // Rotors 2 and 3 weak, every channel measured: the search chooses
+    // com_offset and k, and then the pair in their place (job/pairs.rs),
+    // a candidate no round of the replica holds; the rounds after it
+    // carry the pair as the cause chosen before them.
+    let base = Params::preset("luukkonen-450").unwrap();
+    let mut plant = base.clone();
+    let mut m = MotorImbalance::one(2, -0.1);
+    (m.motor_2, m.delta_2) = (3, -0.2);
+    plant.effects.motor_imbalance = Some(m);
+    let o = SynthOptions::new(200.0, 20.0, Noise::MOCAP, 1);
+    let text = controlled_flight_log(&plant, &base, &o).unwrap();
+    let alone = job(&text, &base).run();
+    assert_eq!(alone.verdict, "motor_imbalance", "{}", alone.explanation);
+    let (shared, _) = run_shared(job(&text, &base), &mut job(&text, &base));
     assert_eq!(shared, alone.to_json().to_string());
 }
 

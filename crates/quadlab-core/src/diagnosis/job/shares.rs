@@ -140,10 +140,13 @@ impl Job {
         Ok(current)
     }
 
-    /// The candidate of this job labelled `label`.
+    /// The candidate of this job labelled `label`: of its rounds, or a
+    /// pair it holds back (`pairs`), which a job may have chosen in place
+    /// of other causes.
     fn candidate(&self, label: &str) -> Result<Candidate, String> {
         self.cands
             .iter()
+            .chain(&self.pairs)
             .find(|c| c.label() == label)
             .cloned()
             .ok_or_else(|| format!("no candidate {label:?} in the helper's job"))
