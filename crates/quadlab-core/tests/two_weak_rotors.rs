@@ -53,7 +53,13 @@ fn two_weak_rotors_side_by_side_are_named_as_the_pair_where_the_angles_are_measu
     );
     assert!((named[0].1 + 0.1).abs() < 0.03, "{named:?}");
     assert!((named[1].1 + 0.2).abs() < 0.03, "{named:?}");
-    // The causes it replaced are said to be replaced.
+    // The causes it replaced are said to be replaced, in the explanation
+    // and under `dropped`.
+    assert!(
+        r.explanation.contains("take their place"),
+        "{}",
+        r.explanation
+    );
     assert!(
         r.dropped
             .iter()

@@ -110,6 +110,9 @@ pub struct Job {
     eq_base: Vec<f64>,
     /// The ties parsimony settled, one per round that had one.
     ties: Vec<parsimony::Tie>,
+    /// Where a pair of weak rotors took the place of the causes chosen
+    /// first (`pairs`), the explanation's sentence that says so.
+    replaced: Option<String>,
     /// Per fold, the prediction cost of `current` on the fold's training
     /// windows (what a baseline value's fit is checked against).
     train_cost: Vec<f64>,
@@ -169,6 +172,7 @@ impl Job {
             next_cand: 0,
             report: None,
             ties: Vec::new(),
+            replaced: None,
             train_cost: Vec::new(),
             refining: None,
             fingerprint,

@@ -127,6 +127,12 @@ impl Job {
                 ),
             ));
         }
+        self.replaced = Some(format!(
+            " Two weak rotors side by side predict the held-out windows better alone than {names} together (error {:.3} against {:.3}, a paired t of {t:.2}), and take their place: at hover the two look alike, and they part where the rotors' speeds part from each other.",
+            b.heldout_error, chosen_error
+        ));
+        // The ties settled so far were among the causes replaced.
+        self.ties.clear();
         self.chosen.push(b);
         self.cands = candidates::candidates(&self.eng.log, &self.eng.series, &self.base).0;
         self.cands.retain(|c| c.name != MotorImbalance::NAME);

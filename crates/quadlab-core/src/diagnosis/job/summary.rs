@@ -243,6 +243,9 @@ impl Job {
         for tie in &self.ties {
             s.push_str(&tie.sentence());
         }
+        if let Some(r) = &self.replaced {
+            s.push_str(r);
+        }
         s
     }
 }
