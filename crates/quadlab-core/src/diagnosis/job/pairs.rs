@@ -54,25 +54,27 @@ impl Job {
         self.current = vec![self.base.clone(); self.eng.folds];
         self.current_cv = self.baseline_cv.clone();
         self.train_cost = self.train_costs();
-        let best = self.best_pair(&pairs);
-        // Better window after window, as parsimony tells causes apart: where
-        // the log cannot tell them apart, the chosen causes stand.
-        let better = |b: &CandidateResult| paired_t(&chosen_windows, &b.per_window) >= TIE_T;
+        // With the paired t of the chosen causes' errors against its: better
+        // window after window, as parsimony tells causes apart; where the
+        // log cannot tell them apart, the chosen causes stand.
+        let best = self
+            .best_pair(&pairs)
+            .map(|b| (paired_t(&chosen_windows, &b.per_window), b));
         match best {
-            Some(b) if self.significant(&b) && b.heldout_error < chosen_error && better(&b) => {
-                let t = paired_t(&chosen_windows, &b.per_window);
+            Some((t, b))
+                if self.significant(&b) && b.heldout_error < chosen_error && t >= TIE_T =>
+            {
                 self.replace_chosen(b, &names, (chosen_error, t));
             }
             other => {
                 (self.current, self.current_cv, self.train_cost) = saved;
-                if let Some(b) = other {
+                if let Some((t, b)) = other {
                     self.dropped.push((
                         b.label.clone(),
                         format!(
-                            "weighed against {names} together: it does not predict the held-out windows better window after window (error {:.3} against {:.3}, a paired t of {:.2} where {TIE_T} is needed){}",
+                            "weighed against {names} together: it does not predict the held-out windows better window after window (error {:.3} against {:.3}, a paired t of {t:.2} where {TIE_T} is needed){}",
                             b.heldout_error,
                             chosen_error,
-                            paired_t(&chosen_windows, &b.per_window),
                             if self.significant(&b) { "" } else { ", and it is not significant alone" }
                         ),
                     ));
