@@ -422,7 +422,10 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
         ui.strong("params");
         ui.end_row();
         for e in &r.effects {
-            let chosen = r.extended_effects.contains(&e.name) && !e.at_bound && !e.within_spread;
+            let chosen = r.extended_effects.contains(&e.name)
+                && !e.at_bound
+                && !e.within_spread
+                && !e.input_noise;
             let label = if chosen {
                 egui::RichText::new(&e.label).strong()
             } else {
@@ -432,6 +435,9 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
                 ui.label(label);
                 if e.at_bound {
                     flag(ui, "at a bound of its plausible range", "The fitted value ended at a limit of what is plausible for this vehicle (its mass, inertia, hover thrust, rotor speed, size): it is never the verdict".into());
+                }
+                if e.input_noise {
+                    flag(ui, "its gain is the noise of the measured rotor speeds", "The measured rotor speeds drive the model, noise and all: this law shrinks the rotors' moments and so answers less to that noise. Fitted again with as much noise added and extrapolated back to none (SIMEX), with the noise's share of the errors taken out, its gain is gone (see dropped): it is never the verdict".into());
                 }
                 if e.within_spread {
                     flag(ui, "within the spread of healthy rotors", format!("Where the log measures no roll or pitch, the hover balance decides the rotor, and it cannot tell a change within the spread of a healthy vehicle's rotors (±{} of their thrust) from a normal flight: it is never the verdict", quadlab_core::diagnosis::candidates::ROTOR_SPREAD));

@@ -30,6 +30,7 @@ mod eq_batches;
 mod eq_inputs;
 mod lockstep;
 mod series_cache;
+pub mod speed_noise;
 
 use series_cache::SeriesCache;
 
@@ -145,6 +146,9 @@ pub struct Engine {
     /// By (lag, delay), the rotor speeds that each of `eq_commands` drives
     /// through the lag (see `Engine::eq_rotors`).
     eq_rotor_cache: SeriesCache<RotorKey, [Vec<[f64; 4]>; 2]>,
+    /// The noise σ of each measured rotor speed (`speed_noise.rs`); None
+    /// where the log measures none.
+    speed_sigma: Option<[f64; 4]>,
 }
 
 /// A rotor-speed series filtered as the linear and the angular
@@ -328,7 +332,9 @@ impl Engine {
             rotor_cache: SeriesCache::for_series_of(n * SERIES_ROW_BYTES),
             eq_commands: [Vec::new(), Vec::new()],
             eq_rotor_cache: SeriesCache::for_series_of(2 * n * SERIES_ROW_BYTES),
+            speed_sigma: None,
         };
+        eng.speed_sigma = speed_noise::speed_sigma(&eng.log);
         eng.states = (0..n).map(|k| eng.smoothed_state(k)).collect();
         let cmds: Vec<Command> = (0..n).map(|j| eng.command(j)).collect();
         // The two filters are independent: one a core.
@@ -757,8 +763,21 @@ impl Engine {
     /// damping effect (drag, friction) would be fitted too strong, because
     /// damping also shrinks the drift that noise in the initial state starts.
     pub fn window_residuals(&self, p: &Params, part: Part, max_windows: usize) -> Vec<f64> {
+        self.window_residuals_driven(p, part, max_windows, None)
+    }
+
+    /// [`Engine::window_residuals`] driven, where given, by the rotor
+    /// speeds of `inputs` (which are then also the rotors' states).
+    pub fn window_residuals_driven(
+        &self,
+        p: &Params,
+        part: Part,
+        max_windows: usize,
+        inputs: Option<&Rotors>,
+    ) -> Vec<f64> {
         let model = self.model_of(p);
-        let rotors = self.rotors(p);
+        let rotors = inputs.cloned().unwrap_or_else(|| self.rotors(p));
+        let inputs = inputs.map(|w| w.as_slice());
         let mut out = Vec::new();
         let views = self.views();
         let nc = views.len();
@@ -768,7 +787,7 @@ impl Engine {
             .fit_windows_of(part, max_windows)
             .map(|w| self.fit_windows[w])
             .collect();
-        self.simulate_spans(&model, &rotors, &spans, |s, rows| {
+        self.simulate_spans_driven(&model, &rotors, inputs, &spans, |s, rows| {
             for (b, ts) in buf.iter_mut().zip(times.iter_mut()) {
                 b.clear();
                 ts.clear();
@@ -803,12 +822,22 @@ impl Engine {
         p: &Params,
         spans: impl Iterator<Item = (usize, &'s (usize, usize))>,
     ) -> Errors {
+        self.errors_driven(p, (&self.rotors(p), None), spans)
+    }
+
+    /// Prediction errors over `spans` with the rotor states of `rotors`
+    /// and, where given, the rotor speeds of `inputs` as the commands.
+    fn errors_driven<'s>(
+        &self,
+        p: &Params,
+        (rotors, inputs): (&Rotors, Option<&[[f64; 4]]>),
+        spans: impl Iterator<Item = (usize, &'s (usize, usize))>,
+    ) -> Errors {
         let model = self.model_of(p);
-        let rotors = self.rotors(p);
         let views = self.views();
         let mut e = Errors::default();
         let (ws, spans): (Vec<usize>, Vec<(usize, usize)>) = spans.map(|(w, &s)| (w, s)).unzip();
-        self.simulate_spans(&model, &rotors, &spans, |i, rows| {
+        self.simulate_spans_driven(&model, rotors, inputs, &spans, |i, rows| {
             let mut sw = 0.0;
             for (k, row) in rows {
                 for v in &views {

@@ -5,6 +5,7 @@
 //! put together from the job's state, in `summary`.
 
 mod fitting;
+mod input_noise;
 mod pairs;
 mod parsimony;
 mod shares;
@@ -61,7 +62,11 @@ const UNEXPLAINED_NOISE: f64 = 3.0;
 /// plausible for the vehicle, and its change is beyond the vehicle's own
 /// scatter where that is known ([`crate::effects::Spec::spread`]).
 fn significant(o: &Options, r: &CandidateResult) -> bool {
-    r.robust_score > o.significance && r.gain > o.min_gain && !r.at_bound && !r.within_spread
+    r.robust_score > o.significance
+        && r.gain > o.min_gain
+        && !r.at_bound
+        && !r.within_spread
+        && !r.input_noise
 }
 
 /// Whether a candidate's fit left physics: a held-out error that is not a
@@ -239,6 +244,7 @@ impl Job {
     /// plausible rest, then the fits that ended at a bound; parsimony then
     /// settles a tie. The round is over.
     fn order_round(&mut self) {
+        self.mark_input_noise();
         let opts = self.opts.clone();
         let sig = |r: &CandidateResult| significant(&opts, r);
         self.round.sort_by(|a, b| {

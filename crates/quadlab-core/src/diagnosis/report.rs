@@ -27,6 +27,10 @@ pub struct CandidateResult {
     /// Whether the fitted change is within the spread of a healthy
     /// vehicle's own parts (then it is never the verdict).
     pub within_spread: bool,
+    /// Whether its gain is the noise of the measured rotor speeds the
+    /// model is driven by: gone once that noise's share of the errors is
+    /// taken out (`job/input_noise.rs`; then it is never the verdict).
+    pub input_noise: bool,
     /// Paired t-statistic of the per-window log error ratios.
     pub consistency: f64,
     pub heldout_error: f64,
@@ -201,6 +205,9 @@ impl Report {
                 if e.within_spread {
                     m.insert("within_spread".into(), Value::Bool(true));
                 }
+                if e.input_noise {
+                    m.insert("input_noise".into(), Value::Bool(true));
+                }
                 if let Some((ch, corr)) = &e.evidence {
                     m.insert(
                         "evidence".into(),
@@ -308,6 +315,8 @@ impl Report {
                     "  (at a bound of its plausible range)"
                 } else if e.within_spread {
                     "  (within the spread of healthy rotors)"
+                } else if e.input_noise {
+                    "  (its gain is the noise of the measured rotor speeds)"
                 } else {
                     ""
                 }

@@ -56,6 +56,20 @@ impl Engine {
         model: &Model,
         rotors: &[[f64; 4]],
         spans: &[(usize, usize)],
+        each: impl FnMut(usize, &[(usize, [f64; 12])]),
+    ) {
+        self.simulate_spans_driven(model, rotors, None, spans, each);
+    }
+
+    /// [`Engine::simulate_spans`] with the rotor speeds of `inputs` in
+    /// place of the log's where given (the measured speeds with more noise:
+    /// `speed_noise.rs`), as the commands each step takes.
+    pub fn simulate_spans_driven(
+        &self,
+        model: &Model,
+        rotors: &[[f64; 4]],
+        inputs: Option<&[[f64; 4]]>,
+        spans: &[(usize, usize)],
         mut each: impl FnMut(usize, &[(usize, [f64; 12])]),
     ) {
         let batch = Batch::<LANES>::of(model);
@@ -69,7 +83,7 @@ impl Engine {
             for lane in lanes.iter_mut().skip(group.len()) {
                 lane.done = true;
             }
-            self.run_lanes(model, &batch, &mut lanes, &mut x);
+            self.run_lanes(model, &batch, inputs, &mut lanes, &mut x);
             for (l, lane) in lanes.iter().take(group.len()).enumerate() {
                 each(g * LANES + l, &lane.rows);
             }
@@ -129,6 +143,7 @@ impl Engine {
         &self,
         model: &Model,
         batch: &Batch<LANES>,
+        inputs: Option<&[[f64; 4]]>,
         lanes: &mut [Lane; LANES],
         x: &mut [Lanes<LANES>; NX],
     ) {
@@ -147,8 +162,9 @@ impl Engine {
                 if let Some(&Op::Step { t: tl, h: hl, j }) = lane.ops.get(lane.next) {
                     (t.0[l], h.0[l]) = (tl, hl);
                     let u = self.command(j);
+                    let uw = inputs.map_or(u.w, |w| w[j]);
                     for i in 0..4 {
-                        w[i].0[l] = u.w[i];
+                        w[i].0[l] = uw[i];
                     }
                     for i in 0..3 {
                         m[i].0[l] = u.m[i];

@@ -6,7 +6,7 @@
 use super::shares::Fitted;
 use super::{diverged, Job};
 use crate::diagnosis::candidates::{pair_of, Candidate};
-use crate::diagnosis::engine::{Errors, Part};
+use crate::diagnosis::engine::{Errors, Part, Rotors};
 use crate::diagnosis::report::CandidateResult;
 use crate::diagnosis::stats::{lr_scores, paired_t};
 use crate::identification::nonlinear::{minimize, Settings};
@@ -235,6 +235,7 @@ impl Job {
             within_spread: std::iter::once(&mean)
                 .chain(&thetas)
                 .any(|t| cand.within_spread(t)),
+            input_noise: false,
             heldout_error: e1,
             per_window: after,
             evidence: None,
@@ -253,10 +254,24 @@ impl Job {
     /// Refine `cand` by prediction error on fold `f`'s training windows,
     /// from `start`.
     pub(super) fn refine_fold_from(&self, cand: &Candidate, start: &[f64], f: usize) -> Vec<f64> {
+        self.refine_fold_driven(cand, start, f, None)
+    }
+
+    /// [`Job::refine_fold_from`] driven, where given, by the rotor speeds
+    /// `inputs` in place of the log's.
+    pub(super) fn refine_fold_driven(
+        &self,
+        cand: &Candidate,
+        start: &[f64],
+        f: usize,
+        inputs: Option<&Rotors>,
+    ) -> Vec<f64> {
         let eng = &self.eng;
         let base = &self.current[f];
         let budget = eng.windows_for(6000);
-        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::Train(f), budget);
+        let fun = |th: &[f64]| {
+            eng.window_residuals_driven(&cand.apply(base, th), Part::Train(f), budget, inputs)
+        };
         let settings = Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 10);
         minimize(fun, start, &settings).theta
     }
@@ -331,29 +346,46 @@ impl Job {
     /// The parameters of a chosen effect fitted to every window: equation
     /// error from the folds' mean, then prediction error.
     pub(super) fn fit_all(&self, r: &CandidateResult, base: &Params) -> Vec<f64> {
+        self.fit_all_driven(&r.cand, base, &r.theta, None)
+    }
+
+    /// [`Job::fit_all`] of `cand` from `start`, driven, where given, by the
+    /// rotor speeds `inputs` in place of the log's.
+    pub(super) fn fit_all_driven(
+        &self,
+        cand: &Candidate,
+        base: &Params,
+        start: &[f64],
+        inputs: Option<&Rotors>,
+    ) -> Vec<f64> {
         let eng = &self.eng;
-        let cand = &r.cand;
         let budget = eng.windows_for(12000);
-        let fun = |th: &[f64]| eng.window_residuals(&cand.apply(base, th), Part::All, budget);
+        let fun = |th: &[f64]| {
+            eng.window_residuals_driven(&cand.apply(base, th), Part::All, budget, inputs)
+        };
         minimize(
             fun,
-            &r.theta,
+            start,
             &Settings::bounded(cand.scale(), cand.lower(), cand.upper(), 20),
         )
         .theta
     }
 
     /// The chosen causes, each fitted to every window on top of those before
-    /// it ([`Job::fit_all`]), and the model they make.
-    pub(super) fn all_window_fits(&self) -> (Params, Vec<Vec<f64>>) {
+    /// it ([`Job::fit_all`]) and corrected for the noise of measured rotor
+    /// speeds where they drive the model ([`Job::noise_corrected`]), and the
+    /// model they make; last, each one's fit before that correction.
+    pub(super) fn all_window_fits(&self) -> (Params, Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let mut extended = self.base.clone();
-        let mut thetas = Vec::new();
+        let (mut thetas, mut fits) = (Vec::new(), Vec::new());
         for c in &self.chosen {
-            let theta = self.fit_all(c, &extended);
+            let fit = self.fit_all(c, &extended);
+            let theta = self.noise_corrected(&c.cand, &extended, &fit);
             extended = c.cand.apply(&extended, &theta);
             thetas.push(theta);
+            fits.push(fit);
         }
-        (extended, thetas)
+        (extended, thetas, fits)
     }
 
     /// Whether a cause with a spread ([`crate::effects::Spec::spread`])

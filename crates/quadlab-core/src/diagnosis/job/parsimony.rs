@@ -191,6 +191,7 @@ mod tests {
             robust_score: 100.0,
             at_bound: false,
             within_spread: false,
+            input_noise: false,
             consistency: 1.0,
             heldout_error: per_window.iter().sum(),
             per_window: per_window.to_vec(),

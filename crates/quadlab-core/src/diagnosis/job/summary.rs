@@ -28,9 +28,18 @@ impl Job {
             1.0 - ext_e / base_e
         };
         // The extended model: the chosen effects fitted to every window.
-        let (mut extended, thetas) = self.all_window_fits();
+        let (mut extended, thetas, fits) = self.all_window_fits();
         let mut effects: Vec<CandidateResult> = Vec::new();
-        for (c, theta) in self.chosen.iter().zip(thetas) {
+        let mut corrected = String::new();
+        for ((c, theta), fit) in self.chosen.iter().zip(thetas).zip(fits) {
+            if theta != fit {
+                corrected.push_str(&format!(
+                    " The value of {} is corrected for the noise of the measured rotor speeds that drive the model, which shrinks a fit toward a weaker answer (errors in variables): {} with the speeds as logged, {} extrapolated to noise-free speeds (SIMEX: fitted again with as much noise added).",
+                    c.label,
+                    fmt_params(&c.cand.params_json(&fit)),
+                    fmt_params(&c.cand.params_json(&theta))
+                ));
+            }
             let mut c = c.clone();
             c.theta = theta;
             c.params = c.cand.params_json(&c.theta);
@@ -99,6 +108,7 @@ impl Job {
             .collect();
         let (residual_t, residuals) = self.residual_plot(&extended);
         let mut explanation = self.explain(&effects, base_e, ext_e);
+        explanation.push_str(&corrected);
         if verdict == "unexplained" {
             if let Some(r) = &residual {
                 explanation.push_str(&unexplained_sentence(r));
@@ -212,6 +222,14 @@ impl Job {
                     100.0 * b.gain,
                     fmt_params(&b.params),
                     ROTOR_SPREAD
+                );
+            }
+            if let Some(b) = best.filter(|b| b.input_noise) {
+                return format!(
+                    "{where_}The best candidate, {}, changes the held-out error by {:.1} %, but that gain is the noise of the measured rotor speeds that drive the model: a law that shrinks the rotors' moments answers less to it, and with the noise's share of the errors taken out the gain is gone (see `dropped`). The log shows no cause beyond that noise{}",
+                    b.label,
+                    100.0 * b.gain,
+                    self.none_reason(base_e)
                 );
             }
             return format!(
