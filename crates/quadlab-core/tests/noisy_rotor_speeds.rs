@@ -91,6 +91,9 @@ fn a_shorter_arm_is_still_named_where_the_speeds_are_noisy() {
     plant.arm *= 0.9;
     let r = diagnose_flight(&plant, 1);
     assert_eq!(r.verdict, "arm", "{}", r.explanation);
+    // Alone: the model goes on from the corrected arm, so no further law
+    // is fitted to the noise that the fit's own arm would leave.
+    assert_eq!(r.extended_effects, vec!["arm"], "{}", r.explanation);
     let top = &r.effects[0];
     assert!(!top.input_noise && !top.at_bound, "{top:?}");
     // The fit to the noisy speeds is attenuated (shorter still than the

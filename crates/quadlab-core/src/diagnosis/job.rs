@@ -118,6 +118,10 @@ pub struct Job {
     /// Where a pair of weak rotors took the place of the causes chosen
     /// first (`pairs`), the explanation's sentence that says so.
     replaced: Option<String>,
+    /// This round's causes of the vehicle where noisy measured rotor speeds
+    /// drive the model: each one's values per fold corrected for the noise
+    /// (SIMEX, `input_noise.rs`), which the model takes once it is chosen.
+    noise_free_values: Vec<(String, Vec<Vec<f64>>)>,
     /// Per fold, the prediction cost of `current` on the fold's training
     /// windows (what a baseline value's fit is checked against).
     train_cost: Vec<f64>,
@@ -178,6 +182,7 @@ impl Job {
             report: None,
             ties: Vec::new(),
             replaced: None,
+            noise_free_values: Vec::new(),
             train_cost: Vec::new(),
             refining: None,
             fingerprint,
@@ -326,6 +331,7 @@ impl Job {
                 let best = round.first().filter(|r| self.significant(r)).cloned();
                 match best {
                     Some(b) if self.chosen.len() < self.opts.max_effects => {
+                        let b = self.at_noise_free_values(b);
                         for f in 0..self.eng.folds {
                             self.current[f] = b.cand.apply(&self.current[f], &b.thetas[f]);
                         }

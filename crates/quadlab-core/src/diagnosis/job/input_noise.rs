@@ -25,7 +25,7 @@ use super::Job;
 use crate::diagnosis::candidates::Candidate;
 use crate::diagnosis::engine::speed_noise::REPLICATES;
 use crate::diagnosis::engine::{Part, Rotors};
-use crate::diagnosis::report::fmt_params;
+use crate::diagnosis::report::{fmt_params, CandidateResult};
 use crate::model::Params;
 use crate::num::MinMax;
 use crate::par;
@@ -46,6 +46,7 @@ impl Job {
         if due.is_empty() || noisier.is_empty() {
             return;
         }
+        self.noise_free_values.clear();
         let raw = self.current_cv.by_window();
         let before = self.noise_free(None, &raw, &noisier);
         let share = 1.0 - sum(&before) / sum(&raw).max(f64::MIN_POSITIVE);
@@ -56,6 +57,7 @@ impl Job {
             let after = self.noise_free(Some((&cand, &thetas)), &raw_after, &noisier);
             let t = improvement_t(&before, &after);
             if t >= TIE_T {
+                self.noise_free_values.push((cand.label(), thetas));
                 continue;
             }
             let r = &mut self.round[i];
@@ -70,6 +72,17 @@ impl Job {
                 100.0 * share,
             );
             self.dropped.push((r.label.clone(), why));
+        }
+    }
+
+    /// The cause `b`, chosen, at its values corrected for the noise of the
+    /// measured speeds where they were ([`Job::mark_input_noise`]), scored
+    /// there: the model goes on from the vehicle's values, not from fits
+    /// the noise shrank.
+    pub(super) fn at_noise_free_values(&self, b: CandidateResult) -> CandidateResult {
+        match self.noise_free_values.iter().find(|(l, _)| *l == b.label) {
+            Some((_, thetas)) => self.score(&b.cand, thetas.clone()),
+            None => b,
         }
     }
 
