@@ -247,9 +247,10 @@ impl Job {
 
     /// The refined round, best first: the causes that qualify, then the
     /// plausible rest, then the fits that ended at a bound; parsimony then
-    /// settles a tie. The round is over.
-    fn order_round(&mut self) {
-        self.mark_input_noise();
+    /// settles a tie. The round is over. The first `refined` of the round
+    /// were refined by prediction error.
+    fn order_round(&mut self, refined: usize) {
+        self.mark_input_noise(refined);
         let opts = self.opts.clone();
         let sig = |r: &CandidateResult| significant(&opts, r);
         self.round.sort_by(|a, b| {
@@ -313,7 +314,7 @@ impl Job {
                 None => self.refining = Some(self.rank_round()),
                 Some(k) => {
                     self.refine_best(k);
-                    self.order_round();
+                    self.order_round(k);
                 }
             },
             Stage::Next => {

@@ -34,6 +34,17 @@ pub fn paired_t(base: &[f64], cand: &[f64]) -> f64 {
     let d: Vec<f64> = (0..n)
         .map(|i| (base[i].max(1e-300) / cand[i].max(1e-300)).ln())
         .collect();
+    t_of_mean(&d)
+}
+
+/// The t-statistic of the mean of `d` (its mean over its standard error):
+/// infinite for a constant positive `d`, 0 for a constant non-positive one
+/// or fewer than two values.
+pub fn t_of_mean(d: &[f64]) -> f64 {
+    let n = d.len();
+    if n < 2 {
+        return 0.0;
+    }
     let mean = d.iter().sum::<f64>() / n as f64;
     let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
     if var <= 0.0 {

@@ -392,9 +392,13 @@ impl Job {
     /// stays within it when fitted to every window, on top of the causes
     /// chosen before it: the fit that the report gives.
     pub(super) fn within_spread_on_all_windows(&self, r: &CandidateResult) -> bool {
-        r.cand.spec.spread.is_some()
-            && r.cand
-                .within_spread(&self.fit_all(r, &self.all_window_fits().0))
+        if r.cand.spec.spread.is_none() {
+            return false;
+        }
+        let base = self.all_window_fits().0;
+        let fit = self.fit_all(r, &base);
+        r.cand
+            .within_spread(&self.noise_corrected(&r.cand, &base, &fit))
     }
 
     /// Which equation-error channel shows the effect's signature most, and how

@@ -26,6 +26,7 @@ use crate::diagnosis::candidates::Candidate;
 use crate::diagnosis::engine::speed_noise::REPLICATES;
 use crate::diagnosis::engine::{Part, Rotors};
 use crate::diagnosis::report::{fmt_params, CandidateResult};
+use crate::diagnosis::stats::t_of_mean;
 use crate::model::Params;
 use crate::num::MinMax;
 use crate::par;
@@ -33,7 +34,7 @@ use crate::par;
 impl Job {
     /// Mark the round's significant candidates whose gain is the noise of
     /// the measured rotor speeds, with the reason in `dropped`.
-    pub(super) fn mark_input_noise(&mut self) {
+    pub(super) fn mark_input_noise(&mut self, refined: usize) {
         let Some(sigma) = self.eng.speed_noise() else {
             return;
         };
@@ -50,7 +51,7 @@ impl Job {
         let raw = self.current_cv.by_window();
         let before = self.noise_free(None, &raw, &noisier);
         let share = 1.0 - sum(&before) / sum(&raw).max(f64::MIN_POSITIVE);
-        let simex = self.simex_values(&due, &noisier[0]);
+        let simex = self.simex_values(&due, refined, &noisier[0]);
         for (i, thetas) in due.into_iter().zip(simex) {
             let cand = self.round[i].cand.clone();
             let raw_after = self.cv_errors(Some((&cand, &thetas))).by_window();
@@ -71,18 +72,42 @@ impl Job {
                 fmt_params(&cand.params_json(&mean(&thetas))),
                 100.0 * share,
             );
-            self.dropped.push((r.label.clone(), why));
+            let label = r.label.clone();
+            self.dropped.retain(|(n, _)| *n != label);
+            self.dropped.push((label, why));
         }
     }
 
     /// The cause `b`, chosen, at its values corrected for the noise of the
     /// measured speeds where they were ([`Job::mark_input_noise`]), scored
     /// there: the model goes on from the vehicle's values, not from fits
-    /// the noise shrank.
+    /// the noise shrank. Where the correction ends at a bound of the
+    /// plausible range or within the spread, `b` as fitted.
     pub(super) fn at_noise_free_values(&self, b: CandidateResult) -> CandidateResult {
-        match self.noise_free_values.iter().find(|(l, _)| *l == b.label) {
-            Some((_, thetas)) => self.score(&b.cand, thetas.clone()),
-            None => b,
+        let Some((_, thetas)) = self.noise_free_values.iter().find(|(l, _)| *l == b.label) else {
+            return b;
+        };
+        let c = self.score(&b.cand, thetas.clone());
+        if c.at_bound || c.within_spread {
+            b
+        } else {
+            c
+        }
+    }
+
+    /// A candidate fitted where noisy measured speeds drive the model, at
+    /// its SIMEX values and scored there (a pair of weak rotors weighed
+    /// against causes taken at theirs); `r` itself elsewhere.
+    pub(super) fn noise_free_result(&self, r: CandidateResult) -> CandidateResult {
+        let Some(noisier) = self.eng.noisier_speeds(0) else {
+            return r;
+        };
+        let thetas = self.simex_of(&r, true, &noisier);
+        let c = self.score(&r.cand, thetas);
+        if c.at_bound || c.within_spread {
+            r
+        } else {
+            c
         }
     }
 
@@ -90,26 +115,28 @@ impl Job {
     /// by prediction error with the speeds `noisier` (as much noise again)
     /// from their fit θ₀ to θ₁, then extrapolated back to no noise along the
     /// line through the two, 2·θ₀ − θ₁, kept within the candidate's bounds.
-    fn simex_values(&self, due: &[usize], noisier: &Rotors) -> Vec<Vec<Vec<f64>>> {
-        let folds = self.eng.folds;
-        let tasks: Vec<(usize, usize)> = due
-            .iter()
-            .flat_map(|&i| (0..folds).map(move |f| (i, f)))
-            .collect();
-        let mut refits = par::map(&tasks, |&(i, f)| {
-            let r = &self.round[i];
-            self.refine_fold_driven(&r.cand, &r.thetas[f], f, Some(noisier))
-        })
-        .into_iter();
+    /// A candidate's values from the equation error alone (beyond the
+    /// `refined` first of the round) are refined by prediction error first,
+    /// as θ₁ is.
+    fn simex_values(&self, due: &[usize], refined: usize, noisier: &Rotors) -> Vec<Vec<Vec<f64>>> {
         due.iter()
-            .map(|&i| {
-                let r = &self.round[i];
-                (0..folds)
-                    .zip(refits.by_ref())
-                    .map(|(f, th1)| extrapolated(&r.cand, &r.thetas[f], &th1))
-                    .collect()
-            })
+            .map(|&i| self.simex_of(&self.round[i], i < refined, noisier))
             .collect()
+    }
+
+    /// The SIMEX values of `r` per fold ([`Job::simex_values`]); its own
+    /// refined first unless `refined`.
+    fn simex_of(&self, r: &CandidateResult, refined: bool, noisier: &Rotors) -> Vec<Vec<f64>> {
+        let folds: Vec<usize> = (0..self.eng.folds).collect();
+        par::map(&folds, |&f| {
+            let th0 = if refined {
+                r.thetas[f].clone()
+            } else {
+                self.refine_fold_from(&r.cand, &r.thetas[f], f)
+            };
+            let th1 = self.refine_fold_driven(&r.cand, &th0, f, Some(noisier));
+            extrapolated(&r.cand, &th0, &th1)
+        })
     }
 
     /// A chosen cause's values `fit` (on top of `base`, fitted to every
@@ -184,17 +211,8 @@ fn mean(thetas: &[Vec<f64>]) -> Vec<f64> {
 /// with the noise's share taken out can fall below zero in one window, so
 /// differences, not log ratios); 0 where there are fewer than two windows.
 fn improvement_t(before: &[f64], after: &[f64]) -> f64 {
-    let n = before.len().min(after.len());
-    if n < 2 {
-        return 0.0;
-    }
-    let d: Vec<f64> = (0..n).map(|i| before[i] - after[i]).collect();
-    let mean = d.iter().sum::<f64>() / n as f64;
-    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    if var <= 0.0 {
-        return if mean > 0.0 { f64::INFINITY } else { 0.0 };
-    }
-    mean / (var / n as f64).sqrt()
+    let d: Vec<f64> = before.iter().zip(after).map(|(b, a)| b - a).collect();
+    t_of_mean(&d)
 }
 
 #[cfg(test)]

@@ -107,7 +107,7 @@ impl Job {
         let thetas = par::map(&folds, |&f| {
             self.refine_fold_from(&best.cand, &best.thetas[f], f)
         });
-        Some(self.score(&best.cand, thetas))
+        Some(self.noise_free_result(self.score(&best.cand, thetas)))
     }
 
     /// Put pair `b` (fitted on the baseline) in place of the chosen causes,

@@ -11,7 +11,9 @@
 //! values per fold, the labels of its candidates and, for a refinement, the
 //! values each starts from. The replica's [`Fitted`] come back, and
 //! [`Job::close_work`] scores each in the job's order, as the job would
-//! have alone: the report is the same, bit for bit (tested).
+//! have alone: the report is the same, bit for bit (tested). What follows
+//! a round runs in the job itself: where noisy measured rotor speeds drive
+//! the model, that is the SIMEX refits of its causes (`input_noise.rs`).
 //!
 //! Between threads a share and its fits travel as JSON whose numbers are
 //! the f64s' bits (u64), so that every value arrives exactly, infinities
@@ -205,7 +207,7 @@ impl Job {
                     self.round[i] = self.score_fitted(&cand, fitted);
                 }
                 self.refining = None;
-                self.order_round();
+                self.order_round(k);
             }
             _ => {}
         }

@@ -226,7 +226,7 @@ impl Job {
             }
             if let Some(b) = best.filter(|b| b.input_noise) {
                 return format!(
-                    "{where_}The best candidate, {}, changes the held-out error by {:.1} %, but that gain is the noise of the measured rotor speeds that drive the model: a law that shrinks the rotors' moments answers less to it, and with the noise's share of the errors taken out the gain is gone (see `dropped`). The log shows no cause beyond that noise{}",
+                    "{where_}The best candidate, {}, changes the held-out error by {:.1} %, but that gain is the noise of the measured rotor speeds that drive the model: a law that shrinks the rotors' moments answers less to it, and with the noise's share of the errors taken out the gain is gone (see `dropped`){}",
                     b.label,
                     100.0 * b.gain,
                     self.none_reason(base_e)
