@@ -35,6 +35,7 @@ impl Job {
     /// Mark the round's significant candidates whose gain is the noise of
     /// the measured rotor speeds, with the reason in `dropped`.
     pub(super) fn mark_input_noise(&mut self, refined: usize) {
+        self.noise_free_values.clear();
         let Some(sigma) = self.eng.speed_noise() else {
             return;
         };
@@ -47,7 +48,6 @@ impl Job {
         if due.is_empty() || noisier.is_empty() {
             return;
         }
-        self.noise_free_values.clear();
         let raw = self.current_cv.by_window();
         let before = self.noise_free(None, &raw, &noisier);
         let share = 1.0 - sum(&before) / sum(&raw).max(f64::MIN_POSITIVE);
