@@ -26,13 +26,26 @@ const EQ_LABELS: [&str; 6] = [
 impl Job {
     /// Cross-validated errors of `current[f]` with `cand` at `thetas[f]`.
     pub(super) fn cv_errors(&self, cand: Option<(&Candidate, &[Vec<f64>])>) -> Errors {
+        self.cv_errors_driven(cand, None)
+    }
+
+    /// [`Job::cv_errors`] driven, where given, by the rotor speeds
+    /// `inputs` in place of the log's.
+    pub(super) fn cv_errors_driven(
+        &self,
+        cand: Option<(&Candidate, &[Vec<f64>])>,
+        inputs: Option<&Rotors>,
+    ) -> Errors {
         let mut e = Errors::default();
         for f in 0..self.eng.folds {
             let p = match cand {
                 Some((c, th)) => c.apply(&self.current[f], &th[f]),
                 None => self.current[f].clone(),
             };
-            e.merge(&self.eng.errors(&p, Part::Test(f)));
+            e.merge(&match inputs {
+                Some(w) => self.eng.errors_driven_by(&p, Part::Test(f), w),
+                None => self.eng.errors(&p, Part::Test(f)),
+            });
         }
         e
     }
@@ -218,10 +231,7 @@ impl Job {
         let after = cv.by_window();
         let consistency = paired_t(&before, &after);
         let (score, robust_score) = lr_scores(&before, &after);
-        let k = thetas.len().max(1) as f64;
-        let mean: Vec<f64> = (0..cand.spec.free.len())
-            .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
-            .collect();
+        let mean = fold_mean(&thetas, cand.spec.free.len());
         CandidateResult {
             name: cand.name.to_string(),
             label: cand.label(),
@@ -433,4 +443,12 @@ impl Job {
         best.filter(|(_, e, _)| *e > 0.0)
             .map(|(c, _, corr)| (EQ_LABELS[c].to_string(), corr))
     }
+}
+
+/// The mean over the folds of each of the `n` values.
+pub(super) fn fold_mean(thetas: &[Vec<f64>], n: usize) -> Vec<f64> {
+    let k = thetas.len().max(1) as f64;
+    (0..n)
+        .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
+        .collect()
 }

@@ -20,11 +20,12 @@
 //! noise now hides; one whose gain was the noise loses it, and is marked
 //! `input_noise`, never the verdict.
 
+use super::fitting::fold_mean;
 use super::parsimony::TIE_T;
 use super::Job;
 use crate::diagnosis::candidates::Candidate;
 use crate::diagnosis::engine::speed_noise::REPLICATES;
-use crate::diagnosis::engine::{Part, Rotors};
+use crate::diagnosis::engine::Rotors;
 use crate::diagnosis::report::{fmt_params, CandidateResult};
 use crate::diagnosis::stats::t_of_mean;
 use crate::model::Params;
@@ -55,7 +56,7 @@ impl Job {
         for (i, thetas) in due.into_iter().zip(simex) {
             let cand = self.round[i].cand.clone();
             let raw_after = self.cv_errors(Some((&cand, &thetas))).by_window();
-            let after = self.noise_free(Some((&cand, &thetas)), &raw_after, &noisier);
+            let after = self.noise_free(Some((&cand, &thetas[..])), &raw_after, &noisier);
             let t = improvement_t(&before, &after);
             if t >= TIE_T {
                 self.noise_free_values.push((cand.label(), thetas));
@@ -69,7 +70,7 @@ impl Job {
                 sigma[1],
                 sigma[2],
                 sigma[3],
-                fmt_params(&cand.params_json(&mean(&thetas))),
+                fmt_params(&cand.params_json(&fold_mean(&thetas, cand.spec.free.len()))),
                 100.0 * share,
             );
             let label = r.label.clone();
@@ -87,12 +88,7 @@ impl Job {
         let Some((_, thetas)) = self.noise_free_values.iter().find(|(l, _)| *l == b.label) else {
             return b;
         };
-        let c = self.score(&b.cand, thetas.clone());
-        if c.at_bound || c.within_spread {
-            b
-        } else {
-            c
-        }
+        self.rescored_where_plausible(b, thetas.clone())
     }
 
     /// A candidate fitted where noisy measured speeds drive the model, at
@@ -103,6 +99,16 @@ impl Job {
             return r;
         };
         let thetas = self.simex_of(&r, true, &noisier);
+        self.rescored_where_plausible(r, thetas)
+    }
+
+    /// `r` scored at the corrected values `thetas`, unless there it ends at
+    /// a bound of its plausible range or within its spread: then `r`.
+    fn rescored_where_plausible(
+        &self,
+        r: CandidateResult,
+        thetas: Vec<Vec<f64>>,
+    ) -> CandidateResult {
         let c = self.score(&r.cand, thetas);
         if c.at_bound || c.within_spread {
             r
@@ -158,22 +164,16 @@ impl Job {
     /// over the copies `noisier`.
     fn noise_free(
         &self,
-        cand: Option<(&Candidate, &Vec<Vec<f64>>)>,
+        cand: Option<(&Candidate, &[Vec<f64>])>,
         raw: &[f64],
         noisier: &[Rotors],
     ) -> Vec<f64> {
         let mut share = vec![0.0; raw.len()];
         let copies = noisier.len() as f64;
         for w in noisier {
-            for f in 0..self.eng.folds {
-                let p = match cand {
-                    Some((c, th)) => c.apply(&self.current[f], &th[f]),
-                    None => self.current[f].clone(),
-                };
-                let e = self.eng.errors_driven_by(&p, Part::Test(f), w);
-                for &(k, v) in &e.per_window {
-                    share[k] += (v - raw[k]) / copies;
-                }
+            let e = self.cv_errors_driven(cand, Some(w));
+            for &(k, v) in &e.per_window {
+                share[k] += (v - raw[k]) / copies;
             }
         }
         raw.iter().zip(share).map(|(&r, s)| r - s).collect()
@@ -196,15 +196,6 @@ fn extrapolated(cand: &Candidate, th0: &[f64], th1: &[f64]) -> Vec<f64> {
 
 fn sum(v: &[f64]) -> f64 {
     v.iter().sum()
-}
-
-/// The mean over the folds of each value.
-fn mean(thetas: &[Vec<f64>]) -> Vec<f64> {
-    let k = thetas.len().max(1) as f64;
-    let n = thetas.first().map_or(0, Vec::len);
-    (0..n)
-        .map(|j| thetas.iter().map(|t| t[j]).sum::<f64>() / k)
-        .collect()
 }
 
 /// The paired t of the per-window improvements `before − after` (errors
