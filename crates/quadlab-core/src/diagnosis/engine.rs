@@ -61,6 +61,26 @@ pub struct Errors {
 }
 
 impl Errors {
+    /// Add the errors of window `w`, predicted as `rows` (sample, row), on
+    /// the samples where each of `views` is measured.
+    fn add_window(&mut self, views: &[ChannelView<'_>], w: usize, rows: &[(usize, [f64; 12])]) {
+        let mut sw = 0.0;
+        for (k, row) in rows {
+            for v in views {
+                if !v.measured_at(*k) {
+                    continue;
+                }
+                let d = v.residual(*k, row);
+                let nd = d / v.scale;
+                self.sse[v.c] += d * d;
+                self.nsse[v.c] += nd * nd;
+                self.n[v.c] += 1;
+                sw += nd * nd;
+            }
+        }
+        self.per_window.push((w, sw));
+    }
+
     /// Add the errors of other windows.
     pub fn merge(&mut self, o: &Errors) {
         self.per_window.extend_from_slice(&o.per_window);
@@ -838,42 +858,28 @@ impl Engine {
         let mut e = Errors::default();
         let (ws, spans): (Vec<usize>, Vec<(usize, usize)>) = spans.map(|(w, &s)| (w, s)).unzip();
         self.simulate_spans_driven(&model, rotors, inputs, &spans, |i, rows| {
-            let mut sw = 0.0;
-            for (k, row) in rows {
-                for v in &views {
-                    if !v.measured_at(*k) {
-                        continue;
-                    }
-                    let d = v.residual(*k, row);
-                    let nd = d / v.scale;
-                    e.sse[v.c] += d * d;
-                    e.nsse[v.c] += nd * nd;
-                    e.n[v.c] += 1;
-                    sw += nd * nd;
-                }
-            }
-            e.per_window.push((ws[i], sw));
+            e.add_window(&views, ws[i], rows);
         });
         e
     }
 
     /// Per-sample prediction residuals (channel units) of every window, for
-    /// plots: (t, channel residuals in `channels` order).
-    pub fn residual_series(&self, p: &Params) -> Vec<(f64, Vec<f64>)> {
+    /// plots: (t, channel residuals in `channels` order), and from the same
+    /// simulation the errors [`Engine::errors`] gives over every window.
+    pub fn residual_series(&self, p: &Params) -> (Vec<(f64, Vec<f64>)>, Errors) {
         let model = self.model_of(p);
         let rotors = self.rotors(p);
+        let views = self.views();
         let mut out = Vec::new();
-        self.simulate_spans(&model, &rotors, &self.windows, |_, rows| {
+        let mut e = Errors::default();
+        self.simulate_spans(&model, &rotors, &self.windows, |w, rows| {
             for (k, row) in rows {
-                let r = self
-                    .channels
-                    .iter()
-                    .map(|&c| self.residual(c, *k, row))
-                    .collect();
+                let r = views.iter().map(|v| v.residual(*k, row)).collect();
                 out.push((self.log.t[*k], r));
             }
+            e.add_window(&views, w, rows);
         });
-        out
+        (out, e)
     }
 }
 

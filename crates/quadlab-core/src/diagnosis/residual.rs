@@ -6,7 +6,7 @@
 //! noise that no candidate explains. The diagnosis then names no cause;
 //! it says where the error is, so that a person can look.
 
-use super::engine::{Engine, Part};
+use super::engine::{Engine, Errors};
 use super::log::CHANNELS;
 use crate::model::Params;
 
@@ -26,9 +26,9 @@ pub struct Residual {
 
 const ACC: [&str; 6] = ["ax", "ay", "az", "alpha_x", "alpha_y", "alpha_z"];
 
-/// The residual of `p` on `eng`'s log.
-pub fn locate(eng: &Engine, p: &Params) -> Residual {
-    let e = eng.errors(p, Part::All);
+/// The residual of `p` on `eng`'s log, whose prediction errors over every
+/// window are `e` ([`Engine::errors`] of `Part::All`).
+pub fn locate(eng: &Engine, p: &Params, e: &Errors) -> Residual {
     let mut channels: Vec<(&'static str, f64)> = eng
         .channels
         .iter()
@@ -87,30 +87,45 @@ fn dominant_frequency(eng: &Engine, p: &Params) -> Option<(String, f64, f64, f64
     let f_max = 0.25 / eng.log.median_dt().max(1e-6);
     let f_min = (0.1f64).max(2.0 / span.max(1e-6));
     let steps = 400;
+    let freqs: Vec<f64> = (0..=steps)
+        .map(|i| f_min * (f_max / f_min).powf(i as f64 / steps as f64))
+        .collect();
+    // The frequencies are independent: spread over the cores, the first
+    // best in the grid's order kept.
+    let fits = crate::par::map(&freqs, |&f| sinusoid_fit(&t[..n], &r[..n], f));
     let mut best: Option<(f64, f64, f64)> = None;
-    for i in 0..=steps {
-        let f = f_min * (f_max / f_min).powf(i as f64 / steps as f64);
-        let w = std::f64::consts::TAU * f;
-        let (mut cc, mut ss, mut cs, mut rc, mut rs) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for j in 0..n {
-            let (s, c) = (w * (t[j] - t[0])).sin_cos();
-            cc += c * c;
-            ss += s * s;
-            cs += c * s;
-            rc += r[j] * c;
-            rs += r[j] * s;
-        }
-        let det = cc * ss - cs * cs;
-        if det <= 0.0 {
+    for (f, fit) in freqs.iter().zip(fits) {
+        let Some((explained, amp)) = fit else {
             continue;
-        }
-        let a = (rc * ss - rs * cs) / det;
-        let b = (rs * cc - rc * cs) / det;
-        let explained = a * rc + b * rs;
+        };
         if best.is_none_or(|(_, e, _)| explained > e) {
-            best = Some((f, explained, a.hypot(b)));
+            best = Some((*f, explained, amp));
         }
     }
     let c = eng.eq_channels[k];
     best.map(|(f, e, amp)| (ACC[c].to_string(), f, amp, e / total))
+}
+
+/// The least-squares fit of a·cos(2πf·t') + b·sin(2πf·t') (t' from the
+/// first sample) to the residual `r` at times `t`: the variance it
+/// explains and its amplitude √(a² + b²); None where the two columns do not
+/// tell a and b apart.
+fn sinusoid_fit(t: &[f64], r: &[f64], f: f64) -> Option<(f64, f64)> {
+    let w = std::f64::consts::TAU * f;
+    let (mut cc, mut ss, mut cs, mut rc, mut rs) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (tj, rj) in t.iter().zip(r) {
+        let (s, c) = (w * (tj - t[0])).sin_cos();
+        cc += c * c;
+        ss += s * s;
+        cs += c * s;
+        rc += rj * c;
+        rs += rj * s;
+    }
+    let det = cc * ss - cs * cs;
+    if det <= 0.0 {
+        return None;
+    }
+    let a = (rc * ss - rs * cs) / det;
+    let b = (rs * cc - rc * cs) / det;
+    Some((a * rc + b * rs, a.hypot(b)))
 }

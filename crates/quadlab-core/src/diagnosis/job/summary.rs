@@ -4,6 +4,7 @@
 
 use super::{Job, UNEXPLAINED_NOISE};
 use crate::diagnosis::candidates::ROTOR_SPREAD;
+use crate::diagnosis::engine::Errors;
 use crate::diagnosis::log::{CHANNELS, UNITS};
 use crate::diagnosis::report::{
     cause_sentence, fmt_params, unexplained_sentence, CandidateResult, ChannelError, Report,
@@ -53,7 +54,9 @@ impl Job {
                 effects.push(r.clone());
             }
         }
-        let residual = (base_e >= UNEXPLAINED_NOISE).then(|| residual::locate(eng, &extended));
+        let (residual_t, residuals, ext_all) = self.residual_plot(&extended);
+        let residual =
+            (base_e >= UNEXPLAINED_NOISE).then(|| residual::locate(eng, &extended, &ext_all));
         let verdict = match self.chosen.first() {
             Some(c) => c.name.clone(),
             None if self.unexplained(base_e) => "unexplained".to_string(),
@@ -106,7 +109,6 @@ impl Job {
                 }
             })
             .collect();
-        let (residual_t, residuals) = self.residual_plot(&extended);
         let mut explanation = self.explain(&effects, base_e, ext_e);
         explanation.push_str(&corrected);
         if verdict == "unexplained" {
@@ -155,12 +157,14 @@ impl Job {
         }
     }
 
-    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<ResidualSeries>) {
+    /// The plotted residuals of the baseline and the extended model, and
+    /// the extended model's errors over every window.
+    fn residual_plot(&self, extended: &Params) -> (Vec<f64>, Vec<ResidualSeries>, Errors) {
         let eng = &self.eng;
         // The two simulations of the whole log are independent: one a core.
         let mut both = crate::par::map(&[&self.base, extended], |p| eng.residual_series(p));
-        let e = both.pop().unwrap_or_default();
-        let b = both.pop().unwrap_or_default();
+        let (e, ext_all) = both.pop().unwrap_or_default();
+        let (b, _) = both.pop().unwrap_or_default();
         let step = b.len().div_ceil(600).max(1);
         let t: Vec<f64> = b.iter().step_by(step).map(|(t, _)| *t).collect();
         let mut out = Vec::new();
@@ -169,7 +173,7 @@ impl Job {
             let ee: Vec<f64> = e.iter().step_by(step).map(|(_, r)| r[k]).collect();
             out.push((CHANNELS[c], bb, ee));
         }
-        (t, out)
+        (t, out, ext_all)
     }
 
     /// How a report without a cause ends, by what the baseline's error
