@@ -295,9 +295,14 @@ impl Job {
             .collect();
         let mut thetas =
             par::map(&tasks, |&(i, f)| self.refine_fold(&self.round[i], f)).into_iter();
-        for i in 0..k {
-            let th: Vec<Vec<f64>> = thetas.by_ref().take(folds).collect();
-            self.round[i] = self.score(&self.round[i].cand, th);
+        let refined: Vec<(usize, Vec<Vec<f64>>)> = (0..k)
+            .map(|i| (i, thetas.by_ref().take(folds).collect()))
+            .collect();
+        let scored = par::map(&refined, |(i, th)| {
+            self.score(&self.round[*i].cand, th.clone())
+        });
+        for (i, r) in scored.into_iter().enumerate() {
+            self.round[i] = r;
         }
     }
 

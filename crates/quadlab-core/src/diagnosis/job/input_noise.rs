@@ -50,13 +50,25 @@ impl Job {
             return;
         }
         let raw = self.current_cv.by_window();
-        let before = self.noise_free(None, &raw, &noisier);
-        let share = 1.0 - sum(&before) / sum(&raw).max(f64::MIN_POSITIVE);
         let simex = self.simex_values(&due, refined, &noisier[0]);
-        for (i, thetas) in due.into_iter().zip(simex) {
+        // The current model's noise-free errors (None) and each
+        // candidate's at its SIMEX values are independent: one a core.
+        let tasks: Vec<Option<usize>> = std::iter::once(None)
+            .chain((0..due.len()).map(Some))
+            .collect();
+        let mut judged = par::map(&tasks, |task| match *task {
+            None => self.noise_free(None, &raw, &noisier),
+            Some(j) => {
+                let cand = (&self.round[due[j]].cand, &simex[j][..]);
+                let raw_after = self.cv_errors(Some(cand)).by_window();
+                self.noise_free(Some(cand), &raw_after, &noisier)
+            }
+        })
+        .into_iter();
+        let before = judged.next().unwrap_or_default();
+        let share = 1.0 - sum(&before) / sum(&raw).max(f64::MIN_POSITIVE);
+        for ((i, thetas), after) in due.into_iter().zip(simex).zip(judged) {
             let cand = self.round[i].cand.clone();
-            let raw_after = self.cv_errors(Some((&cand, &thetas))).by_window();
-            let after = self.noise_free(Some((&cand, &thetas[..])), &raw_after, &noisier);
             let t = improvement_t(&before, &after);
             if t >= TIE_T {
                 self.noise_free_values.push((cand.label(), thetas));
@@ -123,10 +135,20 @@ impl Job {
     /// line through the two, 2·θ₀ − θ₁, kept within the candidate's bounds.
     /// A candidate's values from the equation error alone (beyond the
     /// `refined` first of the round) are refined by prediction error first,
-    /// as θ₁ is.
+    /// as θ₁ is. Every fold of every candidate at once on the machine's
+    /// cores.
     fn simex_values(&self, due: &[usize], refined: usize, noisier: &Rotors) -> Vec<Vec<Vec<f64>>> {
+        let folds = self.eng.folds;
+        let tasks: Vec<(usize, usize)> = due
+            .iter()
+            .flat_map(|&i| (0..folds).map(move |f| (i, f)))
+            .collect();
+        let mut fits = par::map(&tasks, |&(i, f)| {
+            self.simex_fold(&self.round[i], i < refined, noisier, f)
+        })
+        .into_iter();
         due.iter()
-            .map(|&i| self.simex_of(&self.round[i], i < refined, noisier))
+            .map(|_| fits.by_ref().take(folds).collect())
             .collect()
     }
 
@@ -134,15 +156,24 @@ impl Job {
     /// refined first unless `refined`.
     fn simex_of(&self, r: &CandidateResult, refined: bool, noisier: &Rotors) -> Vec<Vec<f64>> {
         let folds: Vec<usize> = (0..self.eng.folds).collect();
-        par::map(&folds, |&f| {
-            let th0 = if refined {
-                r.thetas[f].clone()
-            } else {
-                self.refine_fold_from(&r.cand, &r.thetas[f], f)
-            };
-            let th1 = self.refine_fold_driven(&r.cand, &th0, f, Some(noisier));
-            extrapolated(&r.cand, &th0, &th1)
-        })
+        par::map(&folds, |&f| self.simex_fold(r, refined, noisier, f))
+    }
+
+    /// The SIMEX value of `r` on fold `f` ([`Job::simex_values`]).
+    fn simex_fold(
+        &self,
+        r: &CandidateResult,
+        refined: bool,
+        noisier: &Rotors,
+        f: usize,
+    ) -> Vec<f64> {
+        let th0 = if refined {
+            r.thetas[f].clone()
+        } else {
+            self.refine_fold_from(&r.cand, &r.thetas[f], f)
+        };
+        let th1 = self.refine_fold_driven(&r.cand, &th0, f, Some(noisier));
+        extrapolated(&r.cand, &th0, &th1)
     }
 
     /// A chosen cause's values `fit` (on top of `base`, fitted to every
