@@ -99,8 +99,9 @@ impl Engine {
         for b in &self.eq_batches[set] {
             // The rows whose commands act at the samples.
             let acting = (delay > 0.0).then(|| b.k.map(|k| cursor.acting(t, delay, t[k])));
+            // Each group writes every lane's rotor speeds: one copy serves both.
+            let mut x = b.x;
             for g in (0..2).filter(|&g| groups[g]) {
-                let mut x = b.x;
                 for (l, &k) in b.k.iter().enumerate() {
                     for r in 0..4 {
                         x[ix::ROTOR + r].0[l] = rotors[g][k][r];
