@@ -7,7 +7,7 @@
 Every case is a recipe for gen.py (printed as its command line on a wrong verdict).
 Exit status: 0 when every verdict is right, 1 otherwise.
 
-Groups (`--groups`, default v1: the 67 logs CI runs):
+Groups (`--groups`, default v1; CI runs v1,none):
   v1          the original 67 (FORMATS v1 effects)
   v2-effects  each FORMATS v2 effect alone (rotor_drag, com_offset, input_delay),
               free flight, gimbal (rotor_drag, input_delay; com_offset is free flight only)
@@ -322,6 +322,19 @@ def judge(c, res):
     return all(n in top or n in ext for n in want)
 
 
+def evidence(e):
+    """The score a verdict thresholds: the robust score of the held-out predictions or,
+    where the equation error judges the candidate (`eq_judges`), its held-out equation
+    error's robust score, whichever is higher (FORMATS §5); `score` from a quadlab
+    without those keys."""
+    if "robust_score" not in e:
+        return e.get("score")
+    r = e["robust_score"]
+    if e.get("eq_judges"):
+        r = max(r, e.get("eq_robust_score", r))
+    return r
+
+
 def recipe(c, out="LOG.csv", pout="P.json"):
     a = ["python3", "tests/independent/gen.py"]
     for k in OPTS:
@@ -358,7 +371,7 @@ def main():
     ap.add_argument("--keep", default=None, help="directory to keep the logs in")
     ap.add_argument("--only", default=None, help="run only cases whose label contains this")
     ap.add_argument("--groups", default="v1",
-                    help="comma-separated case groups, or all (default v1, the CI set): " + ", ".join(GROUPS))
+                    help="comma-separated case groups, or all (default v1; CI runs v1,none): " + ", ".join(GROUPS))
     ap.add_argument("--list", action="store_true", help="list the selected cases' recipes and exit")
     ap.add_argument("--snr", action="store_true", help="print gen.signature() for every case, not only weak ones")
     ap.add_argument("--snr-horizon", type=float, default=0.5,
@@ -430,16 +443,18 @@ def main():
                     fp = cand.get("params", {})
                     parts.append("; ".join("%s %s (true %s)" % (k, fmt(fp.get(k)), fmt(tp[k])) for k in tp)
                                  + "  cand-gain %.3f" % cand.get("gain", float("nan")))
-                    trues.append((cand.get("score"), cand.get("gain"), i, name, snr))
+                    trues.append((evidence(cand), cand.get("gain"), i, name, snr))
                 else:
                     parts.append("%s not among candidates; true %s" % (name, json.dumps(tp)))
                     trues.append((None, None, i, name, snr))
             fitted = " | ".join(parts)
         elif res.get("effects"):
-            # the strongest false candidate on a log with nothing hidden
-            best = max(res["effects"], key=lambda e: (e.get("score") if e.get("score") is not None else -1e300,
-                                                       e.get("gain", -1e300)))
-            falses.append((best.get("score"), best.get("gain"), i, best.get("name")))
+            # the strongest false candidate on a log with nothing hidden (of those that
+            # predict better at all, where there are any: the verdict needs a gain)
+            pool = [e for e in res["effects"] if e.get("gain", 0) > 0] or res["effects"]
+            best = max(pool, key=lambda e: (evidence(e) if evidence(e) is not None else -1e300,
+                                            e.get("gain", -1e300)))
+            falses.append((evidence(best), best.get("gain"), i, best.get("name")))
         print("%-3d %-9s %-8s %-16s %5g %-6.6s | %-16s %6.3f | %s%s%s" % (
             i, c["vehicle"], c["rig"], truth, c.get("rate", 200), ("novel" if c.get("no_vel") else "") + ("norate" if c.get("no_rates") else "") + ("sparse" if c.get("drop") else ""),
             verdict, res.get("gain", float("nan")), ("snr %.2f mag %s  " % (snr, fmt(c.get("mag", 1.0)))) if snr is not None else "",
@@ -473,7 +488,7 @@ def main():
         wt = min(pool, key=lambda t: -1e300 if t[key] is None else t[key])
         sf = max(falses, key=lambda f: -1e300 if f[key] is None else f[key])
         print("\nmargin (%s, by %s): weakest true effect %s in case %d: score %s, gain %s%s;"
-              % (what, "score" if have_score else "gain", wt[3], wt[2], fmt(wt[0]), fmt(wt[1]),
+              % (what, "the verdict's score" if have_score else "gain", wt[3], wt[2], fmt(wt[0]), fmt(wt[1]),
                  "" if wt[4] is None else ", snr %.2f" % wt[4]))
         print("  strongest false candidate on none logs: %s in case %d: score %s, gain %s"
               % (sf[3], sf[2], fmt(sf[0]), fmt(sf[1])))

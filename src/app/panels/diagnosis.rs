@@ -418,7 +418,9 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
     egui::Grid::new("causes").striped(true).show(ui, |ui| {
         ui.strong("effect");
         ui.strong("gain");
-        ui.strong("score");
+        ui.strong("score")
+            .on_hover_text("Held-out likelihood ratio of the predictions, n·ln(E_before/E_after) over the n held-out windows");
+        ui.strong("eq score").on_hover_text("The same of the equation error on held-out data, by blocks, without the block it improves most: where the model it is added to predicts within three times the noise, a cause may pass on it instead (– where it does not judge)");
         ui.strong("params");
         ui.end_row();
         for e in &r.effects {
@@ -445,6 +447,11 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
             });
             ui.monospace(format!("{:.1} %", 100.0 * e.gain));
             ui.monospace(sig(e.score.min(1e9)));
+            ui.monospace(if e.eq_judges {
+                sig(e.eq_robust_score)
+            } else {
+                "–".to_string()
+            });
             ui.monospace(fmt_params(&e.params));
             ui.end_row();
         }

@@ -27,11 +27,13 @@ use crate::{Model, Params};
 use std::sync::Arc;
 
 mod eq_batches;
+mod eq_held_out;
 mod eq_inputs;
 mod lockstep;
 mod series_cache;
 pub mod speed_noise;
 
+pub use eq_held_out::HeldOut;
 use series_cache::SeriesCache;
 
 /// The bytes of one row of a rotor-speed series (four f64).
@@ -143,9 +145,12 @@ pub struct Engine {
     pub horizon: f64,
     /// How the horizon was chosen.
     pub choice: HorizonChoice,
-    /// Samples used for the equation error, per fold (its training windows)
-    /// and, last, of every window.
+    /// Samples used for the equation error: per fold, its training
+    /// windows'; then every window's; then, per fold, its own windows'
+    /// (those of every window that lie in the fold, [`HeldOut`]).
     pub eq_samples: Vec<Vec<usize>>,
+    /// Each fold's held-out samples in blocks.
+    pub held_out: HeldOut,
     /// The same samples four at a time, as the model's lanes take them.
     eq_batches: Vec<Vec<eq_batches::EqBatch>>,
     /// Equation-error channels: 0..3 linear acceleration, 3..6 angular.
@@ -344,6 +349,7 @@ impl Engine {
             horizon: 0.0,
             choice: HorizonChoice::default(),
             eq_samples: Vec::new(),
+            held_out: HeldOut::default(),
             eq_batches: Vec::new(),
             eq_channels,
             eq_scale: [1.0; 6],
@@ -438,6 +444,15 @@ impl Engine {
         } else {
             hf = h;
         }
+        let held_out = HeldOut::of(
+            &log.t,
+            &windows,
+            &fold,
+            folds,
+            &eq_samples[folds],
+            self.eq_block_length(),
+        );
+        eq_samples.extend(held_out.samples.iter().cloned());
         let (fit_windows, fit_fold) = fit;
         self.windows = windows;
         self.fold = fold;
@@ -446,6 +461,7 @@ impl Engine {
         self.fit_horizon = hf.fmin(h);
         self.eq_batches = eq_samples.iter().map(|s| self.eq_batches_of(s)).collect();
         self.eq_samples = eq_samples;
+        self.held_out = held_out;
         self.horizon = h;
     }
 
@@ -647,9 +663,16 @@ impl Engine {
         in_part(self.fold[w], part)
     }
 
-    /// Normalised equation-error residuals.
+    /// Normalised equation-error residuals on the training samples of
+    /// `fold` (every window's for None).
     pub fn eq_residuals(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
-        let mut r = self.eq_raw(p, fold);
+        self.eq_residuals_of_set(p, fold.unwrap_or(self.folds))
+    }
+
+    /// Normalised equation-error residuals on sample set `set` of
+    /// [`Engine::eq_samples`].
+    fn eq_residuals_of_set(&self, p: &Params, set: usize) -> Vec<f64> {
+        let mut r = self.eq_raw_of_set(p, set);
         let scale: Vec<f64> = self.eq_channels.iter().map(|&c| self.eq_scale[c]).collect();
         for sample in r.chunks_mut(scale.len().max(1)) {
             for (v, s) in sample.iter_mut().zip(&scale) {

@@ -30,7 +30,8 @@ pub struct Options {
     /// Folds of the cross-validation over windows.
     pub folds: usize,
     /// Score (held-out likelihood ratio, without the one window it improves
-    /// most) a candidate must exceed.
+    /// most, of the predictions or of the equation error) a candidate must
+    /// exceed.
     pub significance: f64,
     /// Held-out gain a candidate must exceed.
     pub min_gain: f64,
@@ -57,12 +58,36 @@ impl Default for Options {
 /// three times the noise over the windows of a log.
 const UNEXPLAINED_NOISE: f64 = 3.0;
 
-/// Whether a candidate names a cause: it beats the noise on held-out data,
-/// even without its best window, its value is not at a bound of what is
-/// plausible for the vehicle, and its change is beyond the vehicle's own
-/// scatter where that is known ([`crate::effects::Spec::spread`]).
+/// Whether a candidate names a cause: it lowers the held-out prediction
+/// error, it beats the noise on held-out data even without its best window
+/// or block — in the predictions or in the equation error — its value is
+/// not at a bound of what is plausible for the vehicle, and its change is
+/// beyond the vehicle's own scatter where that is known
+/// ([`crate::effects::Spec::spread`]).
+///
+/// The two held-out errors see a weak effect differently. A prediction
+/// window's error grows with its length, so a short log holds few windows
+/// that show it, each one sample of the score; the equation error needs no
+/// prediction, so the same log holds a block every 0.2–0.6 s
+/// (`engine/eq_held_out.rs`): an input delay of 2 ms, or a motor time
+/// constant of 3 ms, in 15 s of flight scores 10–60 there and under 6 in
+/// the windows. Either score must pass the same threshold, and the
+/// prediction gain must be there too: the equation error alone reads the
+/// accelerations through smoothed derivatives.
+///
+/// The equation error judges only where the model the candidate is added
+/// to predicts the held-out windows within [`UNEXPLAINED_NOISE`] times the
+/// noise: there its blocks' errors are mostly noise, independent from
+/// block to block, as the score assumes. Where the model misses by more,
+/// the blocks carry the structure of what it misses, which any flexible
+/// law absorbs a little of on held-out data too, and the score counts
+/// that as evidence many times over (on real Crazyflie flights a motor lag
+/// of 0.06–0.3 s scores 10–35 there in every condition, normal flights
+/// included, for 2–5 % of the prediction error). A weak effect is one
+/// near the noise: it is in the first case.
 fn significant(o: &Options, r: &CandidateResult) -> bool {
-    r.robust_score > o.significance
+    let eq = r.eq_judges && r.eq_robust_score > o.significance;
+    (r.robust_score > o.significance || eq)
         && r.gain > o.min_gain
         && !r.at_bound
         && !r.within_spread
@@ -106,6 +131,8 @@ pub struct Job {
     current: Vec<Params>,
     /// Cross-validated errors of `current` and of the baseline.
     current_cv: Errors,
+    /// The held-out equation error of `current`, by block.
+    eq_current: Vec<f64>,
     baseline_cv: Errors,
     chosen: Vec<CandidateResult>,
     round: Vec<CandidateResult>,
@@ -174,6 +201,7 @@ impl Job {
             stage: Stage::Baseline,
             current: vec![base.clone(); folds],
             current_cv: Errors::default(),
+            eq_current: Vec::new(),
             baseline_cv: Errors::default(),
             chosen: Vec::new(),
             round: Vec::new(),
@@ -299,6 +327,7 @@ impl Job {
             Stage::Baseline => {
                 self.baseline_cv = self.cv_errors(None);
                 self.current_cv = self.baseline_cv.clone();
+                self.eq_current = self.eq_block_errors(None);
                 self.train_cost = self.train_costs();
                 self.stage = Stage::Candidates;
                 self.next_cand = 0;
@@ -337,6 +366,7 @@ impl Job {
                             self.current[f] = b.cand.apply(&self.current[f], &b.thetas[f]);
                         }
                         self.current_cv = self.cv_errors(None);
+                        self.eq_current = self.eq_block_errors(None);
                         self.train_cost = self.train_costs();
                         self.cands.retain(|c| c.name != b.name);
                         self.chosen.push(b);
@@ -368,5 +398,37 @@ impl Job {
     pub fn run(mut self) -> Report {
         while !self.step() {}
         self.report.take().unwrap_or_else(|| self.build_report())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parsimony::tests::{result, windows};
+    use super::*;
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
+    #[test]
+    fn the_held_out_equation_error_names_a_cause_only_where_the_model_is_near_the_noise() {
+        let o = Options::default();
+        // Too few windows show it; the equation error's blocks do.
+        let mut r = result("input_delay", 1, &windows(1.0, 0.01, 0));
+        (r.robust_score, r.eq_robust_score, r.gain) = (3.0, 20.0, 0.2);
+        assert!(
+            !significant(&o, &r),
+            "the equation error does not judge here"
+        );
+        r.eq_judges = true;
+        assert!(significant(&o, &r));
+        // It still needs the predictions' gain, and a plausible value.
+        r.gain = 0.01;
+        assert!(!significant(&o, &r));
+        r.gain = 0.2;
+        r.at_bound = true;
+        assert!(!significant(&o, &r));
+        // Neither score beats the noise.
+        r.at_bound = false;
+        r.eq_robust_score = 7.9;
+        assert!(!significant(&o, &r));
     }
 }

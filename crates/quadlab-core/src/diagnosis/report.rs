@@ -21,6 +21,15 @@ pub struct CandidateResult {
     /// The same without the held-out window it improves most: a cause must
     /// show in more than one window.
     pub robust_score: f64,
+    /// The held-out equation error's likelihood-ratio score over its blocks,
+    /// n_blocks·ln(E_before²/E_after²), and the same without the block it
+    /// improves most (`engine/eq_held_out.rs`).
+    pub eq_score: f64,
+    pub eq_robust_score: f64,
+    /// Whether the equation error judges it too: the model it is added to
+    /// predicts the held-out windows within a few times the noise
+    /// (`job.rs`, `significant`).
+    pub eq_judges: bool,
     /// Whether the fitted value ended at a bound of its plausible range
     /// (then it is never the verdict).
     pub at_bound: bool,
@@ -192,6 +201,10 @@ impl Report {
                     num(if e.score.is_finite() { e.score } else { 1e9 }),
                 );
                 m.insert("robust_score".into(), num(e.robust_score));
+                m.insert("eq_robust_score".into(), num(e.eq_robust_score));
+                if e.eq_judges {
+                    m.insert("eq_judges".into(), Value::Bool(true));
+                }
                 m.insert(
                     "consistency".into(),
                     num(if e.consistency.is_finite() {

@@ -80,7 +80,12 @@ impl Engine {
     /// samples of `fold` (every window for None), flattened sample by sample
     /// over `eq_channels`, not yet normalised.
     pub fn eq_raw(&self, p: &Params, fold: Option<usize>) -> Vec<f64> {
-        let set = fold.unwrap_or(self.folds);
+        self.eq_raw_of_set(p, fold.unwrap_or(self.folds))
+    }
+
+    /// Raw equation-error residuals on sample set `set` of
+    /// [`Engine::eq_samples`].
+    pub(super) fn eq_raw_of_set(&self, p: &Params, set: usize) -> Vec<f64> {
         let model = self.model_of(p);
         let rotors = self.eq_rotors(p);
         let t = &self.log.t;

@@ -39,6 +39,15 @@ pub enum Derivation {
 }
 
 impl Derivation {
+    /// How far apart (s) two samples can be and still share data in their
+    /// estimates: the full width of the estimator's kernel.
+    pub fn span(self) -> f64 {
+        match self {
+            Derivation::SlopeOfRate(h) | Derivation::CurvatureOfValue(h) => 2.0 * h,
+            Derivation::SlopeOfCubicSlope { half_r, half_d } => 2.0 * (half_r + half_d),
+        }
+    }
+
     /// What this estimator returns for the true signal `a` sampled at `t`:
     /// the smoothed `a`.
     pub fn apply(self, t: &[f64], a: &[f64]) -> Vec<f64> {

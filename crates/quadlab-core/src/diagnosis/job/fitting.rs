@@ -4,7 +4,7 @@
 //! evidence that gave it away.
 
 use super::shares::Fitted;
-use super::{diverged, Job};
+use super::{diverged, Job, UNEXPLAINED_NOISE};
 use crate::diagnosis::candidates::{pair_of, Candidate};
 use crate::diagnosis::engine::{Errors, Part, Rotors};
 use crate::diagnosis::report::CandidateResult;
@@ -48,6 +48,23 @@ impl Job {
             });
         }
         e
+    }
+
+    /// The held-out equation error of `current[f]` (with `cand` at
+    /// `thetas[f]`) on each fold's own samples, by block
+    /// ([`Engine::eq_block_errors`](crate::diagnosis::engine::Engine::eq_block_errors)).
+    pub(super) fn eq_block_errors(&self, cand: Option<(&Candidate, &[Vec<f64>])>) -> Vec<f64> {
+        let mut out = vec![0.0; self.eng.held_out.n_blocks];
+        for f in 0..self.eng.folds {
+            let p = match cand {
+                Some((c, th)) => c.apply(&self.current[f], &th[f]),
+                None => self.current[f].clone(),
+            };
+            for (o, e) in out.iter_mut().zip(self.eng.eq_block_errors(&p, f)) {
+                *o += e;
+            }
+        }
+        out
     }
 
     /// The budget of fitting windows a start or a fit is checked on.
@@ -231,6 +248,10 @@ impl Job {
         let after = cv.by_window();
         let consistency = paired_t(&before, &after);
         let (score, robust_score) = lr_scores(&before, &after);
+        let (eq_score, eq_robust_score) = lr_scores(
+            &self.eq_current,
+            &self.eq_block_errors(Some((cand, &thetas))),
+        );
         let mean = fold_mean(&thetas, cand.spec.free.len());
         CandidateResult {
             name: cand.name.to_string(),
@@ -239,6 +260,9 @@ impl Job {
             gain,
             score,
             robust_score,
+            eq_score,
+            eq_robust_score,
+            eq_judges: self.current_cv.total() < UNEXPLAINED_NOISE,
             consistency,
             at_bound: cand.at_bound(&mean),
             // Beyond the spread in every fold, not on average only.

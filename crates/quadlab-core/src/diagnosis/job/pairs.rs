@@ -50,10 +50,12 @@ impl Job {
             std::mem::take(&mut self.current),
             std::mem::take(&mut self.current_cv),
             std::mem::take(&mut self.train_cost),
+            std::mem::take(&mut self.eq_current),
         );
         self.current = vec![self.base.clone(); self.eng.folds];
         self.current_cv = self.baseline_cv.clone();
         self.train_cost = self.train_costs();
+        self.eq_current = self.eq_block_errors(None);
         // With the paired t of the chosen causes' errors against its: better
         // window after window, as parsimony tells causes apart; where the
         // log cannot tell them apart, the chosen causes stand.
@@ -67,7 +69,12 @@ impl Job {
                 self.replace_chosen(b, &names, (chosen_error, t));
             }
             other => {
-                (self.current, self.current_cv, self.train_cost) = saved;
+                (
+                    self.current,
+                    self.current_cv,
+                    self.train_cost,
+                    self.eq_current,
+                ) = saved;
                 if let Some((t, b)) = other {
                     self.dropped.push((
                         b.label.clone(),
@@ -120,6 +127,7 @@ impl Job {
         }
         self.current_cv = self.cv_errors(None);
         self.train_cost = self.train_costs();
+        self.eq_current = self.eq_block_errors(None);
         for c in std::mem::take(&mut self.chosen) {
             self.dropped.push((
                 c.label.clone(),

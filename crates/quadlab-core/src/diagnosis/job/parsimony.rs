@@ -171,7 +171,7 @@ pub fn simplest_tied(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::diagnosis::candidates::Candidate;
     use crate::effects::Spec;
@@ -180,7 +180,11 @@ mod tests {
 
     /// A candidate with `free` parameters whose held-out windows have the
     /// errors `per_window`.
-    fn result(name: &'static str, free: usize, per_window: &[f64]) -> CandidateResult {
+    pub(in crate::diagnosis::job) fn result(
+        name: &'static str,
+        free: usize,
+        per_window: &[f64],
+    ) -> CandidateResult {
         let spec = Spec::uniform(free, 1.0, 0.0, 1.0, 0.5);
         CandidateResult {
             name: name.into(),
@@ -189,6 +193,9 @@ mod tests {
             gain: 0.5,
             score: 100.0,
             robust_score: 100.0,
+            eq_score: 0.0,
+            eq_robust_score: 0.0,
+            eq_judges: false,
             at_bound: false,
             within_spread: false,
             input_noise: false,
@@ -211,7 +218,7 @@ mod tests {
     }
 
     /// Errors of 1 ± `wobble` over 12 windows, alternating in sign by `phase`.
-    fn windows(level: f64, wobble: f64, phase: usize) -> Vec<f64> {
+    pub(in crate::diagnosis::job) fn windows(level: f64, wobble: f64, phase: usize) -> Vec<f64> {
         (0..12)
             .map(|i| {
                 level

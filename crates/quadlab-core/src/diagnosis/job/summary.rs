@@ -237,11 +237,18 @@ impl Job {
                 );
             }
             return format!(
-                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window; a cause needs more than {} there and a gain above {:.0} %){}",
+                "{where_}No candidate beats the noise: the best, {}, changes the held-out error by {:.1} % (score {:.1}, {:.1} without its best window{}; a cause needs more than {} there and a gain above {:.0} %){}",
                 best.map_or("-".to_string(), |b| b.label.clone()),
                 100.0 * best.map_or(0.0, |b| b.gain),
                 best.map_or(0.0, |b| b.score),
                 best.map_or(0.0, |b| b.robust_score),
+                match best {
+                    Some(b) if b.eq_judges => format!(
+                        ", {:.1} in the held-out equation error without its best block",
+                        b.eq_robust_score
+                    ),
+                    _ => String::new(),
+                },
                 self.opts.significance,
                 100.0 * self.opts.min_gain,
                 self.none_reason(base_e)
@@ -255,6 +262,15 @@ impl Job {
             base_e,
             ext_e
         ));
+        if first.robust_score <= self.opts.significance {
+            s.push_str(&format!(
+                " The prediction windows are too few to show it alone (a score of {:.1} without the best one); the equation error, which needs no prediction, shows it block after block on held-out data ({:.1} without the best of {} blocks of {:.2} s).",
+                first.robust_score,
+                first.eq_robust_score,
+                self.eng.held_out.n_blocks,
+                self.eng.held_out.length
+            ));
+        }
         if self.chosen.len() > 1 {
             let more: Vec<String> = self.chosen[1..]
                 .iter()
