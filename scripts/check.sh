@@ -30,7 +30,7 @@ step "diagnosis of logs made independently from docs/FORMATS.md (tests/independe
 target=${CARGO_TARGET_DIR:-target}
 python3 tests/independent/test_gen.py
 QUADLAB="$target/debug/quadlab" python3 tests/independent/xcheck.py
-python3 tests/independent/run.py --quadlab "$target/debug/quadlab" --groups v1,none
+python3 tests/independent/run.py --quadlab "$target/debug/quadlab" --groups all
 
 step "numerics as wasm in Node (wasm-bindgen-test)"
 CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \

@@ -8,6 +8,18 @@ use crate::json::num;
 use crate::model::Params;
 use serde_json::{json, Map, Value};
 
+/// A candidate the log cannot tell from a chosen one: their held-out
+/// errors differ by a paired t under `job/parsimony.rs`'s `TIE_T`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Alike {
+    /// The effect's name.
+    pub name: String,
+    /// Its label (with the rotor of `motor_imbalance`, say).
+    pub label: String,
+    /// The paired t of the chosen one's per-window errors against its.
+    pub t: f64,
+}
+
 /// One candidate's result.
 #[derive(Clone, Debug)]
 pub struct CandidateResult {
@@ -48,6 +60,10 @@ pub struct CandidateResult {
     /// Correlation of the baseline's equation-error residual with this
     /// effect's signature, and in which channel.
     pub evidence: Option<(String, f64)>,
+    /// For a chosen effect, the other causes of its round that predict the
+    /// held-out windows as well (a paired t under `parsimony::TIE_T`): the
+    /// log cannot tell them from it.
+    pub alike: Vec<Alike>,
     /// Parameters (mean over the folds; for a chosen effect, fitted to all
     /// windows).
     pub(super) theta: Vec<f64>,
@@ -185,51 +201,64 @@ pub(super) fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) ->
     format!("{what}: fitted {}{gave}.", fmt_params(&c.params))
 }
 
+impl CandidateResult {
+    /// One entry of the report's `effects` (FORMATS §5), with extra keys.
+    pub fn to_json(&self) -> Value {
+        let mut m = Map::new();
+        m.insert("name".into(), Value::String(self.name.clone()));
+        m.insert("params".into(), Value::Object(self.params.clone()));
+        m.insert("gain".into(), num(self.gain));
+        m.insert(
+            "score".into(),
+            num(if self.score.is_finite() {
+                self.score
+            } else {
+                1e9
+            }),
+        );
+        m.insert("robust_score".into(), num(self.robust_score));
+        m.insert("eq_robust_score".into(), num(self.eq_robust_score));
+        if self.eq_judges {
+            m.insert("eq_judges".into(), Value::Bool(true));
+        }
+        m.insert(
+            "consistency".into(),
+            num(if self.consistency.is_finite() {
+                self.consistency
+            } else {
+                1e9
+            }),
+        );
+        m.insert("heldout_error".into(), num(self.heldout_error));
+        m.insert("at_bound".into(), Value::Bool(self.at_bound));
+        if self.within_spread {
+            m.insert("within_spread".into(), Value::Bool(true));
+        }
+        if self.input_noise {
+            m.insert("input_noise".into(), Value::Bool(true));
+        }
+        if !self.alike.is_empty() {
+            let a: Vec<Value> = self
+                .alike
+                .iter()
+                .map(|a| json!({"name": a.name, "label": a.label, "t": num(a.t)}))
+                .collect();
+            m.insert("alike".into(), Value::Array(a));
+        }
+        if let Some((ch, corr)) = &self.evidence {
+            m.insert(
+                "evidence".into(),
+                json!({"channel": ch, "correlation": num(*corr)}),
+            );
+        }
+        Value::Object(m)
+    }
+}
+
 impl Report {
     /// The JSON of `quadlab diagnose --json` (FORMATS §5), with extra keys.
     pub fn to_json(&self) -> Value {
-        let effects: Vec<Value> = self
-            .effects
-            .iter()
-            .map(|e| {
-                let mut m = Map::new();
-                m.insert("name".into(), Value::String(e.name.clone()));
-                m.insert("params".into(), Value::Object(e.params.clone()));
-                m.insert("gain".into(), num(e.gain));
-                m.insert(
-                    "score".into(),
-                    num(if e.score.is_finite() { e.score } else { 1e9 }),
-                );
-                m.insert("robust_score".into(), num(e.robust_score));
-                m.insert("eq_robust_score".into(), num(e.eq_robust_score));
-                if e.eq_judges {
-                    m.insert("eq_judges".into(), Value::Bool(true));
-                }
-                m.insert(
-                    "consistency".into(),
-                    num(if e.consistency.is_finite() {
-                        e.consistency
-                    } else {
-                        1e9
-                    }),
-                );
-                m.insert("heldout_error".into(), num(e.heldout_error));
-                m.insert("at_bound".into(), Value::Bool(e.at_bound));
-                if e.within_spread {
-                    m.insert("within_spread".into(), Value::Bool(true));
-                }
-                if e.input_noise {
-                    m.insert("input_noise".into(), Value::Bool(true));
-                }
-                if let Some((ch, corr)) = &e.evidence {
-                    m.insert(
-                        "evidence".into(),
-                        json!({"channel": ch, "correlation": num(*corr)}),
-                    );
-                }
-                Value::Object(m)
-            })
-            .collect();
+        let effects: Vec<Value> = self.effects.iter().map(CandidateResult::to_json).collect();
         let channels: Vec<Value> = self
             .channels
             .iter()

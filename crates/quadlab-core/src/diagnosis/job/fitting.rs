@@ -273,6 +273,7 @@ impl Job {
             heldout_error: e1,
             per_window: after,
             evidence: None,
+            alike: Vec::new(),
             theta: mean,
             thetas,
             cand: cand.clone(),

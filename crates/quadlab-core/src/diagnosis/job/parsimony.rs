@@ -23,7 +23,7 @@
 //! other rotor alone, where that one is a cause.
 
 use crate::diagnosis::candidates::{pair_of, rotor_set, RotorSet};
-use crate::diagnosis::report::CandidateResult;
+use crate::diagnosis::report::{Alike, CandidateResult};
 use crate::diagnosis::stats::paired_t;
 
 /// A pair of weak rotors first in `round` that names a change within the
@@ -79,7 +79,7 @@ pub struct Tie {
     pub best: (String, usize, f64),
     /// The other candidates the log cannot tell from the chosen one, each
     /// with the paired t of the chosen one's errors against its.
-    pub alike: Vec<(String, f64)>,
+    pub alike: Vec<Alike>,
 }
 
 impl Tie {
@@ -102,7 +102,7 @@ impl Tie {
             let names: Vec<String> = self
                 .alike
                 .iter()
-                .map(|(n, t)| format!("{n} (t = {t:.2})"))
+                .map(|a| format!("{} (t = {:.2})", a.label, a.t))
                 .collect();
             s.push_str(&format!(
                 " {} also {} the held-out windows as well, within the t of {} a difference needs: the log cannot tell {} from {}.",
@@ -153,10 +153,14 @@ pub fn simplest_tied(
                 .then(a.heldout_error.total_cmp(&b.heldout_error))
         })?;
     let chosen = &round[pick];
-    let alike: Vec<(String, f64)> = (1..round.len())
+    let alike: Vec<Alike> = (1..round.len())
         .filter(|&i| i != pick && significant(&round[i]))
-        .map(|i| (round[i].label.clone(), t_against(chosen, &round[i])))
-        .filter(|(_, t)| t.abs() < TIE_T)
+        .map(|i| Alike {
+            name: round[i].name.clone(),
+            label: round[i].label.clone(),
+            t: t_against(chosen, &round[i]),
+        })
+        .filter(|a| a.t.abs() < TIE_T)
         .collect();
     (pick != 0 || !alike.is_empty()).then(|| {
         (
@@ -203,6 +207,7 @@ pub(super) mod tests {
             heldout_error: per_window.iter().sum(),
             per_window: per_window.to_vec(),
             evidence: None,
+            alike: Vec::new(),
             theta: vec![0.5; free],
             thetas: vec![],
             cand: Candidate {
@@ -245,7 +250,7 @@ pub(super) mod tests {
         assert_eq!((tie.best.0.as_str(), tie.best.1), ("wind", 3));
         assert!(tie.best.2.abs() < TIE_T);
         assert_eq!(tie.alike.len(), 1);
-        assert_eq!(tie.alike[0].0, "k");
+        assert_eq!(tie.alike[0].name, "k");
         let s = tie.sentence();
         assert!(
             s.contains("mass predicts the held-out windows as well as wind"),
@@ -275,6 +280,29 @@ pub(super) mod tests {
         let s = tie.sentence();
         assert!(!s.contains("simpler"), "{s}");
         assert!(s.contains("the log cannot tell it from mass"), "{s}");
+    }
+
+    #[test]
+    fn the_named_cause_lists_in_its_json_the_causes_the_log_cannot_tell_from_it() {
+        let round = [
+            result("motor_lag", 1, &windows(1.0, 0.01, 0)),
+            result("input_delay", 1, &windows(1.001, 0.01, 1)),
+            result("wind", 3, &windows(0.5, 0.01, 2)),
+        ];
+        let (_, tie) = simplest_tied(&round[..2], sig).unwrap();
+        let mut named = round[0].clone();
+        named.alike = tie.alike.clone();
+        let j = named.to_json();
+        let alike = j["alike"].as_array().expect("an alike list");
+        assert_eq!(alike.len(), 1);
+        assert_eq!(alike[0]["name"], "input_delay");
+        assert!(alike[0]["t"].as_f64().unwrap().abs() < TIE_T);
+        // Beaten window after window: no look-alike, and no key.
+        assert_eq!(
+            simplest_tied(&[round[2].clone(), round[0].clone()], sig),
+            None
+        );
+        assert!(round[2].to_json().get("alike").is_none());
     }
 
     #[test]

@@ -47,6 +47,12 @@ impl Job {
             c.at_bound = c.cand.at_bound(&c.theta);
             c.within_spread = c.cand.within_spread(&c.theta);
             c.evidence = self.evidence(&c);
+            c.alike = self
+                .ties
+                .iter()
+                .filter(|t| t.chosen.0 == c.label)
+                .flat_map(|t| t.alike.iter().cloned())
+                .collect();
             effects.push(c);
         }
         for r in &self.first_round {
