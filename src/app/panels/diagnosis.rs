@@ -441,6 +441,10 @@ fn causes_ui(ui: &mut egui::Ui, r: &Report) {
                 if e.input_noise {
                     flag(ui, "its gain is the noise of the measured rotor speeds", "The measured rotor speeds drive the model, noise and all: this law shrinks the rotors' moments and so answers less to that noise. Fitted again with as much noise added and extrapolated back to none (SIMEX), with the noise's share of the errors taken out, its gain is gone (see dropped): it is never the verdict".into());
                 }
+                if !e.alike.is_empty() {
+                    let names: Vec<&str> = e.alike.iter().map(|a| a.label.as_str()).collect();
+                    flag(ui, &format!("or {}: the log cannot tell", names.join(", ")), format!("These predict the held-out windows as well as {} (a paired t of their per-window errors under 2: {}): the simplest is named, and the log cannot tell them from it", e.label, e.alike.iter().map(|a| format!("{} t = {:.2}", a.label, a.t)).collect::<Vec<_>>().join(", ")));
+                }
                 if e.within_spread {
                     flag(ui, "within the spread of healthy rotors", format!("Where the log measures no roll or pitch, the hover balance decides the rotor, and it cannot tell a change within the spread of a healthy vehicle's rotors (±{} of their thrust) from a normal flight: it is never the verdict", quadlab_core::diagnosis::candidates::ROTOR_SPREAD));
                 }
