@@ -201,6 +201,12 @@ pub(super) fn cause_sentence(c: &CandidateResult, ev: Option<&(String, f64)>) ->
     format!("{what}: fitted {}{gave}.", fmt_params(&c.params))
 }
 
+/// A score as JSON, which has no infinity: 1e9 where it is not finite (a
+/// held-out error of zero after, say).
+fn finite_or_large(x: f64) -> Value {
+    num(if x.is_finite() { x } else { 1e9 })
+}
+
 impl CandidateResult {
     /// One entry of the report's `effects` (FORMATS §5), with extra keys.
     pub fn to_json(&self) -> Value {
@@ -208,27 +214,13 @@ impl CandidateResult {
         m.insert("name".into(), Value::String(self.name.clone()));
         m.insert("params".into(), Value::Object(self.params.clone()));
         m.insert("gain".into(), num(self.gain));
-        m.insert(
-            "score".into(),
-            num(if self.score.is_finite() {
-                self.score
-            } else {
-                1e9
-            }),
-        );
+        m.insert("score".into(), finite_or_large(self.score));
         m.insert("robust_score".into(), num(self.robust_score));
         m.insert("eq_robust_score".into(), num(self.eq_robust_score));
         if self.eq_judges {
             m.insert("eq_judges".into(), Value::Bool(true));
         }
-        m.insert(
-            "consistency".into(),
-            num(if self.consistency.is_finite() {
-                self.consistency
-            } else {
-                1e9
-            }),
-        );
+        m.insert("consistency".into(), finite_or_large(self.consistency));
         m.insert("heldout_error".into(), num(self.heldout_error));
         m.insert("at_bound".into(), Value::Bool(self.at_bound));
         if self.within_spread {
